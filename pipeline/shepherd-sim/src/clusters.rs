@@ -1,0 +1,220 @@
+//! Clusters (SPEC §3): connected components of the graph "distance < R_Λ", the centre of
+//! mass of the largest cluster (LCCM), the global centre of mass (GCM), the sheep furthest
+//! from the GCM (π*), and each sheep's neighbour count (for Eq. 5) — one pass over pairs.
+
+use crate::geometry::Vec2;
+use crate::neighbours::NeighbourGrid;
+
+/// What one pass over the flock knows.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Flock {
+    /// Cluster label per sheep, numbered by the lowest sheep index in each cluster
+    /// (sheep 0 is in cluster 0; the next sheep not in it starts cluster 1, …).
+    pub labels: Vec<u32>,
+    /// Sheep count per cluster label.
+    pub cluster_sizes: Vec<u32>,
+    /// The largest cluster (ties: the one holding the lowest sheep index).
+    pub largest: u32,
+    /// LCCM: centroid of the largest cluster.
+    pub lccm: Vec2,
+    /// GCM: centroid of all sheep.
+    pub gcm: Vec2,
+    /// π*: the sheep furthest from the GCM (ties: lowest index).
+    pub furthest: usize,
+    /// Neighbours within R_Λ per sheep.
+    pub neighbour_counts: Vec<u32>,
+}
+
+impl Flock {
+    /// Indices of the sheep in the largest cluster, ascending.
+    pub fn largest_members(&self) -> Vec<usize> {
+        (0..self.labels.len())
+            .filter(|&i| self.labels[i] == self.largest)
+            .collect()
+    }
+}
+
+/// Reusable buffers for [`FlockKernel::analyse`].
+#[derive(Debug, Default, Clone)]
+pub struct FlockKernel {
+    grid: NeighbourGrid,
+    parent: Vec<u32>,
+    root_label: Vec<u32>,
+}
+
+impl FlockKernel {
+    pub fn new() -> Self {
+        FlockKernel::default()
+    }
+
+    /// Analyses a non-empty flock; `flock` is overwritten (its buffers reused).
+    pub fn analyse(&mut self, sheep: &[Vec2], r_cohesion: f64, flock: &mut Flock) {
+        let n = sheep.len();
+        assert!(n > 0, "a flock has at least one sheep");
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        flock.neighbour_counts.clear();
+        flock.neighbour_counts.resize(n, 0);
+        let (parent, counts) = (&mut self.parent, &mut flock.neighbour_counts);
+        self.grid
+            .for_each_pair_within(sheep, r_cohesion, |i, j, _, _| {
+                counts[i] += 1;
+                counts[j] += 1;
+                union(parent, i as u32, j as u32);
+            });
+
+        // Label by first appearance in index order: a component's root gets a label the
+        // first time one of its sheep is met.
+        const UNSEEN: u32 = u32::MAX;
+        self.root_label.clear();
+        self.root_label.resize(n, UNSEEN);
+        flock.labels.clear();
+        flock.cluster_sizes.clear();
+        for i in 0..n {
+            let root = find(&mut self.parent, i as u32) as usize;
+            if self.root_label[root] == UNSEEN {
+                self.root_label[root] = flock.cluster_sizes.len() as u32;
+                flock.cluster_sizes.push(0);
+            }
+            let label = self.root_label[root];
+            flock.labels.push(label);
+            flock.cluster_sizes[label as usize] += 1;
+        }
+
+        // Strictly greater keeps the lowest label, i.e. the cluster of the lowest index.
+        let mut largest = 0;
+        for (label, &size) in flock.cluster_sizes.iter().enumerate() {
+            if size > flock.cluster_sizes[largest] {
+                largest = label;
+            }
+        }
+        flock.largest = largest as u32;
+        flock.lccm = centroid(
+            sheep
+                .iter()
+                .zip(&flock.labels)
+                .filter(|(_, &l)| l == flock.largest)
+                .map(|(p, _)| *p),
+        );
+        flock.gcm = centroid(sheep.iter().copied());
+        flock.furthest = furthest_from(sheep, flock.gcm);
+    }
+}
+
+/// The mean of a non-empty set of points.
+pub fn centroid(points: impl Iterator<Item = Vec2>) -> Vec2 {
+    let (mut sum, mut count) = (Vec2::ZERO, 0usize);
+    for p in points {
+        sum += p;
+        count += 1;
+    }
+    sum / count.max(1) as f64
+}
+
+/// The index of the point furthest from `centre` (ties: lowest index).
+pub fn furthest_from(points: &[Vec2], centre: Vec2) -> usize {
+    let mut best = (0, f64::NEG_INFINITY);
+    for (i, p) in points.iter().enumerate() {
+        let d2 = p.distance_squared(centre);
+        if d2 > best.1 {
+            best = (i, d2);
+        }
+    }
+    best.0
+}
+
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    while parent[x as usize] != x {
+        let grand = parent[parent[x as usize] as usize];
+        parent[x as usize] = grand; // path halving
+        x = grand;
+    }
+    x
+}
+
+fn union(parent: &mut [u32], a: u32, b: u32) {
+    let (ra, rb) = (find(parent, a), find(parent, b));
+    // The lower root wins, which keeps trees shallow enough here without ranks.
+    if ra < rb {
+        parent[rb as usize] = ra;
+    } else if rb < ra {
+        parent[ra as usize] = rb;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use smartcore::cluster::dbscan::{DBSCANParameters, DBSCAN};
+    use smartcore::linalg::basic::matrix::DenseMatrix;
+
+    fn analyse(sheep: &[Vec2], r: f64) -> Flock {
+        let mut flock = Flock::default();
+        FlockKernel::new().analyse(sheep, r, &mut flock);
+        flock
+    }
+
+    #[test]
+    fn two_groups_and_a_straggler() {
+        let sheep = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(50.0, 50.0),
+            Vec2::new(3.0, 0.0),
+            Vec2::new(51.0, 50.0),
+            Vec2::new(6.0, 0.0), // chained to sheep 2, 6 from sheep 0
+            Vec2::new(90.0, 0.0),
+        ];
+        let f = analyse(&sheep, 5.0);
+        assert_eq!(f.labels, vec![0, 1, 0, 1, 0, 2]);
+        assert_eq!(f.cluster_sizes, vec![3, 2, 1]);
+        assert_eq!(f.largest, 0);
+        assert!((f.lccm - Vec2::new(3.0, 0.0)).norm() < 1e-12);
+        assert_eq!(f.neighbour_counts, vec![1, 1, 2, 1, 1, 0]);
+        assert_eq!(f.furthest, 5);
+        assert_eq!(f.largest_members(), vec![0, 2, 4]);
+    }
+
+    #[test]
+    fn ties_go_to_the_lowest_sheep_index() {
+        let sheep = vec![
+            Vec2::new(50.0, 50.0),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(51.0, 50.0),
+        ];
+        let f = analyse(&sheep, 5.0);
+        assert_eq!(f.largest, 0);
+        assert!((f.lccm - Vec2::new(50.5, 50.0)).norm() < 1e-12);
+    }
+
+    /// Labels equal up to renaming: the same partition.
+    fn same_partition(a: &[u32], b: &[i32]) -> bool {
+        let mut map = std::collections::HashMap::new();
+        let mut back = std::collections::HashMap::new();
+        a.iter()
+            .zip(b)
+            .all(|(x, y)| *map.entry(*x).or_insert(*y) == *y && *back.entry(*y).or_insert(*x) == *x)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(120))]
+        /// The labelling equals DBSCAN with min_samples = 1 (every point a core point, so
+        /// its clusters are the components of the eps-graph).
+        #[test]
+        fn components_match_dbscan(
+            pts in prop::collection::vec((0.0f64..60.0, 0.0f64..60.0), 1..160),
+            r in 1.0f64..8.0,
+        ) {
+            let sheep: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let rows: Vec<Vec<f64>> = pts.iter().map(|&(x, y)| vec![x, y]).collect();
+            let x = DenseMatrix::from_2d_vec(&rows).unwrap();
+            let labels: Vec<i32> = DBSCAN::fit(&x, DBSCANParameters::default().with_eps(r).with_min_samples(1))
+                .unwrap()
+                .predict(&x)
+                .unwrap();
+            let f = analyse(&sheep, r);
+            prop_assert!(same_partition(&f.labels, &labels), "ours {:?} dbscan {:?}", f.labels, labels);
+        }
+    }
+}

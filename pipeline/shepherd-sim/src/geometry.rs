@@ -1,0 +1,206 @@
+//! Plane geometry: a small `Vec2`, the `unit` map with `unit(0) = 0`, and the deterministic
+//! fallback direction used wherever two points coincide (SPEC §1: never a NaN).
+
+use serde::{Deserialize, Serialize};
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+/// A point or displacement in the field, in field units.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Vec2 {
+    pub x: f64,
+    pub y: f64,
+}
+
+/// The golden angle in radians: successive multiples spread directions evenly around the
+/// circle, so fallback directions of different pairs rarely line up.
+const GOLDEN_ANGLE: f64 = 2.399_963_229_728_653;
+
+impl Vec2 {
+    pub const ZERO: Vec2 = Vec2 { x: 0.0, y: 0.0 };
+
+    pub const fn new(x: f64, y: f64) -> Self {
+        Vec2 { x, y }
+    }
+
+    /// The unit vector at `angle` radians from the x axis.
+    pub fn from_angle(angle: f64) -> Self {
+        let (s, c) = angle.sin_cos();
+        Vec2::new(c, s)
+    }
+
+    pub fn dot(self, other: Vec2) -> f64 {
+        self.x * other.x + self.y * other.y
+    }
+
+    /// The z component of the cross product `self × other`.
+    pub fn cross(self, other: Vec2) -> f64 {
+        self.x * other.y - self.y * other.x
+    }
+
+    pub fn norm_squared(self) -> f64 {
+        self.dot(self)
+    }
+
+    pub fn norm(self) -> f64 {
+        self.x.hypot(self.y)
+    }
+
+    pub fn distance(self, other: Vec2) -> f64 {
+        (self - other).norm()
+    }
+
+    pub fn distance_squared(self, other: Vec2) -> f64 {
+        (self - other).norm_squared()
+    }
+
+    /// `unit(v) = v / ‖v‖`, and `unit(0) = 0` (SPEC §1).
+    pub fn unit_or_zero(self) -> Vec2 {
+        let n = self.norm();
+        if n > 0.0 {
+            self / n
+        } else {
+            Vec2::ZERO
+        }
+    }
+
+    /// `v` scaled down to norm `max` when it is longer; unchanged otherwise.
+    pub fn clamp_norm(self, max: f64) -> Vec2 {
+        let n = self.norm();
+        if n > max {
+            self * (max / n)
+        } else {
+            self
+        }
+    }
+
+    /// This vector expressed in the frame whose x axis is the unit vector `axis`.
+    pub fn to_frame(self, axis: Vec2) -> Vec2 {
+        Vec2::new(self.dot(axis), axis.cross(self))
+    }
+
+    /// The inverse of [`Vec2::to_frame`]: a vector given in the frame of `axis`, back in field axes.
+    pub fn from_frame(self, axis: Vec2) -> Vec2 {
+        Vec2::new(
+            self.x * axis.x - self.y * axis.y,
+            self.x * axis.y + self.y * axis.x,
+        )
+    }
+
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite()
+    }
+}
+
+/// The direction that stands in for `unit(P_i − P_j)` when `P_i = P_j`: a fixed direction of
+/// the unordered pair, pointing one way for the lower index and the opposite way for the
+/// higher, so coincident agents separate instead of producing NaN or staying stuck.
+pub fn fallback_direction(i: usize, j: usize) -> Vec2 {
+    let (lo, hi) = if i < j { (i, j) } else { (j, i) };
+    let pair = (lo as f64) + 0.618_033_988_749_895 * (hi as f64);
+    let direction = Vec2::from_angle(GOLDEN_ANGLE * pair);
+    if i < j {
+        direction
+    } else {
+        -direction
+    }
+}
+
+/// `unit(from − to)` with the pair's fallback direction when the points coincide.
+pub fn unit_away(from: Vec2, to: Vec2, i: usize, j: usize) -> Vec2 {
+    let d = from - to;
+    let n = d.norm();
+    if n > 0.0 {
+        d / n
+    } else {
+        fallback_direction(i, j)
+    }
+}
+
+impl Add for Vec2 {
+    type Output = Vec2;
+    fn add(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x + o.x, self.y + o.y)
+    }
+}
+
+impl AddAssign for Vec2 {
+    fn add_assign(&mut self, o: Vec2) {
+        self.x += o.x;
+        self.y += o.y;
+    }
+}
+
+impl Sub for Vec2 {
+    type Output = Vec2;
+    fn sub(self, o: Vec2) -> Vec2 {
+        Vec2::new(self.x - o.x, self.y - o.y)
+    }
+}
+
+impl SubAssign for Vec2 {
+    fn sub_assign(&mut self, o: Vec2) {
+        self.x -= o.x;
+        self.y -= o.y;
+    }
+}
+
+impl Mul<f64> for Vec2 {
+    type Output = Vec2;
+    fn mul(self, k: f64) -> Vec2 {
+        Vec2::new(self.x * k, self.y * k)
+    }
+}
+
+impl Div<f64> for Vec2 {
+    type Output = Vec2;
+    fn div(self, k: f64) -> Vec2 {
+        Vec2::new(self.x / k, self.y / k)
+    }
+}
+
+impl Neg for Vec2 {
+    type Output = Vec2;
+    fn neg(self) -> Vec2 {
+        Vec2::new(-self.x, -self.y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unit_of_zero_is_zero() {
+        assert_eq!(Vec2::ZERO.unit_or_zero(), Vec2::ZERO);
+        let u = Vec2::new(3.0, 4.0).unit_or_zero();
+        assert!((u.x - 0.6).abs() < 1e-15 && (u.y - 0.8).abs() < 1e-15);
+    }
+
+    #[test]
+    fn fallback_directions_are_opposite_unit_vectors() {
+        for (i, j) in [(0, 1), (3, 7), (10, 2)] {
+            let a = fallback_direction(i, j);
+            let b = fallback_direction(j, i);
+            assert!((a.norm() - 1.0).abs() < 1e-12);
+            assert!((a + b).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn frame_round_trip() {
+        let axis = Vec2::new(1.0, 2.0).unit_or_zero();
+        let v = Vec2::new(-0.3, 5.0);
+        let back = v.to_frame(axis).from_frame(axis);
+        assert!((back - v).norm() < 1e-12);
+        // The axis itself is (1, 0) in its own frame.
+        let a = axis.to_frame(axis);
+        assert!((a.x - 1.0).abs() < 1e-12 && a.y.abs() < 1e-12);
+    }
+
+    #[test]
+    fn clamp_norm_only_shrinks() {
+        assert_eq!(Vec2::new(0.3, 0.4).clamp_norm(1.0), Vec2::new(0.3, 0.4));
+        let c = Vec2::new(3.0, 4.0).clamp_norm(1.0);
+        assert!((c.norm() - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,38 @@
+//! The shepherding world of Hussein et al., "Autonomous Swarm Shepherding Using
+//! Curriculum-Based Reinforcement Learning" (AAMAS 2022), as `../shared/SPEC.md` defines it.
+//!
+//! Pure and deterministic: no I/O, no threads, every random draw from a caller-supplied
+//! `rand_chacha` stream. Where each equation lives:
+//!
+//! | paper | item |
+//! |---|---|
+//! | Eq. 1 (success) | [`herding::all_in_goal`] |
+//! | Eq. 2 (sheep) | [`sheep::SheepKernel::step`] |
+//! | Eq. 3 (push state) | [`push::push_state`] |
+//! | Eq. 4 (push done) | [`push::push_reached`] |
+//! | Eq. 5 (mode state) | [`mode_state::mode_state`] |
+//! | Eq. 6 (normalised reward) | [`push::normalized_reward`] |
+//! | Table 1 | [`params::SheepParams::preset`] |
+//! | Table 2, Algorithm 1 | [`push::PushEnvParams`], [`curriculum::Algorithm1Curriculum`] |
+//! | Table 3 | [`herding::HerdingEnvParams::preset`] |
+//! | clusters, LCCM, GCM, π* | [`clusters::FlockKernel::analyse`] |
+//! | Strömbom baseline | [`strombom::StrombomDog`] |
+
+pub mod clusters;
+pub mod curriculum;
+pub mod error;
+pub mod evaluate;
+pub mod field;
+pub mod geometry;
+pub mod herding;
+pub mod mode_state;
+pub mod neighbours;
+pub mod params;
+pub mod push;
+pub mod sheep;
+pub mod streams;
+pub mod strombom;
+pub mod world;
+
+pub use error::ParamError;
+pub use geometry::Vec2;

@@ -1,0 +1,203 @@
+//! Pairs of points closer than a radius: a uniform-grid kernel for large swarms and a
+//! brute-force kernel for small ones (faster below [`BRUTE_FORCE_MAX`] points, measured by
+//! `cargo run --release -p shepherd-bench -- sim`).
+//!
+//! Every consumer (the sheep forces of Eq. 2, the clusters of SPEC §3, the neighbour counts
+//! of Eq. 5) is written over unordered pairs, so each pair is visited once. No crate offers
+//! a reusable, allocation-free fixed-radius pair iterator over a bounding-box grid, hence
+//! this small hand-written one; it is checked against brute force in the tests below.
+
+use crate::geometry::Vec2;
+
+/// Up to this many points, testing every pair is cheaper than building the grid.
+pub const BRUTE_FORCE_MAX: usize = 48;
+
+/// A reusable uniform grid over the bounding box of a point set (cells at least `radius`
+/// wide, so every pair closer than `radius` lies in the same or an adjacent cell).
+#[derive(Debug, Default, Clone)]
+pub struct NeighbourGrid {
+    cell_of: Vec<u32>,
+    starts: Vec<u32>,
+    order: Vec<u32>,
+    sorted: Vec<Vec2>,
+    fill: Vec<u32>,
+    cols: usize,
+    rows: usize,
+}
+
+impl NeighbourGrid {
+    pub fn new() -> Self {
+        NeighbourGrid::default()
+    }
+
+    /// Calls `visit(i, j, P_j − P_i, ‖P_j − P_i‖²)` once for every unordered pair `i ≠ j`
+    /// with `‖P_i − P_j‖ < radius` (the pair's orientation is unspecified).
+    pub fn for_each_pair_within(
+        &mut self,
+        points: &[Vec2],
+        radius: f64,
+        mut visit: impl FnMut(usize, usize, Vec2, f64),
+    ) {
+        let r2 = radius * radius;
+        if points.len() <= BRUTE_FORCE_MAX || !(radius > 0.0) {
+            for_each_pair_brute_force(points, radius, visit);
+            return;
+        }
+        self.build(points, radius);
+        let (cols, rows) = (self.cols, self.rows);
+        // Half stencil: the cell itself, then E, NW, N, NE, so each pair of cells once.
+        const FORWARD: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+        for cy in 0..rows {
+            for cx in 0..cols {
+                let cell = cy * cols + cx;
+                let (a0, a1) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
+                if a0 == a1 {
+                    continue;
+                }
+                for a in a0..a1 {
+                    let pa = self.sorted[a];
+                    for b in (a + 1)..a1 {
+                        let d = self.sorted[b] - pa;
+                        let d2 = d.norm_squared();
+                        if d2 < r2 {
+                            visit(self.order[a] as usize, self.order[b] as usize, d, d2);
+                        }
+                    }
+                }
+                for (dx, dy) in FORWARD {
+                    let (nx, ny) = (cx as isize + dx, cy as isize + dy);
+                    if nx < 0 || nx >= cols as isize || ny >= rows as isize {
+                        continue;
+                    }
+                    let other = ny as usize * cols + nx as usize;
+                    let (b0, b1) = (self.starts[other] as usize, self.starts[other + 1] as usize);
+                    for a in a0..a1 {
+                        let pa = self.sorted[a];
+                        for b in b0..b1 {
+                            let d = self.sorted[b] - pa;
+                            let d2 = d.norm_squared();
+                            if d2 < r2 {
+                                visit(self.order[a] as usize, self.order[b] as usize, d, d2);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Counting sort of the points into cells over their bounding box. The cell size is
+    /// `radius`, enlarged when needed so the grid never has more than about 2N cells
+    /// (a sparse swarm in a huge field must not cost memory proportional to the field).
+    fn build(&mut self, points: &[Vec2], radius: f64) {
+        let n = points.len();
+        let (mut lo, mut hi) = (points[0], points[0]);
+        for p in points {
+            lo.x = lo.x.min(p.x);
+            lo.y = lo.y.min(p.y);
+            hi.x = hi.x.max(p.x);
+            hi.y = hi.y.max(p.y);
+        }
+        let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+        let max_cells = (2 * n).max(16) as f64;
+        let cell = radius.max(((w * h) / max_cells).sqrt());
+        self.cols = (w / cell) as usize + 1;
+        self.rows = (h / cell) as usize + 1;
+        let cells = self.cols * self.rows;
+        let inv = 1.0 / cell;
+
+        self.cell_of.clear();
+        self.cell_of.extend(points.iter().map(|p| {
+            let cx = (((p.x - lo.x) * inv) as usize).min(self.cols - 1);
+            let cy = (((p.y - lo.y) * inv) as usize).min(self.rows - 1);
+            (cy * self.cols + cx) as u32
+        }));
+        self.starts.clear();
+        self.starts.resize(cells + 1, 0);
+        for &c in &self.cell_of {
+            self.starts[c as usize + 1] += 1;
+        }
+        for c in 0..cells {
+            self.starts[c + 1] += self.starts[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        self.sorted.clear();
+        self.sorted.resize(n, Vec2::ZERO);
+        // Fill each cell from its start, keeping ascending point index within a cell.
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.starts[..cells]);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            let slot = self.fill[c as usize] as usize;
+            self.fill[c as usize] += 1;
+            self.order[slot] = i as u32;
+            self.sorted[slot] = points[i];
+        }
+    }
+}
+
+/// The reference kernel: every pair `i < j`, visited as `(i, j, P_j − P_i, d²)`.
+pub fn for_each_pair_brute_force(
+    points: &[Vec2],
+    radius: f64,
+    mut visit: impl FnMut(usize, usize, Vec2, f64),
+) {
+    let r2 = radius * radius;
+    for (i, &pi) in points.iter().enumerate() {
+        for (j, &pj) in points.iter().enumerate().skip(i + 1) {
+            let d = pj - pi;
+            let d2 = d.norm_squared();
+            if d2 < r2 {
+                visit(i, j, d, d2);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn pairs(mut v: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+        for p in v.iter_mut() {
+            if p.0 > p.1 {
+                *p = (p.1, p.0);
+            }
+        }
+        v.sort_unstable();
+        v
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn grid_finds_exactly_the_brute_force_pairs(
+            pts in prop::collection::vec((0.0f64..120.0, 0.0f64..120.0), 49..400),
+            radius in 0.1f64..20.0,
+            clump in any::<bool>(),
+        ) {
+            // Half the cases squeeze the points into a small corner to get dense cells.
+            let scale = if clump { 0.05 } else { 1.0 };
+            let points: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x * scale, y * scale)).collect();
+            let mut brute = Vec::new();
+            for_each_pair_brute_force(&points, radius, |i, j, _, _| brute.push((i, j)));
+            let mut grid = Vec::new();
+            let mut g = NeighbourGrid::new();
+            g.for_each_pair_within(&points, radius, |i, j, d, d2| {
+                assert!((points[j] - points[i] - d).norm() < 1e-12);
+                assert!((d.norm_squared() - d2).abs() < 1e-9);
+                grid.push((i, j));
+            });
+            prop_assert_eq!(pairs(brute), pairs(grid));
+        }
+    }
+
+    #[test]
+    fn coincident_points_are_pairs() {
+        let points = vec![Vec2::new(1.0, 1.0); 60];
+        let mut count = 0;
+        NeighbourGrid::new().for_each_pair_within(&points, 0.5, |_, _, _, _| count += 1);
+        assert_eq!(count, 60 * 59 / 2);
+    }
+}
