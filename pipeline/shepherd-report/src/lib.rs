@@ -1,0 +1,3 @@
+//! The report stage of the shepherding reproduction (issue 7).
+
+pub mod stats;
