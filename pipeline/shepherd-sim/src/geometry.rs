@@ -41,8 +41,10 @@ impl Vec2 {
         self.dot(self)
     }
 
+    /// `√(x² + y²)`. Not `hypot`: coordinates here are bounded by the field, so the
+    /// overflow guard is not needed, and libm's `hypot` cost a third of a step (measured).
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        self.norm_squared().sqrt()
     }
 
     pub fn distance(self, other: Vec2) -> f64 {
@@ -55,9 +57,9 @@ impl Vec2 {
 
     /// `unit(v) = v / ‖v‖`, and `unit(0) = 0` (SPEC §1).
     pub fn unit_or_zero(self) -> Vec2 {
-        let n = self.norm();
-        if n > 0.0 {
-            self / n
+        let n2 = self.norm_squared();
+        if n2 > 0.0 {
+            self * (1.0 / n2.sqrt())
         } else {
             Vec2::ZERO
         }
@@ -65,9 +67,9 @@ impl Vec2 {
 
     /// `v` scaled down to norm `max` when it is longer; unchanged otherwise.
     pub fn clamp_norm(self, max: f64) -> Vec2 {
-        let n = self.norm();
-        if n > max {
-            self * (max / n)
+        let n2 = self.norm_squared();
+        if n2 > max * max {
+            self * (max / n2.sqrt())
         } else {
             self
         }

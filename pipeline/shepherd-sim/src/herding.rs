@@ -289,8 +289,10 @@ mod tests {
             let e = HerdingEnv::new(p, SheepParams::default(), &s).unwrap_err();
             assert_eq!(e.parameter, name, "{e}");
         }
-        let mut sp = SheepParams::default();
-        sp.v_dog = -1.5;
+        let sp = SheepParams {
+            v_dog: -1.5,
+            ..SheepParams::default()
+        };
         let e = HerdingEnv::new(main, sp, &s).unwrap_err();
         assert_eq!(e.parameter, "sheep.v_dog");
         assert!(e.to_string().contains("-1.5"));

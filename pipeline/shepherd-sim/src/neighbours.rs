@@ -8,19 +8,27 @@
 //! this small hand-written one; it is checked against brute force in the tests below.
 
 use crate::geometry::Vec2;
+use std::ops::Range;
 
-/// Up to this many points, testing every pair is cheaper than building the grid.
-pub const BRUTE_FORCE_MAX: usize = 48;
+/// Up to this many points, testing every pair is cheaper than building the grid (measured
+/// on compact and scattered flocks with `shepherd-bench sim`).
+pub const BRUTE_FORCE_MAX: usize = 96;
 
 /// A reusable uniform grid over the bounding box of a point set (cells at least `radius`
-/// wide, so every pair closer than `radius` lies in the same or an adjacent cell).
+/// wide, so every pair closer than `radius` lies in the same or an adjacent cell). Points
+/// are kept sorted by cell in structure-of-arrays form, so kernels can sweep a cell as
+/// contiguous slices.
 #[derive(Debug, Default, Clone)]
 pub struct NeighbourGrid {
     cell_of: Vec<u32>,
     starts: Vec<u32>,
-    order: Vec<u32>,
-    sorted: Vec<Vec2>,
     fill: Vec<u32>,
+    /// Point index at each sorted slot.
+    pub order: Vec<u32>,
+    /// x of each sorted slot.
+    pub xs: Vec<f64>,
+    /// y of each sorted slot.
+    pub ys: Vec<f64>,
     cols: usize,
     rows: usize,
 }
@@ -38,48 +46,50 @@ impl NeighbourGrid {
         radius: f64,
         mut visit: impl FnMut(usize, usize, Vec2, f64),
     ) {
-        let r2 = radius * radius;
-        if points.len() <= BRUTE_FORCE_MAX || !(radius > 0.0) {
+        if points.len() <= BRUTE_FORCE_MAX || radius <= 0.0 {
             for_each_pair_brute_force(points, radius, visit);
             return;
         }
+        let r2 = radius * radius;
         self.build(points, radius);
-        let (cols, rows) = (self.cols, self.rows);
-        // Half stencil: the cell itself, then E, NW, N, NE, so each pair of cells once.
-        const FORWARD: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
-        for cy in 0..rows {
-            for cx in 0..cols {
-                let cell = cy * cols + cx;
-                let (a0, a1) = (self.starts[cell] as usize, self.starts[cell + 1] as usize);
-                if a0 == a1 {
-                    continue;
-                }
-                for a in a0..a1 {
-                    let pa = self.sorted[a];
-                    for b in (a + 1)..a1 {
-                        let d = self.sorted[b] - pa;
-                        let d2 = d.norm_squared();
-                        if d2 < r2 {
-                            visit(self.order[a] as usize, self.order[b] as usize, d, d2);
-                        }
+        let (xs, ys, order) = (&self.xs, &self.ys, &self.order);
+        self.for_each_block(|a, b| {
+            let same = a == b;
+            for s in a.clone() {
+                let from = if same { s + 1 } else { b.start };
+                for t in from..b.end {
+                    let d = Vec2::new(xs[t] - xs[s], ys[t] - ys[s]);
+                    let d2 = d.norm_squared();
+                    if d2 < r2 {
+                        visit(order[s] as usize, order[t] as usize, d, d2);
                     }
                 }
+            }
+        });
+    }
+
+    /// Calls `visit(A, B)` with the sorted-slot ranges of every non-empty cell paired with
+    /// itself (`A == B`) and with each non-empty neighbour cell once (half stencil: E, NW,
+    /// N, NE). Every pair closer than the build radius lies in exactly one visited block.
+    pub fn for_each_block(&self, mut visit: impl FnMut(Range<usize>, Range<usize>)) {
+        let (cols, rows) = (self.cols, self.rows);
+        const FORWARD: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+        let range = |cell: usize| self.starts[cell] as usize..self.starts[cell + 1] as usize;
+        for cy in 0..rows {
+            for cx in 0..cols {
+                let a = range(cy * cols + cx);
+                if a.is_empty() {
+                    continue;
+                }
+                visit(a.clone(), a.clone());
                 for (dx, dy) in FORWARD {
                     let (nx, ny) = (cx as isize + dx, cy as isize + dy);
                     if nx < 0 || nx >= cols as isize || ny >= rows as isize {
                         continue;
                     }
-                    let other = ny as usize * cols + nx as usize;
-                    let (b0, b1) = (self.starts[other] as usize, self.starts[other + 1] as usize);
-                    for a in a0..a1 {
-                        let pa = self.sorted[a];
-                        for b in b0..b1 {
-                            let d = self.sorted[b] - pa;
-                            let d2 = d.norm_squared();
-                            if d2 < r2 {
-                                visit(self.order[a] as usize, self.order[b] as usize, d, d2);
-                            }
-                        }
+                    let b = range(ny as usize * cols + nx as usize);
+                    if !b.is_empty() {
+                        visit(a.clone(), b);
                     }
                 }
             }
@@ -89,7 +99,7 @@ impl NeighbourGrid {
     /// Counting sort of the points into cells over their bounding box. The cell size is
     /// `radius`, enlarged when needed so the grid never has more than about 2N cells
     /// (a sparse swarm in a huge field must not cost memory proportional to the field).
-    fn build(&mut self, points: &[Vec2], radius: f64) {
+    pub fn build(&mut self, points: &[Vec2], radius: f64) {
         let n = points.len();
         let (mut lo, mut hi) = (points[0], points[0]);
         for p in points {
@@ -122,8 +132,10 @@ impl NeighbourGrid {
         }
         self.order.clear();
         self.order.resize(n, 0);
-        self.sorted.clear();
-        self.sorted.resize(n, Vec2::ZERO);
+        self.xs.clear();
+        self.xs.resize(n, 0.0);
+        self.ys.clear();
+        self.ys.resize(n, 0.0);
         // Fill each cell from its start, keeping ascending point index within a cell.
         self.fill.clear();
         self.fill.extend_from_slice(&self.starts[..cells]);
@@ -131,7 +143,8 @@ impl NeighbourGrid {
             let slot = self.fill[c as usize] as usize;
             self.fill[c as usize] += 1;
             self.order[slot] = i as u32;
-            self.sorted[slot] = points[i];
+            self.xs[slot] = points[i].x;
+            self.ys[slot] = points[i].y;
         }
     }
 }
@@ -173,7 +186,7 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(200))]
         #[test]
         fn grid_finds_exactly_the_brute_force_pairs(
-            pts in prop::collection::vec((0.0f64..120.0, 0.0f64..120.0), 49..400),
+            pts in prop::collection::vec((0.0f64..120.0, 0.0f64..120.0), 97..400),
             radius in 0.1f64..20.0,
             clump in any::<bool>(),
         ) {

@@ -100,13 +100,17 @@ mod tests {
 
     #[test]
     fn bad_values_name_the_parameter() {
-        let mut p = SheepParams::default();
-        p.v_sheep = 0.0;
+        let p = SheepParams {
+            v_sheep: 0.0,
+            ..SheepParams::default()
+        };
         let e = p.validate().unwrap_err();
         assert_eq!(e.parameter, "sheep.v_sheep");
         assert!(e.to_string().contains("sheep.v_sheep") && e.to_string().contains('0'));
-        let mut p = SheepParams::default();
-        p.r_cohesion = -1.0;
+        let p = SheepParams {
+            r_cohesion: -1.0,
+            ..SheepParams::default()
+        };
         assert_eq!(p.validate().unwrap_err().parameter, "sheep.r_cohesion");
     }
 }
