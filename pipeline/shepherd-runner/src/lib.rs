@@ -1,0 +1,43 @@
+//! The experiment runner of the shepherding reproduction (issue 3).
+//!
+//! An experiment is one TOML file (`experiments/*.toml`) mirroring the type tree in
+//! [`spec`]: named evaluation sets and stages, each stage a *kind* (a module under
+//! [`stages`]) with parameters, dependencies, input-selection rules and grid axes. The
+//! runner expands the grid into cells ([`plan`]), runs them in dependency order on a rayon
+//! pool ([`run`]), and keeps every cell's outputs in a checksummed, resumable artifact
+//! store ([`store`]). The simulation stays pure; files, threads and progress live here.
+//!
+//! | concern | module |
+//! |---|---|
+//! | the spec's type tree | [`spec`] |
+//! | reading a spec, locating errors in it | [`source`], [`load`] |
+//! | names allowed in paths | [`names`] |
+//! | grid expansion, the stage DAG, resolved cell configs | [`plan`] |
+//! | the stage-kind trait and the registry | [`stage`], [`stages`] |
+//! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
+//! | the artifact store, manifests, the lock | [`store`], [`manifest`], [`lock`] |
+//! | Parquet tables | [`tables`] |
+//! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
+//! | `expand` and `verify` | [`expand`], [`verify`] |
+
+pub mod error;
+pub mod expand;
+pub mod hash;
+pub mod load;
+pub mod lock;
+pub mod manifest;
+pub mod names;
+pub mod plan;
+pub mod progress;
+pub mod provenance;
+pub mod run;
+pub mod select;
+pub mod shard;
+pub mod source;
+pub mod spec;
+pub mod stage;
+pub mod stages;
+pub mod store;
+pub mod tables;
+pub mod verify;
+pub mod world_config;

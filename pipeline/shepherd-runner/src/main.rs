@@ -1,0 +1,140 @@
+//! `shepherd`: the experiment runner's command line — `expand`, `run` and `verify` over
+//! an experiment spec (see the `shepherd_runner` crate docs for the format).
+
+use clap::{Parser, Subcommand};
+use shepherd_runner::error::RunnerError;
+use shepherd_runner::plan::Plan;
+use shepherd_runner::run::{run, RunOptions};
+use shepherd_runner::shard::Shard;
+use shepherd_runner::source::SpecSource;
+use shepherd_runner::store::Store;
+use shepherd_runner::{expand, load, plan, provenance, verify};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "shepherd",
+    version,
+    about = "Runs the shepherding reproduction's experiments from TOML specs."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print every cell (id, config hash, axis values) and the counts per stage.
+    Expand {
+        /// The experiment spec.
+        spec: PathBuf,
+        /// Also print each cell's resolved config.toml.
+        #[arg(long)]
+        configs: bool,
+    },
+    /// Run the experiment's cells, skipping complete ones.
+    Run {
+        /// The experiment spec.
+        spec: PathBuf,
+        /// Worker threads (default: the number of cores).
+        #[arg(long, short)]
+        jobs: Option<usize>,
+        /// Recompute complete cells too.
+        #[arg(long)]
+        force: bool,
+        /// Run only shard K of N (cells i with i mod N = K − 1, in plan order).
+        #[arg(long, value_name = "K/N")]
+        shard: Option<Shard>,
+        /// The artifacts directory.
+        #[arg(long, default_value = "artifacts")]
+        artifacts: PathBuf,
+    },
+    /// Check every cell's checksums, config hash and inputs; report every mismatch.
+    Verify {
+        /// The experiment spec.
+        spec: PathBuf,
+        /// The artifacts directory.
+        #[arg(long, default_value = "artifacts")]
+        artifacts: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    match execute(Cli::parse().command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn load_plan(spec: &Path) -> Result<Plan, RunnerError> {
+    let source = SpecSource::read(spec)?;
+    let parsed = load::load(&source)?;
+    Ok(plan::plan(&source, &parsed)?)
+}
+
+fn execute(command: Command) -> Result<(), RunnerError> {
+    match command {
+        Command::Expand { spec, configs } => {
+            print!("{}", expand::render(&load_plan(&spec)?, configs));
+            Ok(())
+        }
+        Command::Run {
+            spec,
+            jobs,
+            force,
+            shard,
+            artifacts,
+        } => {
+            let plan = load_plan(&spec)?;
+            let store = Store::new(&artifacts, &plan.experiment);
+            let jobs = jobs.unwrap_or_else(|| {
+                std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
+            });
+            if jobs == 0 {
+                return Err(RunnerError::BadInput("--jobs must be at least 1".into()));
+            }
+            let provenance = provenance::current(spec.parent().unwrap_or(Path::new(".")));
+            let options = RunOptions { jobs, force, shard };
+            let summary = run(&plan, &store, &options, &provenance)?;
+            println!(
+                "{}: computed {} cells, skipped {} complete cells{}",
+                plan.experiment,
+                summary.computed,
+                summary.skipped,
+                shard.map(|s| format!(" (shard {s})")).unwrap_or_default()
+            );
+            for (stage, why) in &summary.not_runnable {
+                println!("not run: stage {stage}: {why}");
+            }
+            for stage in &summary.waiting {
+                println!(
+                    "waiting: stage {stage} (cells of other shards or a failed upstream stage)"
+                );
+            }
+            if summary.failed.is_empty() {
+                Ok(())
+            } else {
+                let lines: Vec<String> = summary
+                    .failed
+                    .iter()
+                    .map(|(what, e)| format!("  {what}: {e}"))
+                    .collect();
+                Err(RunnerError::RunFailed(format!(
+                    "{} failed:\n{}",
+                    summary.failed.len(),
+                    lines.join("\n")
+                )))
+            }
+        }
+        Command::Verify { spec, artifacts } => {
+            let plan = load_plan(&spec)?;
+            let store = Store::new(&artifacts, &plan.experiment);
+            print!("{}", verify::verify(&plan, &store)?);
+            Ok(())
+        }
+    }
+}

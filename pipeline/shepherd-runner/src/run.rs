@@ -1,0 +1,425 @@
+//! `run`: cells in dependency order on a rayon pool of `--jobs` threads. A stage starts
+//! when every stage it depends on is complete; its inputs are chosen then, each of its
+//! cells is checked against the store (complete with the same config hash and inputs →
+//! skipped; changed, corrupt or incomplete → recomputed, saying why), and its pending
+//! cells are spawned. Results depend on the cell's config and seed only, never on the
+//! schedule.
+
+use crate::error::RunnerError;
+use crate::lock::{self, Access};
+use crate::manifest::{self, Manifest, ManifestInput, Provenance, Timings};
+use crate::plan::{CellPlan, Plan};
+use crate::progress::Reporter;
+use crate::select::{self, RuleChoice};
+use crate::shard::Shard;
+use crate::stage::{CellRun, EvalSet, GivenInputs};
+use crate::store::{CellState, Store};
+use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Mutex;
+use std::time::{SystemTime, UNIX_EPOCH};
+
+/// How to run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Worker threads.
+    pub jobs: usize,
+    /// Recompute complete cells too.
+    pub force: bool,
+    /// Only this shard's cells.
+    pub shard: Option<Shard>,
+}
+
+/// What a run did.
+#[derive(Debug, Default)]
+pub struct RunSummary {
+    /// Cells computed.
+    pub computed: usize,
+    /// Complete cells skipped.
+    pub skipped: usize,
+    /// Cells (or stages) that failed, with the error.
+    pub failed: Vec<(String, String)>,
+    /// Stages not run because their kind is planned (or an upstream stage's is), with why.
+    pub not_runnable: Vec<(String, String)>,
+    /// Stages left waiting: on other shards, or on a failed upstream stage.
+    pub waiting: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Status {
+    Waiting,
+    Running {
+        remaining: usize,
+        others: usize,
+        failed: bool,
+    },
+    OtherShards,
+    Complete,
+    Failed,
+}
+
+struct Shared<'a> {
+    plan: &'a Plan,
+    store: &'a Store,
+    opts: &'a RunOptions,
+    provenance: &'a Provenance,
+    reporter: &'a Reporter,
+    positions: HashMap<&'a str, usize>,
+    runnable: Vec<bool>,
+    state: Mutex<State>,
+}
+
+struct State {
+    status: Vec<Status>,
+    summary: RunSummary,
+}
+
+/// A cell to compute, with its inputs.
+struct Pending<'a> {
+    stage: usize,
+    cell: &'a CellPlan,
+    given: GivenInputs,
+    recorded: Vec<ManifestInput>,
+}
+
+/// Runs `plan` into `store`.
+pub fn run(
+    plan: &Plan,
+    store: &Store,
+    opts: &RunOptions,
+    provenance: &Provenance,
+) -> Result<RunSummary, RunnerError> {
+    std::fs::create_dir_all(&store.root)
+        .map_err(|e| RunnerError::io("create the artifacts directory", &store.root, e))?;
+    let _lock = lock::acquire(&store.root, Access::Run(opts.shard))?;
+
+    // A stage runs only if its kind exists and every stage it depends on runs.
+    let mut runnable: Vec<bool> = Vec::new();
+    let mut not_runnable = Vec::new();
+    for stage in &plan.stages {
+        let why = if let Some(issue) = stage.kind.planned_in_issue() {
+            Some(format!(
+                "kind {} is planned (issue {issue})",
+                stage.kind.name()
+            ))
+        } else {
+            stage
+                .depends_on
+                .iter()
+                .find(|d| {
+                    let i = plan.stages.iter().position(|s| &s.name == *d).unwrap();
+                    !runnable[i]
+                })
+                .map(|d| format!("upstream stage {d} cannot run"))
+        };
+        runnable.push(why.is_none());
+        if let Some(why) = why {
+            not_runnable.push((stage.name.clone(), why));
+        }
+    }
+    let positions: HashMap<&str, usize> = plan
+        .cells()
+        .enumerate()
+        .map(|(i, c)| (c.id.as_str(), i))
+        .collect();
+    let total = plan
+        .stages
+        .iter()
+        .zip(&runnable)
+        .filter(|(_, r)| **r)
+        .flat_map(|(s, _)| s.cells.iter())
+        .filter(|c| opts.shard.is_none_or(|s| s.owns(positions[c.id.as_str()])))
+        .map(|c| c.work.episodes)
+        .sum();
+    let reporter = Reporter::new(total);
+    let shared = Shared {
+        plan,
+        store,
+        opts,
+        provenance,
+        reporter: &reporter,
+        positions,
+        runnable,
+        state: Mutex::new(State {
+            status: vec![Status::Waiting; plan.stages.len()],
+            summary: RunSummary {
+                not_runnable,
+                ..RunSummary::default()
+            },
+        }),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs.max(1))
+        .build()
+        .map_err(|e| RunnerError::BadInput(format!("cannot start {} threads: {e}", opts.jobs)))?;
+    pool.scope(|s| start_ready(s, &shared));
+    reporter.finish();
+    remove_empty_dirs(&store.root.join(".partial"));
+
+    let mut state = shared
+        .state
+        .into_inner()
+        .expect("no thread panicked holding the lock");
+    for (stage, status) in plan.stages.iter().zip(&state.status) {
+        let runnable = !state
+            .summary
+            .not_runnable
+            .iter()
+            .any(|(n, _)| n == &stage.name);
+        if runnable && matches!(status, Status::Waiting | Status::OtherShards) {
+            state.summary.waiting.push(stage.name.clone());
+        }
+    }
+    Ok(state.summary)
+}
+
+/// Starts every waiting, runnable stage whose dependencies are all complete.
+fn start_ready<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>) {
+    let ready: Vec<usize> = {
+        let mut state = shared.state.lock().unwrap();
+        let plan = shared.plan;
+        let ready: Vec<usize> = (0..plan.stages.len())
+            .filter(|&i| {
+                shared.runnable[i]
+                    && state.status[i] == Status::Waiting
+                    && plan.stages[i].depends_on.iter().all(|d| {
+                        let j = plan.stages.iter().position(|s| &s.name == d).unwrap();
+                        state.status[j] == Status::Complete
+                    })
+            })
+            .collect();
+        for &i in &ready {
+            state.status[i] = Status::Running {
+                remaining: 0,
+                others: 0,
+                failed: false,
+            };
+        }
+        ready
+    };
+    for i in ready {
+        start_stage(scope, shared, i);
+    }
+}
+
+/// Chooses a stage's inputs, sorts its cells into skipped, pending and other shards',
+/// and spawns the pending ones.
+fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usize) {
+    let stage = &shared.plan.stages[index];
+    let fail = |what: String, e: anyhow::Error| {
+        let mut state = shared.state.lock().unwrap();
+        state.status[index] = Status::Failed;
+        state.summary.failed.push((what.clone(), format!("{e:#}")));
+        shared.reporter.note(&format!("FAILED {what}: {e:#}"));
+    };
+    let choices: Vec<RuleChoice<'_>> = match select::choose(shared.plan, stage, shared.store) {
+        Ok(c) => c,
+        Err(e) => return fail(format!("stage {}", stage.name), e),
+    };
+    let mut pending = Vec::new();
+    let mut others = 0;
+    let mut skipped = 0;
+    for cell in &stage.cells {
+        let mine = shared
+            .opts
+            .shard
+            .is_none_or(|s| s.owns(shared.positions[cell.id.as_str()]));
+        let (given, recorded) = match select::cell_inputs(shared.plan, shared.store, &choices, cell)
+        {
+            Ok(x) => x,
+            Err(e) => return fail(format!("stage {}", stage.name), e),
+        };
+        let reason = match shared.store.check(cell) {
+            CellState::Complete(m) if m.inputs == recorded => {
+                (mine && shared.opts.force).then(|| "--force".to_string())
+            }
+            CellState::Complete(_) => Some("its inputs changed".to_string()),
+            CellState::Missing => Some(String::new()),
+            CellState::Stale(why) | CellState::Corrupt(why) => Some(why),
+        };
+        match reason {
+            None => {
+                skipped += 1;
+                if mine {
+                    shared.reporter.skipped(cell.work.episodes);
+                }
+                shared
+                    .reporter
+                    .note(&format!("skip     {} (complete)", cell.id));
+            }
+            Some(_) if !mine => others += 1,
+            Some(why) => {
+                if !why.is_empty() {
+                    shared
+                        .reporter
+                        .note(&format!("recompute {}: {why}", cell.id));
+                }
+                pending.push(Pending {
+                    stage: index,
+                    cell,
+                    given,
+                    recorded,
+                });
+            }
+        }
+    }
+    let done = {
+        let mut state = shared.state.lock().unwrap();
+        state.summary.skipped += skipped;
+        state.status[index] = match (pending.len(), others) {
+            (0, 0) => Status::Complete,
+            (0, _) => Status::OtherShards,
+            (remaining, others) => Status::Running {
+                remaining,
+                others,
+                failed: false,
+            },
+        };
+        state.status[index] == Status::Complete
+    };
+    if done {
+        start_ready(scope, shared);
+    }
+    for p in pending {
+        scope.spawn(move |scope| finish_cell(scope, shared, p));
+    }
+}
+
+/// Computes a cell, records the outcome, and starts what became ready.
+fn finish_cell<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, p: Pending<'s>) {
+    let result = compute(shared, &p);
+    let stage_done = {
+        let mut state = shared.state.lock().unwrap();
+        if let Err(e) = &result {
+            state.summary.failed.push((p.cell.id.clone(), e.clone()));
+        } else {
+            state.summary.computed += 1;
+        }
+        let status = &mut state.status[p.stage];
+        if let Status::Running {
+            remaining,
+            others,
+            failed,
+        } = status
+        {
+            *remaining -= 1;
+            *failed |= result.is_err();
+            if *remaining == 0 {
+                *status = if *failed {
+                    Status::Failed
+                } else if *others > 0 {
+                    Status::OtherShards
+                } else {
+                    Status::Complete
+                };
+            }
+        }
+        *status == Status::Complete
+    };
+    if stage_done {
+        start_ready(scope, shared);
+    }
+}
+
+/// Computes one cell into the store; the error as text.
+fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
+    let cell = p.cell;
+    let stage = &shared.plan.stages[p.stage];
+    let partial = shared
+        .store
+        .begin(cell)
+        .map_err(|e| format!("cannot create the cell's directory: {e}"))?;
+    let eval_sets: Vec<EvalSet> = shared
+        .plan
+        .eval_sets
+        .iter()
+        .filter(|s| cell.work.eval_sets.contains(&s.name))
+        .cloned()
+        .collect();
+    let progress = shared.reporter.start_cell(&cell.id, cell.work.episodes);
+    let started_unix_s = SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64());
+    let run = CellRun {
+        id: &cell.id,
+        seed: cell.seed,
+        condition: cell.condition,
+        eval_sets: &eval_sets,
+        inputs: &p.given,
+        dir: &partial,
+        progress: &progress,
+    };
+    let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params, &run))) {
+        Ok(Ok(())) => Ok(()),
+        Ok(Err(e)) => Err(format!("{e:#}")),
+        Err(panic) => Err(format!(
+            "panicked: {}",
+            panic
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| panic.downcast_ref::<&str>().copied())
+                .unwrap_or("(no message)")
+        )),
+    };
+    let committed = outcome.and_then(|()| {
+        let wall_s = progress.elapsed().as_secs_f64();
+        let episodes = progress.episodes();
+        shared
+            .store
+            .commit(cell, &partial, |files| Manifest {
+                format: manifest::FORMAT,
+                experiment: shared.plan.experiment.clone(),
+                stage: cell.stage.clone(),
+                cell: cell.id.clone(),
+                kind: stage.kind.name().to_string(),
+                config_hash: cell.config_hash.clone(),
+                seed: cell.seed,
+                inputs: p.recorded.clone(),
+                outputs_digest: manifest::outputs_digest(&files),
+                files,
+                provenance: shared.provenance.clone(),
+                timings: Timings {
+                    started_unix_s,
+                    wall_s,
+                    episodes,
+                    episodes_per_s: if wall_s > 0.0 {
+                        episodes as f64 / wall_s
+                    } else {
+                        0.0
+                    },
+                },
+            })
+            .map_err(|e| format!("cannot store the cell: {e:#}"))
+    });
+    match committed {
+        Ok(m) => {
+            shared.reporter.finish_cell(
+                &progress,
+                &format!(
+                    "done     {}  {} episodes in {:.2} s ({:.1} episodes/s)",
+                    cell.id, m.timings.episodes, m.timings.wall_s, m.timings.episodes_per_s
+                ),
+            );
+            Ok(())
+        }
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&partial);
+            shared
+                .reporter
+                .finish_cell(&progress, &format!("FAILED   {}: {e}", cell.id));
+            Err(e)
+        }
+    }
+}
+
+/// Removes `dir` and its subdirectories where they are empty (what commits leave behind).
+fn remove_empty_dirs(dir: &std::path::Path) {
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for entry in entries.flatten() {
+            if entry.file_type().is_ok_and(|t| t.is_dir()) {
+                remove_empty_dirs(&entry.path());
+            }
+        }
+        let _ = std::fs::remove_dir(dir);
+    }
+}

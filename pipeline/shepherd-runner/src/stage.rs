@@ -1,0 +1,292 @@
+//! The stage-kind trait: what a kind of work (push training, evaluation, the Strömbom
+//! baseline, a report) provides to the runner, and what the runner hands a running cell.
+//!
+//! A kind is one module under `stages/` implementing [`StageKind`] plus one line in
+//! [`crate::stages::registry`]. The runner owns files, threads, seeds and progress; the
+//! kind computes its outputs from its parameters and the [`CellRun`] it is given.
+
+use crate::names::check_component;
+use crate::progress::CellProgress;
+use crate::spec::Condition;
+use crate::tables;
+use polars::prelude::DataFrame;
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use shepherd_sim::streams::derive_indexed;
+use shepherd_sim::ParamError;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A kind of stage.
+pub trait StageKind: Send + Sync + 'static {
+    /// The name written as `kind = "…"` in specs.
+    const NAME: &'static str;
+    /// Whether the kind's cells take a condition (`grid.conditions`, curriculum or not).
+    const TAKES_CONDITION: bool = false;
+    /// The names of the `[[stage.inputs]]` the kind reads; each is required.
+    const INPUTS: &'static [&'static str] = &[];
+    /// The `[stage.params]` table: `#[serde(deny_unknown_fields)]`, every default in the
+    /// type's `Default` (or a `#[serde(default = …)]`), serialising every field.
+    type Params: Serialize + DeserializeOwned + Send + Sync;
+
+    /// Checks values beyond their types (ranges, consistency) and says what a cell will do.
+    /// Errors name the field relative to `params` (e.g. `env.n_sheep`).
+    fn plan(params: &Self::Params, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError>;
+
+    /// Computes one cell's outputs, writing them through `cell`.
+    fn run(params: &Self::Params, cell: &CellRun<'_>) -> anyhow::Result<()>;
+}
+
+/// What a cell will do, known before it runs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct CellWork {
+    /// Work units (episodes) for progress and ETA.
+    pub episodes: u64,
+    /// The eval sets the cell uses (each must be declared under `[eval_sets]`); their
+    /// seeds become part of the cell's resolved config.
+    pub eval_sets: Vec<String>,
+}
+
+/// What a kind may look up while planning.
+pub struct PlanContext<'a> {
+    /// The experiment's eval sets.
+    pub eval_sets: &'a [EvalSet],
+}
+
+impl PlanContext<'_> {
+    /// The eval set `name`, or an error naming the field that referenced it.
+    pub fn eval_set(&self, field: &str, name: &str) -> Result<&EvalSet, ParamError> {
+        self.eval_sets
+            .iter()
+            .find(|s| s.name == name)
+            .ok_or_else(|| {
+                let known: Vec<&str> = self.eval_sets.iter().map(|s| s.name.as_str()).collect();
+                ParamError::new(
+                    field,
+                    format!("{name:?}"),
+                    format!("no such eval set; declared: [{}]", known.join(", ")),
+                )
+            })
+    }
+}
+
+/// A shared, seeded set of evaluation scenarios (SPEC §8).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EvalSet {
+    /// Its name under `[eval_sets]`.
+    pub name: String,
+    /// How many scenarios.
+    pub scenarios: u32,
+    /// The set's seed, derived from the experiment root and the set's name (written as a
+    /// string: TOML integers are signed 64-bit).
+    #[serde(with = "seed_string")]
+    pub seed: u64,
+}
+
+impl EvalSet {
+    /// The seed of every scenario, in order: the same for every cell that uses the set.
+    pub fn scenario_seeds(&self) -> Vec<u64> {
+        (0..u64::from(self.scenarios))
+            .map(|i| derive_indexed(self.seed, i))
+            .collect()
+    }
+}
+
+/// A complete upstream cell handed to a stage.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputCell {
+    /// Its id, e.g. `push-eval/curriculum/seed-03`.
+    pub id: String,
+    /// Its stage.
+    pub stage: String,
+    /// Its artifact directory.
+    pub dir: PathBuf,
+    /// Its condition, if its stage has one.
+    pub condition: Option<Condition>,
+    /// The value it was ranked by (`rank_by`), if any.
+    pub score: Option<f64>,
+    /// Its own inputs, in the order its manifest lists them (e.g. an evaluation cell's
+    /// trained policy).
+    pub inputs: Vec<InputCell>,
+}
+
+impl InputCell {
+    /// The path of one of its output files.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.dir.join(name)
+    }
+}
+
+/// The inputs given to a cell: per input rule, its name and the chosen cells.
+pub type GivenInputs = Vec<(String, Vec<InputCell>)>;
+
+/// What a running cell is given.
+pub struct CellRun<'a> {
+    /// Its id.
+    pub id: &'a str,
+    /// Its seed, derived from (experiment, stage, cell): the root of all its random streams.
+    pub seed: u64,
+    /// Its condition, if its stage takes one.
+    pub condition: Option<Condition>,
+    pub(crate) eval_sets: &'a [EvalSet],
+    pub(crate) inputs: &'a GivenInputs,
+    pub(crate) dir: &'a Path,
+    pub(crate) progress: &'a CellProgress,
+}
+
+impl CellRun<'_> {
+    /// An eval set the kind named in [`CellWork::eval_sets`].
+    pub fn eval_set(&self, name: &str) -> anyhow::Result<&EvalSet> {
+        self.eval_sets
+            .iter()
+            .find(|s| s.name == name)
+            .ok_or_else(|| anyhow::anyhow!("cell {} did not declare eval set {name:?}", self.id))
+    }
+
+    /// The cells selected for input `name`, best first when ranked.
+    pub fn inputs(&self, name: &str) -> &[InputCell] {
+        self.inputs
+            .iter()
+            .find(|(n, _)| n == name)
+            .map_or(&[], |(_, cells)| cells.as_slice())
+    }
+
+    /// Reports `episodes` more work units done.
+    pub fn advance(&self, episodes: u64) {
+        self.progress.advance(episodes);
+    }
+
+    /// Writes `df` as the Parquet table `<name>.parquet` of this cell.
+    pub fn write_table(&self, name: &str, df: &mut DataFrame) -> anyhow::Result<()> {
+        let file = format!("{name}.parquet");
+        self.write_with(&file, |w| tables::write_parquet(w, df))
+    }
+
+    /// Writes any other output file (a policy, a recording) through `write`: to a temporary
+    /// name first, renamed when complete.
+    pub fn write_with(
+        &self,
+        file: &str,
+        write: impl FnOnce(&mut std::fs::File) -> anyhow::Result<()>,
+    ) -> anyhow::Result<()> {
+        check_component(file).map_err(anyhow::Error::msg)?;
+        anyhow::ensure!(
+            file != "manifest.json" && file != "config.toml" && !file.ends_with(".tmp"),
+            "{file:?} is reserved by the runner"
+        );
+        let target = self.dir.join(file);
+        let tmp = self.dir.join(format!("{file}.tmp"));
+        let mut out = std::fs::File::create(&tmp)?;
+        write(&mut out)?;
+        out.flush()?;
+        out.sync_all()?;
+        std::fs::rename(&tmp, &target)?;
+        Ok(())
+    }
+}
+
+/// The object-safe face of a [`StageKind`], as the registry holds it.
+pub trait DynStageKind: Send + Sync {
+    /// [`StageKind::NAME`].
+    fn name(&self) -> &'static str;
+    /// [`StageKind::TAKES_CONDITION`].
+    fn takes_condition(&self) -> bool;
+    /// [`StageKind::INPUTS`].
+    fn inputs(&self) -> &'static [&'static str];
+    /// The issue that will implement a planned kind; `None` for a kind that runs.
+    fn planned_in_issue(&self) -> Option<u32> {
+        None
+    }
+    /// Deserialises and checks `params`, returning them resolved (every field written) and
+    /// the cell's work.
+    fn resolve(
+        &self,
+        params: toml::Table,
+        ctx: &PlanContext<'_>,
+    ) -> Result<(toml::Table, CellWork), ParamFailure>;
+    /// Runs a cell from its resolved params.
+    fn run(&self, params: &toml::Table, cell: &CellRun<'_>) -> anyhow::Result<()>;
+}
+
+/// Why a stage's params were refused: the field (relative to `params`) and the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamFailure {
+    /// Dotted field path relative to `params`, `""` for the table itself.
+    pub field: Vec<crate::source::Segment>,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// Adapts a [`StageKind`] to [`DynStageKind`].
+pub struct Registered<K>(std::marker::PhantomData<K>);
+
+impl<K> Registered<K> {
+    /// The registry entry of `K`.
+    pub const fn new() -> Self {
+        Registered(std::marker::PhantomData)
+    }
+}
+
+impl<K> Default for Registered<K> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<K: StageKind> DynStageKind for Registered<K> {
+    fn name(&self) -> &'static str {
+        K::NAME
+    }
+
+    fn takes_condition(&self) -> bool {
+        K::TAKES_CONDITION
+    }
+
+    fn inputs(&self) -> &'static [&'static str] {
+        K::INPUTS
+    }
+
+    fn resolve(
+        &self,
+        params: toml::Table,
+        ctx: &PlanContext<'_>,
+    ) -> Result<(toml::Table, CellWork), ParamFailure> {
+        let typed: K::Params = serde_path_to_error::deserialize(toml::Value::Table(params))
+            .map_err(|e| ParamFailure {
+                field: crate::source::KeyPath::root().extend_serde(e.path()).0,
+                message: e.inner().message().to_string(),
+            })?;
+        let work = K::plan(&typed, ctx).map_err(|e| ParamFailure {
+            field: crate::source::KeyPath::root().dotted(&e.parameter).0,
+            message: format!("{} (value {})", e.rule, e.value),
+        })?;
+        let resolved = toml::Table::try_from(&typed).map_err(|e| ParamFailure {
+            field: Vec::new(),
+            message: format!("cannot write the resolved params: {e}"),
+        })?;
+        Ok((resolved, work))
+    }
+
+    fn run(&self, params: &toml::Table, cell: &CellRun<'_>) -> anyhow::Result<()> {
+        let typed: K::Params = toml::Value::Table(params.clone()).try_into()?;
+        K::run(&typed, cell)
+    }
+}
+
+/// Seeds as decimal strings in TOML (its integers are signed 64-bit).
+pub mod seed_string {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes a seed as a string.
+    pub fn serialize<S: Serializer>(seed: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&seed.to_string())
+    }
+
+    /// Reads a seed from a string.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}

@@ -1,0 +1,33 @@
+//! The registry of stage kinds. Adding a kind: write `stages/<kind>.rs` implementing
+//! [`crate::stage::StageKind`], declare it below, and add its one line to [`registry`]
+//! (replacing its `Planned` line if it has one).
+
+pub mod planned;
+pub mod strombom_eval;
+
+use crate::stage::{DynStageKind, Registered};
+use planned::Planned;
+
+/// Every stage kind the runner knows, by name.
+pub fn registry() -> &'static [&'static dyn DynStageKind] {
+    static KINDS: &[&dyn DynStageKind] = &[
+        &Registered::<strombom_eval::StrombomEval>::new(),
+        &Planned::new("push-train", 4),
+        &Planned::new("push-eval", 4),
+        &Planned::new("mode-train", 5),
+        &Planned::new("mode-eval", 5),
+        &Planned::new("record", 6),
+        &Planned::new("report", 7),
+    ];
+    KINDS
+}
+
+/// The kind called `name`.
+pub fn find(name: &str) -> Option<&'static dyn DynStageKind> {
+    registry().iter().copied().find(|k| k.name() == name)
+}
+
+/// The names of all kinds, for error messages.
+pub fn names() -> Vec<&'static str> {
+    registry().iter().map(|k| k.name()).collect()
+}

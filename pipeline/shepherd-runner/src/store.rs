@@ -1,0 +1,187 @@
+//! The artifact store: `<artifacts>/<experiment>/<stage>/<cell>/` holds a cell's resolved
+//! `config.toml`, its outputs and its `manifest.json`. A cell is computed in
+//! `<experiment>/.partial/<stage>/<cell>/`, every file written to a temporary name and
+//! renamed, the manifest last, and the directory renamed into place: a crash at any
+//! moment leaves either the old complete cell, nothing, or a partial directory that the
+//! next run removes.
+
+use crate::hash::sha256_file;
+use crate::manifest::{self, FileEntry, Manifest};
+use crate::plan::CellPlan;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The resolved config's file name.
+pub const CONFIG: &str = "config.toml";
+
+/// One experiment's directory.
+#[derive(Debug, Clone)]
+pub struct Store {
+    /// `<artifacts>/<experiment>`.
+    pub root: PathBuf,
+}
+
+/// What is on disk for a cell.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CellState {
+    /// Complete and verified.
+    Complete(Box<Manifest>),
+    /// Nothing there.
+    Missing,
+    /// Complete, but for another configuration.
+    Stale(String),
+    /// Incomplete, unreadable or failing its checksums.
+    Corrupt(String),
+}
+
+impl Store {
+    /// The store of `experiment` under `artifacts`.
+    pub fn new(artifacts: &Path, experiment: &str) -> Self {
+        Store {
+            root: artifacts.join(experiment),
+        }
+    }
+
+    /// A cell's directory.
+    pub fn cell_dir(&self, cell: &CellPlan) -> PathBuf {
+        self.root.join(&cell.stage).join(&cell.rel)
+    }
+
+    /// The directory a cell is computed in.
+    pub fn partial_dir(&self, cell: &CellPlan) -> PathBuf {
+        self.root.join(".partial").join(&cell.stage).join(&cell.rel)
+    }
+
+    /// Reads and verifies what is on disk for `cell`.
+    pub fn check(&self, cell: &CellPlan) -> CellState {
+        check_dir(&self.cell_dir(cell), &cell.config_hash)
+    }
+
+    /// Reads a complete cell's manifest.
+    pub fn manifest(&self, cell: &CellPlan) -> anyhow::Result<Manifest> {
+        read_manifest(&self.cell_dir(cell))
+    }
+
+    /// A fresh, empty partial directory for `cell` (removing any left by a crash).
+    pub fn begin(&self, cell: &CellPlan) -> std::io::Result<PathBuf> {
+        let dir = self.partial_dir(cell);
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir)?;
+        }
+        std::fs::create_dir_all(&dir)?;
+        write_atomic(&dir, CONFIG, cell.config_text.as_bytes())?;
+        Ok(dir)
+    }
+
+    /// Checksums the partial directory's files, writes the manifest built by `manifest`
+    /// from them, and moves the directory into place.
+    pub fn commit(
+        &self,
+        cell: &CellPlan,
+        partial: &Path,
+        manifest: impl FnOnce(BTreeMap<String, FileEntry>) -> Manifest,
+    ) -> anyhow::Result<Manifest> {
+        let files = checksum_files(partial)?;
+        let manifest = manifest(files);
+        let json = serde_json::to_vec_pretty(&manifest)?;
+        write_atomic(partial, manifest::FILE, &json)?;
+        let target = self.cell_dir(cell);
+        if target.exists() {
+            std::fs::remove_dir_all(&target)?;
+        }
+        std::fs::create_dir_all(target.parent().expect("a cell has a stage directory"))?;
+        std::fs::rename(partial, &target)?;
+        Ok(manifest)
+    }
+}
+
+/// Writes `name` in `dir` through a temporary file and a rename.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = dir.join(format!("{name}.tmp"));
+    let mut file = std::fs::File::create(&tmp)?;
+    file.write_all(bytes)?;
+    file.sync_all()?;
+    std::fs::rename(tmp, dir.join(name))
+}
+
+/// Size and SHA-256 of every file in `dir` except the manifest; a subdirectory or a
+/// leftover temporary file is an error.
+fn checksum_files(dir: &Path) -> anyhow::Result<BTreeMap<String, FileEntry>> {
+    let mut files = BTreeMap::new();
+    for entry in std::fs::read_dir(dir)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name == manifest::FILE {
+            continue;
+        }
+        anyhow::ensure!(
+            entry.file_type()?.is_file() && !name.ends_with(".tmp"),
+            "unexpected entry {name:?} in {}",
+            dir.display()
+        );
+        let (sha256, bytes) = sha256_file(&entry.path())?;
+        files.insert(name, FileEntry { bytes, sha256 });
+    }
+    Ok(files)
+}
+
+/// Reads a cell directory's manifest.
+pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
+    let path = dir.join(manifest::FILE);
+    let bytes = std::fs::read(&path)?;
+    let m: Manifest = serde_json::from_slice(&bytes)
+        .map_err(|e| anyhow::anyhow!("{} is unreadable: {e}", path.display()))?;
+    anyhow::ensure!(
+        m.format == manifest::FORMAT,
+        "{} has format {}, this runner reads {}",
+        path.display(),
+        m.format,
+        manifest::FORMAT
+    );
+    Ok(m)
+}
+
+/// Verifies a cell directory against the config hash it should have.
+pub fn check_dir(dir: &Path, config_hash: &str) -> CellState {
+    if !dir.exists() {
+        return CellState::Missing;
+    }
+    if !dir.join(manifest::FILE).exists() {
+        return CellState::Corrupt("incomplete: no manifest.json".into());
+    }
+    let m = match read_manifest(dir) {
+        Ok(m) => m,
+        Err(e) => return CellState::Corrupt(e.to_string()),
+    };
+    let found = match checksum_files(dir) {
+        Ok(f) => f,
+        Err(e) => return CellState::Corrupt(e.to_string()),
+    };
+    for (name, want) in &m.files {
+        match found.get(name) {
+            None => return CellState::Corrupt(format!("{name} is missing")),
+            Some(got) if got != want => {
+                return CellState::Corrupt(format!(
+                    "{name} fails its checksum: manifest says {} bytes, sha256 {}; found {} bytes, sha256 {}",
+                    want.bytes, want.sha256, got.bytes, got.sha256
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    if let Some(extra) = found.keys().find(|n| !m.files.contains_key(*n)) {
+        return CellState::Corrupt(format!("{extra} is not in the manifest"));
+    }
+    if m.files.get(CONFIG).map(|f| f.sha256.as_str()) != Some(m.config_hash.as_str()) {
+        return CellState::Corrupt("config.toml does not match the manifest's config hash".into());
+    }
+    if m.config_hash != config_hash {
+        return CellState::Stale(format!(
+            "config changed (hash {} → {})",
+            &m.config_hash[..12.min(m.config_hash.len())],
+            &config_hash[..12]
+        ));
+    }
+    CellState::Complete(Box::new(m))
+}

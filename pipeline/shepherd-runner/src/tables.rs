@@ -1,0 +1,56 @@
+//! Parquet tables through polars: written deterministically (one thread, fixed
+//! compression, no timestamps), so equal data gives equal bytes; read back for ranking.
+
+use polars::prelude::*;
+use std::path::Path;
+
+/// Writes `df` as Parquet to `out`.
+pub fn write_parquet(out: &mut std::fs::File, df: &mut DataFrame) -> anyhow::Result<()> {
+    ParquetWriter::new(out)
+        .with_compression(ParquetCompression::Zstd(None))
+        .set_parallel(false)
+        .finish(df)?;
+    Ok(())
+}
+
+/// Reads a Parquet file.
+pub fn read_parquet(path: &Path) -> anyhow::Result<DataFrame> {
+    let file = std::fs::File::open(path)
+        .map_err(|e| anyhow::anyhow!("cannot open {}: {e}", path.display()))?;
+    ParquetReader::new(file)
+        .finish()
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))
+}
+
+/// The mean of a numeric or boolean column (booleans as 0/1); NaN for an empty table.
+pub fn column_mean(path: &Path, column: &str) -> anyhow::Result<f64> {
+    let df = read_parquet(path)?;
+    let col = df
+        .column(column)
+        .map_err(|_| anyhow::anyhow!("{} has no column {column:?}", path.display()))?;
+    let values = col.cast(&DataType::Float64)?;
+    Ok(values.f64()?.mean().unwrap_or(f64::NAN))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn same_frame_same_bytes_and_means_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let write = |name: &str| {
+            let mut df =
+                df!("success" => [true, false, true, true], "steps" => [10u32, 20, 30, 40])
+                    .unwrap();
+            let path = dir.path().join(name);
+            write_parquet(&mut std::fs::File::create(&path).unwrap(), &mut df).unwrap();
+            std::fs::read(path).unwrap()
+        };
+        assert_eq!(write("a.parquet"), write("b.parquet"));
+        let p = dir.path().join("a.parquet");
+        assert_eq!(column_mean(&p, "success").unwrap(), 0.75);
+        assert_eq!(column_mean(&p, "steps").unwrap(), 25.0);
+        assert!(column_mean(&p, "nope").is_err());
+    }
+}

@@ -1,0 +1,67 @@
+//! `verify`: checks every cell of an experiment against the store — manifest present,
+//! every checksum, the config hash, the recorded inputs — and reports every mismatch.
+
+use crate::error::RunnerError;
+use crate::lock::{self, Access};
+use crate::plan::Plan;
+use crate::store::{CellState, Store};
+
+/// Verifies the plan's cells; `Ok` with the report when everything that can run is
+/// complete and verified.
+pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
+    if !store.root.is_dir() {
+        return Err(RunnerError::VerifyFailed(format!(
+            "nothing to verify: {} does not exist",
+            store.root.display()
+        )));
+    }
+    let _lock = lock::acquire(&store.root, Access::Read)?;
+    let mut report = String::new();
+    let (mut ok, mut bad, mut missing, mut planned) = (0, 0, 0, 0);
+    for stage in &plan.stages {
+        for cell in &stage.cells {
+            let line = match store.check(cell) {
+                CellState::Complete(m) => {
+                    let stale_input = m.inputs.iter().flat_map(|i| &i.cells).find(|r| {
+                        plan.cells()
+                            .find(|c| c.id == r.cell)
+                            .and_then(|c| store.manifest(c).ok())
+                            .is_none_or(|u| u.outputs_digest != r.outputs_digest)
+                    });
+                    match stale_input {
+                        Some(r) => {
+                            bad += 1;
+                            format!("MISMATCH {}: input {} changed since", cell.id, r.cell)
+                        }
+                        None => {
+                            ok += 1;
+                            format!("ok       {}", cell.id)
+                        }
+                    }
+                }
+                CellState::Missing if stage.kind.planned_in_issue().is_some() => {
+                    planned += 1;
+                    format!("planned  {} (kind {})", cell.id, stage.kind.name())
+                }
+                CellState::Missing => {
+                    missing += 1;
+                    format!("missing  {}", cell.id)
+                }
+                CellState::Stale(why) | CellState::Corrupt(why) => {
+                    bad += 1;
+                    format!("MISMATCH {}: {why}", cell.id)
+                }
+            };
+            report.push_str(&line);
+            report.push('\n');
+        }
+    }
+    report.push_str(&format!(
+        "{ok} verified, {bad} mismatched, {missing} missing, {planned} of planned kinds\n"
+    ));
+    if bad > 0 || missing > 0 {
+        Err(RunnerError::VerifyFailed(report))
+    } else {
+        Ok(report)
+    }
+}

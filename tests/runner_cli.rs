@@ -1,0 +1,1 @@
+//! Integration tests of the `shepherd` binary on small experiment specs.
