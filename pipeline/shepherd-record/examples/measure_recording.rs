@@ -1,0 +1,121 @@
+//! Measures what recording costs: the Strömbom dog on the main-env evaluation scenarios of
+//! seeds 0..SCENARIOS, unrecorded, and with the first K recorded and written as
+//! `trajectories.mcap` and `trajectories.rrd` (as the runner does per cell). Both are run
+//! REPEATS times, alternating, and the fastest of each is compared (the machine is shared).
+//! Also writes the first scenario alone, for the size of one main-env scenario's files.
+//!
+//! ```sh
+//! cargo run --release -p shepherd-record --example measure_recording -- [SCENARIOS] [K] [REPEATS] [OUT_DIR]
+//! ```
+
+use shepherd_record::{
+    record_strombom_episode, write_cell_recordings, RecordingFiles, Trajectory, TrajectoryMeta,
+};
+use shepherd_sim::evaluate::{run_episode, scenario_for_seed, EpisodeOutcome};
+use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams, HerdingPreset, HerdingScenario};
+use shepherd_sim::params::SheepParams;
+use shepherd_sim::strombom::StrombomDog;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One evaluation stage: every scenario in order, the first `k` recorded and written to `out`.
+fn evaluate(
+    env: &mut HerdingEnv,
+    scenarios: &[(u64, HerdingScenario)],
+    k: usize,
+    out: &Path,
+) -> Result<(Vec<EpisodeOutcome>, Vec<Trajectory>), Box<dyn std::error::Error>> {
+    let mut outcomes = Vec::with_capacity(scenarios.len());
+    let mut trajectories = Vec::with_capacity(k);
+    for (i, (seed, scenario)) in scenarios.iter().enumerate() {
+        let mut dog = StrombomDog::default();
+        if i < k {
+            let meta = TrajectoryMeta {
+                cell_id: "measure/main".into(),
+                config_hash: String::new(),
+                scenario_index: i as u32,
+                scenario_seed: *seed,
+                policy: "strombom".into(),
+            };
+            let (outcome, t) = record_strombom_episode(env, &mut dog, scenario, "main", meta);
+            outcomes.push(outcome);
+            trajectories.push(t);
+        } else {
+            outcomes.push(run_episode(env, &mut dog, scenario));
+        }
+    }
+    if k > 0 {
+        write_cell_recordings(out, &trajectories)?;
+    }
+    Ok((outcomes, trajectories))
+}
+
+fn size(p: &Path) -> u64 {
+    std::fs::metadata(p).map_or(0, |m| m.len())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let n: u64 = args.next().map_or(Ok(100), |s| s.parse())?;
+    let k: usize = args.next().map_or(Ok(3), |s| s.parse())?;
+    let repeats: usize = args.next().map_or(Ok(3), |s| s.parse())?;
+    let out = args.next().map_or_else(
+        || std::env::temp_dir().join("shepherd-record-measure"),
+        PathBuf::from,
+    );
+    std::fs::create_dir_all(out.join("single"))?;
+
+    let params = HerdingEnvParams::preset(HerdingPreset::Main);
+    let scenarios: Vec<(u64, HerdingScenario)> =
+        (0..n).map(|s| (s, scenario_for_seed(&params, s))).collect();
+    let mut env = HerdingEnv::new(params, SheepParams::default(), &scenarios[0].1)?;
+
+    let (mut plain_best, mut recorded_best) = (f64::INFINITY, f64::INFINITY);
+    let mut runs = None;
+    for _ in 0..repeats {
+        let start = Instant::now();
+        let (plain, _) = evaluate(&mut env, &scenarios, 0, &out)?;
+        plain_best = plain_best.min(start.elapsed().as_secs_f64());
+        let start = Instant::now();
+        let (recorded, trajectories) = evaluate(&mut env, &scenarios, k, &out)?;
+        recorded_best = recorded_best.min(start.elapsed().as_secs_f64());
+        assert_eq!(plain, recorded, "recording must not change an outcome");
+        runs = Some((plain, trajectories));
+    }
+    let (outcomes, trajectories) = runs.expect("at least one repeat");
+
+    let start = Instant::now();
+    let files = RecordingFiles {
+        mcap: out.join(shepherd_record::MCAP_FILE),
+        rrd: out.join(shepherd_record::RRD_FILE),
+    };
+    let single = write_cell_recordings(&out.join("single"), &trajectories[..1])?;
+    let single_write = start.elapsed().as_secs_f64();
+
+    let frames: usize = trajectories.iter().map(|t| t.frames.len()).sum();
+    let successes = outcomes.iter().filter(|o| o.success).count();
+    let steps: u64 = outcomes.iter().map(|o| u64::from(o.steps)).sum();
+    println!("main env, {n} scenarios ({successes} Strömbom successes, {steps} steps), first {k} recorded ({frames} frames); best of {repeats}");
+    println!("evaluation without recording: {plain_best:.3} s");
+    println!("evaluation with recording:    {recorded_best:.3} s");
+    println!(
+        "overhead: {:+.1}%",
+        100.0 * (recorded_best - plain_best) / plain_best
+    );
+    println!(
+        "K={k} files: {} {} bytes, {} {} bytes",
+        files.mcap.display(),
+        size(&files.mcap),
+        files.rrd.display(),
+        size(&files.rrd)
+    );
+    println!(
+        "one scenario (seed {}, {} steps, success {}): .mcap {} bytes, .rrd {} bytes (written in {single_write:.3} s)",
+        trajectories[0].meta.scenario_seed,
+        outcomes[0].steps,
+        outcomes[0].success,
+        size(&single.mcap),
+        size(&single.rrd)
+    );
+    Ok(())
+}

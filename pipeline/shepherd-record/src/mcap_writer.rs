@@ -1,0 +1,527 @@
+//! The MCAP recording (`trajectories.mcap`): JSON messages with `jsonschema` schemas on five
+//! topics, zstd-compressed chunks with message, chunk and metadata indexes (so readers seek),
+//! and metadata records naming the cell, its config hash and each scenario's seed.
+//!
+//! | topic | schema | one message per |
+//! |---|---|---|
+//! | `/world` | `shepherd.World` | scenario (at its step 0): L, goal centre, R_G, env |
+//! | `/sheep` | `shepherd.Sheep` | frame: positions and cluster labels |
+//! | `/dog` | `shepherd.Dog` | frame: position and action |
+//! | `/option` | `shepherd.Option` | frame with an active option: mode, P_a, P_b, τ |
+//! | `/metrics` | `shepherd.Metrics` | frame: reward, return so far, sheep in the goal |
+//!
+//! **Clock.** Log and publish times are simulation time, not wall time: one low-level step is
+//! [`STEP_NANOS`] = 100 ms, so a player at 1× shows 10 steps per second. Scenarios are laid end
+//! to end in index order: scenario k's step s is at `(offset_k + s) · 100 ms`, where scenario 0
+//! starts at 0 and each next one starts one step after the previous one's last frame. Every
+//! `shepherd.scenario` metadata record gives its scenario's start and end time.
+
+use crate::atomic::write_atomically;
+use crate::error::RecordError;
+use crate::trajectory::{Frame, Trajectory};
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Compression, WriteOptions, Writer};
+use serde::ser::{SerializeSeq, Serializer};
+use serde::Serialize;
+use shepherd_sim::Vec2;
+use std::collections::BTreeMap;
+use std::io::Cursor;
+use std::path::Path;
+
+/// Simulation time of one low-level step, in nanoseconds.
+pub const STEP_NANOS: u64 = 100_000_000;
+
+/// Target uncompressed chunk size: about 60 main-env steps per chunk, so a reader seeking to
+/// a time decompresses little more than it needs.
+pub const CHUNK_BYTES: u64 = 256 * 1024;
+
+/// The topics, in the order their channels are added, with their schema names and files.
+pub const TOPICS: [(&str, &str, &str); 5] = [
+    (
+        "/world",
+        "shepherd.World",
+        include_str!("schemas/world.json"),
+    ),
+    (
+        "/sheep",
+        "shepherd.Sheep",
+        include_str!("schemas/sheep.json"),
+    ),
+    ("/dog", "shepherd.Dog", include_str!("schemas/dog.json")),
+    (
+        "/option",
+        "shepherd.Option",
+        include_str!("schemas/option.json"),
+    ),
+    (
+        "/metrics",
+        "shepherd.Metrics",
+        include_str!("schemas/metrics.json"),
+    ),
+];
+
+/// Name of the metadata record describing the whole file.
+pub const RECORDING_METADATA: &str = "shepherd.recording";
+/// Name of the metadata record of each scenario (one per trajectory, in order).
+pub const SCENARIO_METADATA: &str = "shepherd.scenario";
+
+/// The first step of each scenario on the file's clock (see the module docs).
+pub fn scenario_offsets(trajectories: &[Trajectory]) -> Vec<u64> {
+    let mut next = 0u64;
+    trajectories
+        .iter()
+        .map(|t| {
+            let start = next;
+            next += u64::from(t.last_step()) + 1;
+            start
+        })
+        .collect()
+}
+
+/// Encodes `trajectories` as one MCAP file in memory.
+pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
+    let options = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        // The runner already runs cells in parallel; no compression threads of our own.
+        .compression_threads(0)
+        .chunk_size(Some(CHUNK_BYTES))
+        .library(concat!("shepherd-record ", env!("CARGO_PKG_VERSION")))
+        .profile("");
+    let mut writer = options.create(Cursor::new(Vec::new()))?;
+
+    let offsets = scenario_offsets(trajectories);
+    write_metadata(&mut writer, trajectories, &offsets)?;
+
+    let no_metadata = BTreeMap::new();
+    let mut channels = [0u16; TOPICS.len()];
+    for (channel, (topic, schema, json_schema)) in channels.iter_mut().zip(TOPICS) {
+        let schema_id = writer.add_schema(schema, "jsonschema", json_schema.as_bytes())?;
+        *channel = writer.add_channel(schema_id, topic, "json", &no_metadata)?;
+    }
+    // Indices into `TOPICS`.
+    let (world, sheep, dog, option, metrics) = (0, 1, 2, 3, 4);
+
+    let mut sequences = [0u32; TOPICS.len()];
+    let mut buffer = Vec::with_capacity(4096);
+    let mut publish = |writer: &mut Writer<Cursor<Vec<u8>>>,
+                       topic: usize,
+                       time: u64,
+                       message: &dyn erased::Json|
+     -> Result<(), RecordError> {
+        buffer.clear();
+        message.write_json(&mut buffer)?;
+        sequences[topic] += 1;
+        let header = MessageHeader {
+            channel_id: channels[topic],
+            sequence: sequences[topic],
+            log_time: time,
+            publish_time: time,
+        };
+        writer.write_to_known_channel(&header, &buffer)?;
+        Ok(())
+    };
+
+    for ((index, trajectory), &offset) in trajectories.iter().enumerate().zip(&offsets) {
+        let scenario = index as u32;
+        let w = &trajectory.world;
+        let mut episode_return = 0.0;
+        for (i, frame) in trajectory.frames.iter().enumerate() {
+            let time = (offset + u64::from(frame.step)) * STEP_NANOS;
+            let step = frame.step;
+            if i == 0 {
+                let msg = WorldMsg {
+                    scenario,
+                    env: &w.env,
+                    side: w.side,
+                    goal_centre: w.goal.centre.into(),
+                    goal_radius: w.goal.radius,
+                    n_sheep: w.n_sheep,
+                    v_dog: w.v_dog,
+                };
+                publish(&mut writer, world, time, &msg)?;
+            }
+            let msg = SheepMsg {
+                scenario,
+                step,
+                sheep: SheepList(frame),
+            };
+            publish(&mut writer, sheep, time, &msg)?;
+            let msg = DogMsg {
+                scenario,
+                step,
+                position: frame.dog.into(),
+                action: frame.action.into(),
+            };
+            publish(&mut writer, dog, time, &msg)?;
+            if let Some(o) = frame.option {
+                let msg = OptionMsg {
+                    scenario,
+                    step,
+                    mode: o.mode.name(),
+                    p_a: o.p_a.into(),
+                    p_b: o.p_b.into(),
+                    tau: o.tau,
+                };
+                publish(&mut writer, option, time, &msg)?;
+            }
+            episode_return += frame.reward;
+            let msg = MetricsMsg {
+                scenario,
+                step,
+                reward: frame.reward,
+                episode_return,
+                sheep_in_goal: frame.sheep_in_goal,
+                n_sheep: w.n_sheep,
+            };
+            publish(&mut writer, metrics, time, &msg)?;
+        }
+    }
+    writer.finish()?;
+    Ok(writer.into_inner().into_inner())
+}
+
+/// Encodes `trajectories` and writes them to `path` atomically.
+pub fn write_mcap(path: &Path, trajectories: &[Trajectory]) -> Result<(), RecordError> {
+    write_atomically(path, &encode_mcap(trajectories)?)
+}
+
+fn write_metadata(
+    writer: &mut Writer<Cursor<Vec<u8>>>,
+    trajectories: &[Trajectory],
+    offsets: &[u64],
+) -> Result<(), RecordError> {
+    let first = trajectories.first().map(|t| &t.meta);
+    let recording = BTreeMap::from([
+        (
+            "cell_id".to_owned(),
+            first.map_or(String::new(), |m| m.cell_id.clone()),
+        ),
+        (
+            "config_hash".to_owned(),
+            first.map_or(String::new(), |m| m.config_hash.clone()),
+        ),
+        ("scenarios".to_owned(), trajectories.len().to_string()),
+        ("step_nanos".to_owned(), STEP_NANOS.to_string()),
+    ]);
+    writer.write_metadata(&Metadata {
+        name: RECORDING_METADATA.to_owned(),
+        metadata: recording,
+    })?;
+    for ((index, t), &offset) in trajectories.iter().enumerate().zip(offsets) {
+        let first_step = t.frames.first().map_or(0, |f| f.step);
+        let entries = BTreeMap::from([
+            ("cell_id".to_owned(), t.meta.cell_id.clone()),
+            ("config_hash".to_owned(), t.meta.config_hash.clone()),
+            ("scenario".to_owned(), index.to_string()),
+            (
+                "scenario_index".to_owned(),
+                t.meta.scenario_index.to_string(),
+            ),
+            ("scenario_seed".to_owned(), t.meta.scenario_seed.to_string()),
+            ("policy".to_owned(), t.meta.policy.clone()),
+            ("env".to_owned(), t.world.env.clone()),
+            ("frames".to_owned(), t.frames.len().to_string()),
+            (
+                "start_time_ns".to_owned(),
+                ((offset + u64::from(first_step)) * STEP_NANOS).to_string(),
+            ),
+            (
+                "end_time_ns".to_owned(),
+                ((offset + u64::from(t.last_step())) * STEP_NANOS).to_string(),
+            ),
+        ]);
+        writer.write_metadata(&Metadata {
+            name: SCENARIO_METADATA.to_owned(),
+            metadata: entries,
+        })?;
+    }
+    Ok(())
+}
+
+/// A point as the schemas spell it: `{"x": …, "y": …}`.
+#[derive(Serialize)]
+struct Point {
+    x: f64,
+    y: f64,
+}
+
+impl From<Vec2> for Point {
+    fn from(p: Vec2) -> Self {
+        Point { x: p.x, y: p.y }
+    }
+}
+
+#[derive(Serialize)]
+struct WorldMsg<'a> {
+    scenario: u32,
+    env: &'a str,
+    side: f64,
+    goal_centre: Point,
+    goal_radius: f64,
+    n_sheep: usize,
+    v_dog: f64,
+}
+
+#[derive(Serialize)]
+struct SheepMsg<'a> {
+    scenario: u32,
+    step: u32,
+    sheep: SheepList<'a>,
+}
+
+/// The frame's sheep as `[{"x", "y", "cluster"}, …]`, serialised without copying.
+struct SheepList<'a>(&'a Frame);
+
+impl Serialize for SheepList<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        #[derive(Serialize)]
+        struct One {
+            x: f64,
+            y: f64,
+            cluster: u32,
+        }
+        let mut seq = s.serialize_seq(Some(self.0.sheep.len()))?;
+        for (p, &cluster) in self.0.sheep.iter().zip(&self.0.clusters) {
+            seq.serialize_element(&One {
+                x: p.x,
+                y: p.y,
+                cluster,
+            })?;
+        }
+        seq.end()
+    }
+}
+
+#[derive(Serialize)]
+struct DogMsg {
+    scenario: u32,
+    step: u32,
+    position: Point,
+    action: Point,
+}
+
+#[derive(Serialize)]
+struct OptionMsg {
+    scenario: u32,
+    step: u32,
+    mode: &'static str,
+    p_a: Point,
+    p_b: Point,
+    tau: u32,
+}
+
+#[derive(Serialize)]
+struct MetricsMsg {
+    scenario: u32,
+    step: u32,
+    reward: f64,
+    #[serde(rename = "return")]
+    episode_return: f64,
+    sheep_in_goal: u32,
+    n_sheep: usize,
+}
+
+/// Object-safe JSON encoding, so one `publish` closure takes every message type.
+mod erased {
+    pub trait Json {
+        fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
+    }
+
+    impl<T: serde::Serialize> Json for T {
+        fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
+            serde_json::to_writer(out, self)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_episodes::{small_env, strombom_trajectories};
+    use mcap::{MessageStream, Summary};
+    use serde_json::Value;
+    use std::collections::HashMap;
+
+    #[test]
+    fn reads_back_with_schemas_counts_times_and_the_simulated_positions() {
+        let trajectories = strombom_trajectories(small_env(400), &[5, 6]);
+        let bytes = encode_mcap(&trajectories).unwrap();
+
+        let summary = Summary::read(&bytes).unwrap().expect("a summary section");
+        let stats = summary.stats.as_ref().unwrap();
+        assert_eq!(summary.schemas.len(), TOPICS.len());
+        for schema in summary.schemas.values() {
+            assert_eq!(schema.encoding, "jsonschema");
+            let (_, _, text) = TOPICS
+                .iter()
+                .find(|(_, name, _)| *name == schema.name)
+                .unwrap();
+            assert_eq!(&*schema.data, text.as_bytes());
+            let parsed: Value = serde_json::from_slice(&schema.data).unwrap();
+            assert_eq!(parsed["title"], schema.name.as_str());
+        }
+        assert!(!summary.chunk_indexes.is_empty());
+        assert!(summary
+            .chunk_indexes
+            .iter()
+            .all(|c| !c.message_index_offsets.is_empty()));
+        assert_eq!(stats.metadata_count as usize, 1 + trajectories.len());
+
+        // Counts per topic.
+        let frames: usize = trajectories.iter().map(|t| t.frames.len()).sum();
+        let options: usize = trajectories
+            .iter()
+            .flat_map(|t| &t.frames)
+            .filter(|f| f.option.is_some())
+            .count();
+        let mut counts: HashMap<String, usize> = HashMap::new();
+        let mut last_time = 0;
+        let mut by_topic: HashMap<String, Vec<Value>> = HashMap::new();
+        for message in MessageStream::new(&bytes).unwrap() {
+            let message = message.unwrap();
+            assert_eq!(message.channel.message_encoding, "json");
+            assert_eq!(message.log_time, message.publish_time);
+            assert!(message.log_time >= last_time, "log times go forward");
+            last_time = message.log_time;
+            *counts.entry(message.channel.topic.clone()).or_default() += 1;
+            let value: Value = serde_json::from_slice(&message.data).unwrap();
+            by_topic
+                .entry(message.channel.topic.clone())
+                .or_default()
+                .push(value);
+        }
+        assert_eq!(counts["/world"], trajectories.len());
+        assert_eq!(counts["/sheep"], frames);
+        assert_eq!(counts["/dog"], frames);
+        assert_eq!(counts["/metrics"], frames);
+        assert_eq!(counts["/option"], options);
+        assert_eq!(stats.message_count as usize, counts.values().sum::<usize>());
+
+        // Positions are the simulation's, to the bit.
+        let sheep_msgs = &by_topic["/sheep"];
+        let dog_msgs = &by_topic["/dog"];
+        let mut i = 0;
+        for (k, t) in trajectories.iter().enumerate() {
+            for f in &t.frames {
+                let (s, d) = (&sheep_msgs[i], &dog_msgs[i]);
+                assert_eq!(s["scenario"], k);
+                assert_eq!(s["step"], f.step);
+                let sheep = s["sheep"].as_array().unwrap();
+                assert_eq!(sheep.len(), f.sheep.len());
+                for ((m, p), &c) in sheep.iter().zip(&f.sheep).zip(&f.clusters) {
+                    assert_eq!(m["x"].as_f64().unwrap(), p.x);
+                    assert_eq!(m["y"].as_f64().unwrap(), p.y);
+                    assert_eq!(m["cluster"], c);
+                }
+                assert_eq!(d["position"]["x"].as_f64().unwrap(), f.dog.x);
+                assert_eq!(d["position"]["y"].as_f64().unwrap(), f.dog.y);
+                assert_eq!(d["action"]["x"].as_f64().unwrap(), f.action.x);
+                i += 1;
+            }
+        }
+        let world = &by_topic["/world"][1];
+        assert_eq!(
+            world["goal_radius"].as_f64().unwrap(),
+            trajectories[1].world.goal.radius
+        );
+        assert_eq!(
+            world["goal_centre"]["x"].as_f64().unwrap(),
+            trajectories[1].world.goal.centre.x
+        );
+        let last_metrics = by_topic["/metrics"].last().unwrap();
+        let last = trajectories[1].frames.last().unwrap();
+        assert_eq!(last_metrics["sheep_in_goal"], last.sheep_in_goal);
+        assert!(
+            (last_metrics["return"].as_f64().unwrap() - trajectories[1].episode_return()).abs()
+                < 1e-9
+        );
+    }
+
+    #[test]
+    fn the_clock_and_the_metadata_name_each_scenario() {
+        let trajectories = strombom_trajectories(small_env(200), &[1, 2, 3]);
+        let bytes = encode_mcap(&trajectories).unwrap();
+        let summary = Summary::read(&bytes).unwrap().unwrap();
+        let records: Vec<_> = summary
+            .metadata_indexes
+            .iter()
+            .map(|index| mcap::read::metadata(&bytes, index).unwrap())
+            .collect();
+        assert_eq!(records[0].name, RECORDING_METADATA);
+        assert_eq!(records[0].metadata["cell_id"], "baseline-eval/simplified");
+        assert_eq!(records[0].metadata["config_hash"], "0123abcd");
+        let offsets = scenario_offsets(&trajectories);
+        assert_eq!(offsets[0], 0);
+        for (k, (record, t)) in records[1..].iter().zip(&trajectories).enumerate() {
+            assert_eq!(record.name, SCENARIO_METADATA);
+            assert_eq!(
+                record.metadata["scenario_seed"],
+                t.meta.scenario_seed.to_string()
+            );
+            assert_eq!(record.metadata["config_hash"], "0123abcd");
+            let start: u64 = record.metadata["start_time_ns"].parse().unwrap();
+            let end: u64 = record.metadata["end_time_ns"].parse().unwrap();
+            assert_eq!(start, offsets[k] * STEP_NANOS);
+            assert_eq!(end, (offsets[k] + u64::from(t.last_step())) * STEP_NANOS);
+            if k + 1 < trajectories.len() {
+                assert_eq!(offsets[k + 1], offsets[k] + u64::from(t.last_step()) + 1);
+            }
+        }
+        // Per topic, times strictly increase: one message per topic and step.
+        let mut last: HashMap<String, u64> = HashMap::new();
+        for message in MessageStream::new(&bytes).unwrap() {
+            let message = message.unwrap();
+            if let Some(&previous) = last.get(&message.channel.topic) {
+                assert!(message.log_time > previous);
+            }
+            last.insert(message.channel.topic.clone(), message.log_time);
+        }
+    }
+
+    #[test]
+    fn indexed_reads_seek_to_a_chunk() {
+        // Enough frames for several chunks; a reader that only knows the summary finds the
+        // chunk holding a given time and reads just that chunk.
+        let trajectories = strombom_trajectories(small_env(1500), &[9]);
+        let bytes = encode_mcap(&trajectories).unwrap();
+        let summary = Summary::read(&bytes).unwrap().unwrap();
+        assert!(
+            summary.chunk_indexes.len() > 1,
+            "{} chunks",
+            summary.chunk_indexes.len()
+        );
+        let target = u64::from(trajectories[0].last_step() / 2) * STEP_NANOS;
+        let chunk = summary
+            .chunk_indexes
+            .iter()
+            .find(|c| c.message_start_time <= target && target <= c.message_end_time)
+            .unwrap();
+        let step = (target / STEP_NANOS) as usize;
+        let expected = &trajectories[0].frames[step];
+        let found = summary
+            .stream_chunk(&bytes, chunk)
+            .unwrap()
+            .map(Result::unwrap)
+            .find(|m| m.channel.topic == "/dog" && m.log_time == target)
+            .unwrap();
+        let value: Value = serde_json::from_slice(&found.data).unwrap();
+        assert_eq!(value["position"]["x"].as_f64().unwrap(), expected.dog.x);
+    }
+
+    #[test]
+    fn encoding_is_deterministic() {
+        let trajectories = strombom_trajectories(small_env(100), &[4]);
+        assert_eq!(
+            encode_mcap(&trajectories).unwrap(),
+            encode_mcap(&trajectories).unwrap()
+        );
+    }
+
+    #[test]
+    fn an_empty_cell_still_makes_a_valid_file() {
+        let bytes = encode_mcap(&[]).unwrap();
+        let summary = Summary::read(&bytes).unwrap().unwrap();
+        assert_eq!(summary.stats.unwrap().message_count, 0);
+        assert_eq!(MessageStream::new(&bytes).unwrap().count(), 0);
+    }
+}
