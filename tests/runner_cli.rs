@@ -1,1 +1,689 @@
-//! Integration tests of the `shepherd` binary on small experiment specs.
+//! Integration tests of the `shepherd` binary on small experiment specs: every bad input
+//! of issue 3 (exit status 2, the file, line and column, key path and value named, nothing
+//! written), resuming over corrupted artifacts, crash safety under kill -9, the lock,
+//! determinism across thread counts, and sharding.
+
+use std::collections::BTreeMap;
+use std::fs::{self, TryLockError};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
+
+/// A temporary directory with a spec file in it.
+struct Case {
+    dir: tempfile::TempDir,
+    spec: PathBuf,
+}
+
+impl Case {
+    fn new(spec_text: &str) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = dir.path().join("spec.toml");
+        fs::write(&spec, spec_text).unwrap();
+        Case { dir, spec }
+    }
+
+    fn artifacts(&self) -> PathBuf {
+        self.dir.path().join("artifacts")
+    }
+
+    fn shepherd(&self, args: &[&str]) -> Output {
+        let mut cmd = Command::new(BIN);
+        cmd.args(args)
+            .arg(&self.spec)
+            .current_dir(self.dir.path())
+            .stdin(Stdio::null());
+        if args[0] != "expand" {
+            cmd.arg("--artifacts").arg(self.artifacts());
+        }
+        cmd.output().unwrap()
+    }
+
+    fn run(&self, extra: &[&str]) -> Output {
+        let mut args = vec!["run"];
+        args.extend_from_slice(extra);
+        let out = self.shepherd(&args);
+        assert!(out.status.success(), "run failed: {}", text(&out));
+        out
+    }
+
+    /// Runs the spec and expects a bad-input refusal mentioning every one of `needles`.
+    fn refused(&self, needles: &[&str]) -> String {
+        for command in ["expand", "run"] {
+            let out = self.shepherd(&[command]);
+            let err = String::from_utf8_lossy(&out.stderr).into_owned();
+            assert_eq!(out.status.code(), Some(2), "{command}: {}", text(&out));
+            assert!(err.contains("spec.toml"), "names the file: {err}");
+            for needle in needles {
+                assert!(
+                    err.contains(needle),
+                    "{command}: expected {needle:?} in: {err}"
+                );
+            }
+            assert!(!self.artifacts().exists(), "{command} wrote artifacts");
+        }
+        String::from_utf8_lossy(&self.shepherd(&["run"]).stderr).into_owned()
+    }
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+/// Every file under `dir`, relative path → bytes.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let rel = path
+                    .strip_prefix(dir)
+                    .unwrap()
+                    .to_string_lossy()
+                    .into_owned();
+                out.insert(rel, fs::read(&path).unwrap());
+            }
+        }
+    }
+    out
+}
+
+/// The outputs of a run: every file but manifests (which hold timings) and locks.
+fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    files(dir)
+        .into_iter()
+        .filter(|(name, _)| !name.ends_with("manifest.json") && !name.contains(".lock"))
+        .collect()
+}
+
+/// Asserts two runs' outputs are byte-identical, naming the files that differ.
+fn assert_same_outputs(a: &Path, b: &Path) {
+    let (a, b) = (outputs(a), outputs(b));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
+    assert!(differ.is_empty(), "files differ: {differ:?}");
+}
+
+/// A small valid experiment: the Strömbom dog on a few short simplified-env scenarios.
+fn small_spec(experiment: &str, cells: &str) -> String {
+    spec_with_env(
+        experiment,
+        cells,
+        "preset = \"simplified\", t_max_decisions = 20",
+    )
+}
+
+/// The same in the main env (about 20 ms per scenario): slow enough to interrupt.
+fn slow_spec(experiment: &str, cells: &str) -> String {
+    spec_with_env(experiment, cells, "preset = \"main\"")
+}
+
+fn spec_with_env(experiment: &str, cells: &str, env: &str) -> String {
+    format!(
+        r#"experiment = "{experiment}"
+
+[eval_sets.herding]
+scenarios = 4
+
+[[stage]]
+name = "strombom"
+kind = "strombom-eval"
+{cells}
+[stage.params]
+eval_set = "herding"
+env = {{ {env} }}
+"#
+    )
+}
+
+const HEADER: &str = "experiment = \"bad\"\n[eval_sets.herding]\nscenarios = 2\n";
+
+// ---- bad input ----
+
+#[test]
+fn malformed_toml_names_line_and_column() {
+    let case = Case::new(&format!("{HEADER}[[stage]\nname = \"a\"\n"));
+    case.refused(&["spec.toml:4:", "malformed TOML"]);
+}
+
+#[test]
+fn unknown_keys_are_refused_at_any_depth() {
+    let top = Case::new(&format!("{HEADER}experimnt = \"typo\"\n"));
+    top.refused(&["spec.toml:4:1", "`experimnt`", "unknown field `experimnt`"]);
+
+    let deep = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\n[stage.params]\neval_set = \"herding\"\n[stage.params.env]\npreset = \"simplified\"\nn_shep = 3\n"
+    ));
+    deep.refused(&[
+        "spec.toml:11:1",
+        "`stage[0].params.env.n_shep` = 3",
+        "unknown field `n_shep`",
+    ]);
+
+    let grid = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\ngrid.seed = 3\n"
+    ));
+    grid.refused(&["spec.toml:7:", "stage[0].grid.seed", "unknown field `seed`"]);
+}
+
+#[test]
+fn wrong_types_name_the_key_and_value() {
+    let seeds = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\ngrid.seeds = \"three\"\nparams.eval_set = \"herding\"\n"
+    ));
+    seeds.refused(&[
+        "spec.toml:7:",
+        "`stage[0].grid.seeds` = \"three\"",
+        "invalid type",
+    ]);
+
+    let param = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\nparams.env.n_sheep = \"many\"\n"
+    ));
+    param.refused(&[
+        "spec.toml:8:",
+        "`stage[0].params.env.n_sheep` = \"many\"",
+        "invalid type",
+    ]);
+}
+
+#[test]
+fn out_of_range_values_are_refused() {
+    let scenarios = Case::new("experiment = \"bad\"\n[eval_sets.herding]\nscenarios = 0\n");
+    scenarios.refused(&[
+        "spec.toml:3:1",
+        "`eval_sets.herding.scenarios` = 0",
+        "at least 1",
+    ]);
+
+    let sheep = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\nparams.env.n_sheep = 0\n"
+    ));
+    sheep.refused(&[
+        "spec.toml:8:",
+        "`stage[0].params.env.n_sheep` = 0",
+        "at least 1",
+    ]);
+
+    // A value set by a grid axis is located at the axis entry.
+    let axis = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\ngrid.params.\"sheep.v_dog\" = [1.5, -2.0]\n"
+    ));
+    axis.refused(&[
+        "spec.toml:8:",
+        "stage[0].params.sheep.v_dog",
+        "stage[0].grid.params.\"sheep.v_dog\"[1]",
+        "-2.0",
+        "> 0",
+    ]);
+
+    let set = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"nowhere\"\n"
+    ));
+    set.refused(&[
+        "spec.toml:7:",
+        "`stage[0].params.eval_set` = \"nowhere\"",
+        "no such eval set",
+    ]);
+}
+
+#[test]
+fn unknown_stage_kinds_are_refused() {
+    let case = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"sheep-dance\"\n"
+    ));
+    case.refused(&[
+        "spec.toml:6:1",
+        "`stage[0].kind` = \"sheep-dance\"",
+        "unknown stage kind",
+        "strombom-eval",
+    ]);
+}
+
+#[test]
+fn dependency_cycles_are_refused() {
+    let stage = |name: &str, needs: &str| {
+        format!("[[stage]]\nname = \"{name}\"\nkind = \"strombom-eval\"\nneeds = [\"{needs}\"]\nparams.eval_set = \"herding\"\n")
+    };
+    let case = Case::new(&format!(
+        "{HEADER}{}{}{}",
+        stage("a", "c"),
+        stage("b", "a"),
+        stage("c", "b")
+    ));
+    case.refused(&[
+        "spec.toml:7:",
+        "stage[0].needs",
+        "dependency cycle: a → c → b → a",
+    ]);
+}
+
+#[test]
+fn missing_upstream_stages_are_refused() {
+    let case = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nneeds = [\"ghost\"]\n"
+    ));
+    case.refused(&[
+        "spec.toml:7:",
+        "`stage[0].needs[0]` = \"ghost\"",
+        "missing upstream stage",
+    ]);
+    let input = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"report\"\n[[stage.inputs]]\nname = \"x\"\nfrom = \"ghost\"\n"
+    ));
+    input.refused(&[
+        "spec.toml:9:",
+        "`stage[0].inputs[0].from` = \"ghost\"",
+        "missing upstream",
+    ]);
+}
+
+#[test]
+fn duplicate_cell_ids_are_refused() {
+    let seeds = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\ngrid.seeds = [1, 2, 1]\nparams.eval_set = \"herding\"\n"
+    ));
+    seeds.refused(&[
+        "spec.toml:7:",
+        "stage[0].grid.seeds[2]",
+        "duplicate cell id",
+    ]);
+
+    let values = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\ngrid.params.\"strombom.collect_offset\" = [0.5, 0.50]\nparams.eval_set = \"herding\"\n"
+    ));
+    values.refused(&[
+        "stage[0].grid.params.\"strombom.collect_offset\"[1]",
+        "duplicate cell id",
+    ]);
+
+    let stages = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\n[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\n"
+    ));
+    stages.refused(&[
+        "spec.toml:9:",
+        "`stage[1].name` = \"a\"",
+        "duplicate stage name",
+    ]);
+}
+
+#[test]
+fn names_with_separators_or_dots_are_refused() {
+    for name in ["../escape", "a/b", "..", "a\\\\b"] {
+        let case = Case::new(&format!("experiment = \"{name}\"\n"));
+        case.refused(&["spec.toml:1:1", "`experiment`", "path separators and `..`"]);
+    }
+    let stage = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"x/../y\"\nkind = \"strombom-eval\"\n"
+    ));
+    stage.refused(&["spec.toml:5:", "`stage[0].name` = \"x/../y\""]);
+    let value = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\ngrid.params.\"env.preset\" = [\"../main\"]\n"
+    ));
+    value.refused(&[
+        "stage[0].grid.params.\"env.preset\"[0]",
+        "cannot be part of a cell id",
+    ]);
+}
+
+#[test]
+fn an_unwritable_artifacts_directory_is_refused() {
+    let case = Case::new(&small_spec("ok", ""));
+    let blocker = case.dir.path().join("not-a-dir");
+    fs::write(&blocker, "a file").unwrap();
+    let out = Command::new(BIN)
+        .arg("run")
+        .arg(&case.spec)
+        .arg("--artifacts")
+        .arg(blocker.join("artifacts"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        err.contains("cannot create the artifacts directory") && err.contains("not-a-dir"),
+        "{err}"
+    );
+    assert_eq!(fs::read(&blocker).unwrap(), b"a file");
+}
+
+#[test]
+fn bad_arguments_exit_with_status_2() {
+    let case = Case::new(&small_spec("ok", ""));
+    for args in [&["run", "--shard", "3/2"][..], &["run", "--jobs", "0"][..]] {
+        let out = case.shepherd(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out));
+    }
+    assert!(!case.artifacts().exists());
+}
+
+// ---- the artifact store ----
+
+#[test]
+fn resume_recomputes_corrupted_truncated_and_changed_cells() {
+    let case = Case::new(&small_spec("resume", "grid.seeds = 3"));
+    case.run(&["--jobs", "2"]);
+    let cell = case.artifacts().join("resume/strombom/seed-01");
+    let table = cell.join("scenarios.parquet");
+    let good = fs::read(&table).unwrap();
+    let before = outputs(&case.artifacts());
+
+    // Flip one byte: verify reports it, the next run recomputes that cell only.
+    let mut bad = good.clone();
+    bad[good.len() / 2] ^= 0xff;
+    fs::write(&table, &bad).unwrap();
+    let out = case.shepherd(&["verify"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let report = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        report.contains("MISMATCH strombom/seed-01: scenarios.parquet fails its checksum"),
+        "{report}"
+    );
+    let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
+    assert!(
+        out.contains("recompute strombom/seed-01: scenarios.parquet fails its checksum"),
+        "{out}"
+    );
+    assert!(
+        out.contains("skip     strombom/seed-00 (complete)"),
+        "{out}"
+    );
+    assert!(out.contains("computed 1 cells, skipped 2"), "{out}");
+    assert!(outputs(&case.artifacts()) == before, "outputs changed");
+
+    // Truncate the table, and separately the manifest.
+    fs::write(&table, &good[..good.len() / 3]).unwrap();
+    let manifest = case
+        .artifacts()
+        .join("resume/strombom/seed-02/manifest.json");
+    let m = fs::read(&manifest).unwrap();
+    fs::write(&manifest, &m[..m.len() / 2]).unwrap();
+    let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
+    assert!(
+        out.contains("recompute strombom/seed-01: scenarios.parquet fails"),
+        "{out}"
+    );
+    assert!(out.contains("recompute strombom/seed-02: "), "{out}");
+    assert!(out.contains("manifest.json is unreadable"), "{out}");
+    assert!(outputs(&case.artifacts()) == before, "outputs changed");
+
+    // A cell without a manifest is incomplete.
+    fs::remove_file(cell.join("manifest.json")).unwrap();
+    let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
+    assert!(
+        out.contains("recompute strombom/seed-01: incomplete: no manifest.json"),
+        "{out}"
+    );
+
+    // A changed config recomputes, saying so; --force recomputes everything.
+    let changed = small_spec(
+        "resume",
+        "grid.seeds = 3\n[stage.params.strombom]\ncollect_offset = 2.0",
+    );
+    fs::write(&case.spec, changed).unwrap();
+    let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
+    assert!(
+        out.contains("recompute strombom/seed-00: config changed (hash "),
+        "{out}"
+    );
+    let out = String::from_utf8_lossy(&case.run(&["--force"]).stdout).into_owned();
+    assert!(out.contains("computed 3 cells, skipped 0"), "{out}");
+    let out = case.shepherd(&["verify"]);
+    assert!(out.status.success(), "{}", text(&out));
+}
+
+#[test]
+fn cells_hold_config_tables_and_a_verified_manifest() {
+    let case = Case::new(&small_spec(
+        "layout",
+        "grid.params.\"env.preset\" = [\"simplified\", \"main\"]",
+    ));
+    // `env` sets the preset in params already: an axis on it is refused as ambiguous.
+    let out = case.shepherd(&["expand"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("give a value in one place"));
+
+    let case = Case::new(&small_spec("layout", "grid.seeds = 2"));
+    case.run(&[]);
+    let cell = case.artifacts().join("layout/strombom/seed-00");
+    let mut names: Vec<String> = fs::read_dir(&cell)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["config.toml", "manifest.json", "scenarios.parquet"]);
+    let config = fs::read_to_string(cell.join("config.toml")).unwrap();
+    for resolved in [
+        "n_sheep = 15",
+        "t_max_decisions = 20",
+        "v_dog = 1.5",
+        "[[eval_sets]]",
+    ] {
+        assert!(config.contains(resolved), "{config}");
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&fs::read(cell.join("manifest.json")).unwrap()).unwrap();
+    for key in [
+        "config_hash",
+        "seed",
+        "provenance",
+        "timings",
+        "files",
+        "outputs_digest",
+    ] {
+        assert!(manifest.get(key).is_some(), "{key} in {manifest}");
+    }
+    assert_eq!(
+        manifest["provenance"]["package_version"],
+        env!("CARGO_PKG_VERSION")
+    );
+    assert_eq!(
+        manifest["files"]["config.toml"]["sha256"],
+        manifest["config_hash"]
+    );
+    // Eval scenarios are shared: both cells list the same scenario seeds.
+    let seeds = |cell: &str| {
+        let path = case.artifacts().join("layout/strombom").join(cell);
+        let config = fs::read_to_string(path.join("config.toml")).unwrap();
+        config.split("[[eval_sets]]").nth(1).unwrap().to_string()
+    };
+    assert_eq!(seeds("seed-00"), seeds("seed-01"));
+    assert!(!case.artifacts().join("layout/.partial").exists());
+}
+
+// ---- crash safety, the lock ----
+
+#[test]
+fn kill_9_mid_run_then_rerun_gives_identical_outputs() {
+    let spec = slow_spec("crash", "grid.seeds = 8");
+    let reference = Case::new(&spec);
+    reference.run(&["--jobs", "2"]);
+
+    let case = Case::new(&spec);
+    for kill_after in [1, 4] {
+        let mut child = Command::new(BIN)
+            .arg("run")
+            .arg(&case.spec)
+            .args(["--jobs", "2", "--artifacts"])
+            .arg(case.artifacts())
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        let start = Instant::now();
+        let stage = case.artifacts().join("crash/strombom");
+        loop {
+            let done = fs::read_dir(&stage)
+                .map(|d| {
+                    d.filter(|e| e.as_ref().unwrap().path().join("manifest.json").exists())
+                        .count()
+                })
+                .unwrap_or(0);
+            if done >= kill_after || start.elapsed() > Duration::from_secs(60) {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+    }
+    let out = String::from_utf8_lossy(&case.run(&["--jobs", "1"]).stdout).into_owned();
+    assert!(out.contains("skip"), "some cells survived the kills: {out}");
+    assert!(
+        !out.contains("computed 0 cells"),
+        "the kills interrupted the run: {out}"
+    );
+    assert_same_outputs(&case.artifacts(), &reference.artifacts());
+    assert!(case.shepherd(&["verify"]).status.success());
+    assert!(!case.artifacts().join("crash/.partial").exists());
+}
+
+#[test]
+fn a_second_runner_is_refused_and_nothing_is_corrupted() {
+    let case = Case::new(&small_spec("locked", "grid.seeds = 2"));
+    case.run(&[]);
+    let before = files(&case.artifacts());
+    let lock = fs::File::open(case.artifacts().join("locked/.lock")).unwrap();
+    lock.try_lock().unwrap();
+    for args in [
+        &["run", "--force"][..],
+        &["run", "--shard", "1/2"][..],
+        &["verify"][..],
+    ] {
+        let out = case.shepherd(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out));
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("another shepherd runner is using"),
+            "{}",
+            text(&out)
+        );
+    }
+    assert!(
+        files(&case.artifacts()) == before,
+        "the refused runs changed files"
+    );
+    drop(lock);
+
+    // Two real runners: the second one refuses while the first is running.
+    let slow = Case::new(&slow_spec("busy", "grid.seeds = 10"));
+    let mut first = Command::new(BIN)
+        .arg("run")
+        .arg(&slow.spec)
+        .args(["--jobs", "1", "--artifacts"])
+        .arg(slow.artifacts())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let lock_path = slow.artifacts().join("busy/.lock");
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(30) {
+        let held = fs::File::open(&lock_path)
+            .map(|f| matches!(f.try_lock_shared(), Err(TryLockError::WouldBlock)))
+            .unwrap_or(false);
+        if held {
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let second = slow.shepherd(&["run"]);
+    let first_status = first.wait().unwrap();
+    assert!(first_status.success());
+    assert_eq!(second.status.code(), Some(2), "{}", text(&second));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("another shepherd runner"));
+    assert!(slow.shepherd(&["verify"]).status.success());
+}
+
+// ---- determinism, sharding ----
+
+#[test]
+fn one_and_two_threads_give_identical_tables() {
+    let spec = small_spec(
+        "det",
+        "grid.seeds = 3\ngrid.params.\"strombom.collect_offset\" = [1.0, 3.0]",
+    );
+    let one = Case::new(&spec);
+    let two = Case::new(&spec);
+    one.run(&["--jobs", "1"]);
+    two.run(&["--jobs", "2"]);
+    let tables = outputs(&one.artifacts());
+    assert_eq!(tables.keys().filter(|k| k.ends_with(".parquet")).count(), 6);
+    assert_same_outputs(&one.artifacts(), &two.artifacts());
+}
+
+#[test]
+fn shards_partition_the_cells_and_match_an_unsharded_run() {
+    let spec = format!(
+        "{}\n[[stage]]\nname = \"after\"\nkind = \"strombom-eval\"\nneeds = [\"strombom\"]\nparams.eval_set = \"herding\"\nparams.env.t_max_decisions = 10\n",
+        small_spec("shards", "grid.seeds = 5")
+    );
+    let whole = Case::new(&spec);
+    whole.run(&[]);
+    let sharded = Case::new(&spec);
+    let stage = sharded.artifacts().join("shards/strombom");
+    let cells = |dir: &Path| -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .map(|d| {
+                d.map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                    .collect()
+            })
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    let out = String::from_utf8_lossy(&sharded.run(&["--shard", "1/2"]).stdout).into_owned();
+    let first = cells(&stage);
+    assert_eq!(first, ["seed-00", "seed-02", "seed-04"], "{out}");
+    assert!(out.contains("waiting: stage after"), "{out}");
+    sharded.run(&["--shard", "2/2"]);
+    let both = cells(&stage);
+    assert_eq!(both.len(), 5);
+    assert!(first.iter().all(|c| both.contains(c)));
+    // The dependent stage's one cell (plan position 5) belongs to shard 2/2, which ran
+    // after shard 1 completed its part: everything is there, identical to one run.
+    assert_same_outputs(&sharded.artifacts(), &whole.artifacts());
+}
+
+#[test]
+fn expand_lists_cells_and_counts_without_running() {
+    let case = Case::new(&small_spec("exp", "grid.seeds = 12"));
+    let out = case.shepherd(&["expand"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(s.contains("strombom/seed-00"), "{s}");
+    assert!(s.contains("strombom/seed-11"), "{s}");
+    assert!(s.contains("strombom     12"), "{s}");
+    assert!(!case.artifacts().exists());
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments");
+    for spec in ["paper.toml", "quick.toml"] {
+        let out = Command::new(BIN)
+            .arg("expand")
+            .arg(root.join(spec))
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{spec}: {}", text(&out));
+    }
+    let paper = Command::new(BIN)
+        .arg("expand")
+        .arg(root.join("paper.toml"))
+        .output()
+        .unwrap();
+    let s = String::from_utf8_lossy(&paper.stdout);
+    for count in [
+        "push-train     30",
+        "push-eval      30",
+        "mode-train     30",
+        "mode-eval      30",
+    ] {
+        assert!(s.contains(count), "{count}: {s}");
+    }
+}

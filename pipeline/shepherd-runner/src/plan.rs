@@ -368,10 +368,11 @@ fn axis_value(
         }
         _ => return Err(source.error_at(at, "an axis value must be a string, number or boolean")),
     };
-    check_component(&shown).map_err(|m| source.error_at(at, m))?;
+    let component = format!("{axis}-{shown}");
+    check_component(&component).map_err(|m| source.error_at(at, m))?;
     Ok(AxisValue {
         axis: axis.to_string(),
-        component: format!("{axis}-{shown}"),
+        component,
         shown,
         value: value.clone(),
         at: at.clone(),
@@ -584,14 +585,16 @@ fn expand_stage(
                         p
                     }
                 };
-                let mut e = source.error_at(&path, format!("{} (cell {id})", f.message));
-                if from_axis.is_some() {
+                let message = match from_axis {
                     // Name the parameter too, not only the axis entry that set it.
-                    let mut param = at.key("params");
-                    param.0.extend(f.field.iter().cloned());
-                    e.path = Some(format!("{param}` (set by `{path}"));
-                }
-                e
+                    Some(_) => {
+                        let mut param = at.key("params");
+                        param.0.extend(f.field.iter().cloned());
+                        format!("sets `{param}`: {} (cell {id})", f.message)
+                    }
+                    None => format!("{} (cell {id})", f.message),
+                };
+                source.error_at(&path, message)
             })?;
             let mut cell_axes = base.axes.clone();
             cell_axes.extend(combo.iter().map(|v| (v.axis.clone(), v.shown.clone())));

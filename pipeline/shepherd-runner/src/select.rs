@@ -134,3 +134,128 @@ fn input_cell(
         inputs,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::run::{run, RunOptions};
+    use crate::source::SpecSource;
+    use shepherd_sim::evaluate::evaluate_on_seeds;
+    use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
+    use shepherd_sim::params::SheepParams;
+    use shepherd_sim::strombom::{StrombomDog, StrombomParams};
+
+    const OFFSETS: [f64; 4] = [0.5, 1.0, 4.0, 10.0];
+
+    const SPEC: &str = r#"
+experiment = "select"
+[eval_sets.herding]
+scenarios = 6
+
+[[stage]]
+name = "baseline"
+kind = "strombom-eval"
+grid.params."strombom.collect_offset" = [0.5, 1.0, 4.0, 10.0]
+params.eval_set = "herding"
+params.env = { preset = "simplified", t_max_decisions = 30 }
+
+# A planned kind reads any inputs: enough to exercise the rules before the learning
+# stages exist.
+[[stage]]
+name = "best"
+kind = "report"
+[[stage.inputs]]
+name = "fastest"
+from = "baseline"
+rank_by = "scenarios.steps"
+order = "lowest"
+top = 2
+
+[[stage]]
+name = "per-cell"
+kind = "report"
+[[stage.inputs]]
+name = "one"
+from = "baseline"
+each = true
+"#;
+
+    #[test]
+    fn top_k_by_a_table_mean_matches_an_independent_evaluation() {
+        let dir = tempfile::tempdir().unwrap();
+        let source = SpecSource {
+            file: "select.toml".into(),
+            text: SPEC.into(),
+        };
+        let plan = crate::plan::plan(&source, &crate::load::load(&source).unwrap()).unwrap();
+        let store = Store::new(dir.path(), &plan.experiment);
+        let options = RunOptions {
+            jobs: 2,
+            force: false,
+            shard: None,
+        };
+        let summary = run(
+            &plan,
+            &store,
+            &options,
+            &crate::provenance::current(dir.path()),
+        )
+        .unwrap();
+        assert_eq!(summary.computed, 4);
+
+        // The same evaluation, straight from the simulator.
+        let mut env = HerdingEnvParams::preset(HerdingPreset::Simplified);
+        env.t_max_decisions = 30;
+        let seeds = plan.eval_sets[0].scenario_seeds();
+        let mut means: Vec<(usize, f64)> = OFFSETS
+            .iter()
+            .enumerate()
+            .map(|(i, &collect_offset)| {
+                let params = StrombomParams {
+                    collect_offset,
+                    ..StrombomParams::default()
+                };
+                let mut dog = StrombomDog::new(params).unwrap();
+                let outcomes =
+                    evaluate_on_seeds(&env, &SheepParams::default(), &mut dog, &seeds).unwrap();
+                let steps: u32 = outcomes.iter().map(|o| o.steps).sum();
+                (i, f64::from(steps) / outcomes.len() as f64)
+            })
+            .collect();
+        means.sort_by(|a, b| a.1.total_cmp(&b.1));
+
+        let best = plan.stage("best").unwrap();
+        let choices = choose(&plan, best, &store).unwrap();
+        let baseline = &plan.stage("baseline").unwrap().cells;
+        let chosen: Vec<(&str, f64)> = choices[0]
+            .cells
+            .iter()
+            .map(|(c, s)| (c.id.as_str(), s.unwrap()))
+            .collect();
+        let expected: Vec<(&str, f64)> = means[..2]
+            .iter()
+            .map(|&(i, m)| (baseline[i].id.as_str(), m))
+            .collect();
+        assert_eq!(chosen, expected);
+
+        // What a cell is given and what its manifest records.
+        let (given, recorded) = cell_inputs(&plan, &store, &choices, &best.cells[0]).unwrap();
+        assert_eq!(given[0].0, "fastest");
+        assert_eq!(given[0].1[0].id, expected[0].0);
+        assert!(given[0].1[0].file("scenarios.parquet").exists());
+        let upstream = baseline.iter().find(|c| c.id == expected[0].0).unwrap();
+        assert_eq!(
+            recorded[0].cells[0].outputs_digest,
+            store.manifest(upstream).unwrap().outputs_digest
+        );
+
+        // `each`: one cell per upstream cell, given exactly that cell.
+        let per = plan.stage("per-cell").unwrap();
+        assert_eq!(per.cells.len(), 4);
+        assert_eq!(per.cells[2].id, "per-cell/strombom.collect_offset-4.0");
+        let choices = choose(&plan, per, &store).unwrap();
+        let (given, _) = cell_inputs(&plan, &store, &choices, &per.cells[2]).unwrap();
+        assert_eq!(given[0].1.len(), 1);
+        assert_eq!(given[0].1[0].id, "baseline/strombom.collect_offset-4.0");
+    }
+}
