@@ -8,10 +8,21 @@ test:
 bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
-# The full reproduction of the paper (experiments/paper.toml) and its report.
+# The full reproduction of the paper (experiments/paper.toml): every stage, the report
+# stage included, then a check of every artifact's checksums. Resumable: re-running skips
+# complete cells. Stages whose kinds are not implemented yet are listed as not run.
 reproduce-all:
-    @echo "reproduce-all: the experiment runner is not built yet (issue 3); see README.md" >&2
-    @exit 1
+    cargo run --release --locked -p shepherd-runner -- run experiments/paper.toml
+    cargo run --release --locked -p shepherd-runner -- verify experiments/paper.toml
+
+# The same pipeline, small (experiments/quick.toml).
+quick:
+    cargo run --release --locked -p shepherd-runner -- run experiments/quick.toml
+    cargo run --release --locked -p shepherd-runner -- verify experiments/quick.toml
+
+# Every cell of an experiment (id, config hash, axes) and the counts, without running.
+expand spec="experiments/paper.toml":
+    cargo run --release --locked -p shepherd-runner -- expand {{spec}}
 
 # Formatting and lints, as required at every commit.
 lint:
