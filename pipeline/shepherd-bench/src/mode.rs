@@ -1,0 +1,169 @@
+//! Mode-selection training and evaluation on one seed, to measure speed and quality while
+//! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]`. Without a
+//! push policy file the Strömbom pushing behaviour executes the options. Prints the greedy
+//! policy's and a uniformly random mode choice's results on 100 scenarios of each env.
+
+use crate::clock::cpu_seconds_of;
+use shepherd_learn::{PushController, PushPolicy, StrombomPush};
+use shepherd_mode::episode::{run_mode_episode, Chooser, Pusher};
+use shepherd_mode::features::ModeFeatures;
+use shepherd_mode::options::{OptionConfig, OptionRunner};
+use shepherd_mode::{evaluate_mode, train_mode, ModeCondition, ModeTrainConfig};
+use shepherd_sim::evaluate::scenario_for_seed;
+use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
+use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
+use std::process::ExitCode;
+
+pub fn run(args: &[String]) -> ExitCode {
+    let mut config = ModeTrainConfig::default();
+    let (mut seed, mut push_file) = (0u64, None::<String>);
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        let value = it.next();
+        let parsed = value.and_then(|v| v.parse::<usize>().ok());
+        match (a.as_str(), parsed) {
+            ("--simplified", Some(k)) => config.simplified_episodes = k,
+            ("--main", Some(k)) => config.main_episodes = k,
+            ("--seed", Some(k)) => seed = k as u64,
+            ("--push-policy", _) if value.is_some() => push_file = value.cloned(),
+            _ => {
+                eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE)");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if config.simplified_episodes == 0 {
+        config.condition = ModeCondition::NonCurriculum;
+    }
+    match push_file {
+        Some(path) => {
+            let bytes = match std::fs::read(&path) {
+                Ok(b) => b,
+                Err(e) => {
+                    eprintln!("shepherd-bench mode: cannot read {path}: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            match PushPolicy::from_bytes(&bytes) {
+                Ok(mut p) => {
+                    let side = p.meta.layout.scale;
+                    measure(&config, &mut p, side, seed)
+                }
+                Err(e) => {
+                    eprintln!("shepherd-bench mode: {path}: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
+        None => measure(
+            &config,
+            &mut StrombomPush {
+                offset: 1.0,
+                v_dog: config.sheep.v_dog,
+            },
+            60.0,
+            seed,
+        ),
+    }
+}
+
+fn measure<P: PushController>(
+    config: &ModeTrainConfig,
+    push: &mut P,
+    side: f64,
+    seed: u64,
+) -> ExitCode {
+    let mut out = None;
+    let secs = cpu_seconds_of(|| out = Some(train_mode(config, push, side, seed)));
+    let out = match out.expect("ran") {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("shepherd-bench mode: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let steps: u64 = out.episodes.iter().map(|r| u64::from(r.steps)).sum();
+    let main_tail: Vec<_> = out.episodes.iter().rev().take(200).collect();
+    println!(
+        "trained {} episodes ({} steps) in {secs:.1} CPU-s: {:.0} steps/s; last 200 episodes: success {:.1}%",
+        out.episodes.len(),
+        steps,
+        steps as f64 / secs,
+        100.0 * main_tail.iter().filter(|r| r.success).count() as f64 / main_tail.len().max(1) as f64
+    );
+    let root = derive_seed(0, "bench-eval");
+    let seeds: Vec<u64> = (0..100).map(|k| derive_indexed(root, k)).collect();
+    for (name, env) in [("simplified", config.simplified), ("main", config.main)] {
+        let mut pusher = Pusher {
+            policy: &mut *push,
+            trained_side: side,
+            options: config.options,
+        };
+        for (label, policy) in [
+            ("greedy", Some(&out.policy)),
+            ("after simplified", out.after_simplified.as_ref()),
+        ] {
+            let Some(policy) = policy else { continue };
+            let (rows, decisions) =
+                evaluate_mode(policy, &mut pusher, &env, name, &config.sheep, &seeds)
+                    .expect("valid env");
+            report(name, label, rows.iter().map(|r| (r.success, r.steps)));
+            let collect = decisions.iter().filter(|d| d.mode == "collect").count();
+            println!(
+                "    collect share {:.1}% of {} decisions",
+                100.0 * collect as f64 / decisions.len().max(1) as f64,
+                decisions.len()
+            );
+        }
+        report(
+            name,
+            "uniform random",
+            uniform(&mut pusher, &env, config, &seeds),
+        );
+    }
+    ExitCode::SUCCESS
+}
+
+fn uniform<P: PushController>(
+    pusher: &mut Pusher<'_, P>,
+    env_params: &HerdingEnvParams,
+    config: &ModeTrainConfig,
+    seeds: &[u64],
+) -> impl Iterator<Item = (bool, u32)> {
+    let features = ModeFeatures::new(config.learner.features.clone()).expect("valid features");
+    let mut env = HerdingEnv::new(
+        *env_params,
+        config.sheep,
+        &scenario_for_seed(env_params, seeds[0]),
+    )
+    .expect("valid env");
+    let mut runner = OptionRunner::default();
+    let _: &OptionConfig = &pusher.options;
+    let results: Vec<(bool, u32)> = seeds
+        .iter()
+        .map(|&s| {
+            let scenario = scenario_for_seed(env_params, s);
+            let mut rng = stream(s ^ 0x5eed);
+            let ep = run_mode_episode(
+                &mut env,
+                &scenario,
+                pusher,
+                Chooser::Uniform(&features, &mut rng),
+                &mut runner,
+                |_, _, _, _, _| {},
+            );
+            (ep.success, ep.steps)
+        })
+        .collect();
+    results.into_iter()
+}
+
+fn report(env: &str, label: &str, outcomes: impl Iterator<Item = (bool, u32)>) {
+    let v: Vec<(bool, u32)> = outcomes.collect();
+    let ok: Vec<f64> = v.iter().filter(|o| o.0).map(|o| f64::from(o.1)).collect();
+    println!(
+        "  {env:>10} {label:>16}: success {:>5.1}%  mean task time {:>7.1} steps",
+        100.0 * ok.len() as f64 / v.len().max(1) as f64,
+        ok.iter().sum::<f64>() / ok.len().max(1) as f64
+    );
+}

@@ -1,0 +1,204 @@
+//! One mode-selection episode: at each decision the state of Eq. 5, a mode chosen by the
+//! learner (sampled, then learned from) or by a frozen policy (greedy), the option run by
+//! the pushing policy, and its reward (+30 on success, else −0.005·τ). The episode ends on
+//! success (Eq. 1), after T_max decisions, or when the step budget runs out.
+
+use crate::features::ModeFeatures;
+use crate::learner::ModeLearner;
+use crate::options::{Mode, OptionConfig, OptionOutcome, OptionRunner};
+use crate::policy::ModePolicy;
+use rand::Rng;
+use shepherd_learn::PushController;
+use shepherd_sim::herding::{HerdingEnv, HerdingScenario};
+use shepherd_sim::mode_state::{mode_state, option_reward};
+use shepherd_sim::streams::Stream;
+use shepherd_sim::Vec2;
+
+/// Who chooses the modes.
+pub enum Chooser<'a> {
+    /// Sample from the learner's softmax and update it after every option.
+    Learn(&'a mut ModeLearner, &'a mut Stream),
+    /// The frozen policy's most preferred mode.
+    Greedy(&'a ModePolicy),
+    /// Collect or drive with probability 1/2 each: the reference a learner must beat.
+    Uniform(&'a ModeFeatures, &'a mut Stream),
+}
+
+impl Chooser<'_> {
+    fn features(&self) -> &ModeFeatures {
+        match self {
+            Chooser::Learn(l, _) => l.features(),
+            Chooser::Greedy(p) => p.features(),
+            Chooser::Uniform(f, _) => f,
+        }
+    }
+}
+
+/// What one episode did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeEpisode {
+    pub success: bool,
+    /// Sum of the option rewards.
+    pub reward: f64,
+    /// Low-level steps (the task time when successful).
+    pub steps: u32,
+    /// Every decision, in order.
+    pub options: Vec<OptionOutcome>,
+}
+
+impl ModeEpisode {
+    pub fn count(&self, mode: Mode) -> u32 {
+        self.options.iter().filter(|o| o.mode == mode).count() as u32
+    }
+}
+
+/// The pushing side of an episode: the policy, its training L, and the option settings.
+pub struct Pusher<'a, P: PushController> {
+    pub policy: &'a mut P,
+    /// The L the push policy was trained with (for `push_normalisation = "env-l"`).
+    pub trained_side: f64,
+    pub options: OptionConfig,
+}
+
+/// Runs one episode from `scenario`. `observe(env, action, mode, P_a, P_b)` sees every
+/// low-level step (for trajectory logs).
+pub fn run_mode_episode<P: PushController>(
+    env: &mut HerdingEnv,
+    scenario: &HerdingScenario,
+    pusher: &mut Pusher<'_, P>,
+    mut chooser: Chooser<'_>,
+    runner: &mut OptionRunner,
+    mut observe: impl FnMut(&HerdingEnv, Vec2, Mode, Vec2, Vec2),
+) -> ModeEpisode {
+    env.reset(scenario);
+    if let Chooser::Learn(learner, _) = &mut chooser {
+        learner.begin_episode();
+    }
+    let (t_max, tau_max, limit) = (
+        env.params.t_max_decisions,
+        env.params.tau_max,
+        env.params.step_limit(),
+    );
+    let (mut s, mut s_next) = (Vec::new(), Vec::new());
+    let observe_state = |env: &HerdingEnv,
+                         runner: &mut OptionRunner,
+                         chooser: &Chooser<'_>,
+                         out: &mut Vec<usize>| {
+        let flock = runner.analyse(env);
+        let state = mode_state(
+            &env.world.sheep,
+            env.world.dog,
+            &env.goal,
+            flock,
+            env.params.side,
+        );
+        chooser.features().observe(&state, out);
+    };
+    observe_state(env, runner, &chooser, &mut s);
+    let mut episode = ModeEpisode {
+        success: env.success(),
+        reward: 0.0,
+        steps: 0,
+        options: Vec::new(),
+    };
+    for decision in 0..t_max {
+        if episode.success || env.steps >= limit {
+            break;
+        }
+        let mode = match &mut chooser {
+            Chooser::Learn(learner, rng) => learner.sample(&s, *rng),
+            Chooser::Greedy(policy) => policy.greedy(&s),
+            Chooser::Uniform(_, rng) => Mode::from_index(usize::from(rng.random::<bool>())),
+        };
+        let out = runner.run_option(
+            env,
+            pusher.policy,
+            mode,
+            &pusher.options,
+            pusher.trained_side,
+            tau_max,
+            |e, a, pa, pb| observe(e, a, mode, pa, pb),
+        );
+        let reward = option_reward(out.success, out.tau);
+        episode.reward += reward;
+        episode.options.push(out);
+        episode.success = out.success;
+        let last = out.success || decision + 1 == t_max || env.steps >= limit;
+        if !out.success {
+            observe_state(env, runner, &chooser, &mut s_next);
+        }
+        if let Chooser::Learn(learner, _) = &mut chooser {
+            // Success is terminal; the decision and step limits are time limits, not states
+            // of the task, so the state there still bootstraps.
+            learner.learn(
+                &s,
+                mode,
+                reward,
+                out.tau,
+                (!out.success).then_some(&s_next[..]),
+            );
+        }
+        if last {
+            break;
+        }
+        std::mem::swap(&mut s, &mut s_next);
+    }
+    episode.steps = env.steps;
+    episode
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::features::ModeFeatureConfig;
+    use shepherd_learn::StrombomPush;
+    use shepherd_sim::evaluate::scenario_for_seed;
+    use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
+    use shepherd_sim::params::SheepParams;
+    use shepherd_sim::streams::stream;
+
+    #[test]
+    fn decision_log_sums_to_the_step_count() {
+        let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
+        let features = ModeFeatures::new(ModeFeatureConfig::default()).unwrap();
+        let mut push = StrombomPush {
+            offset: 1.0,
+            v_dog: 1.5,
+        };
+        let mut pusher = Pusher {
+            policy: &mut push,
+            trained_side: 60.0,
+            options: OptionConfig::default(),
+        };
+        let mut runner = OptionRunner::default();
+        for seed in 0..6 {
+            let scenario = scenario_for_seed(&params, seed);
+            let mut env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
+            let mut rng = stream(seed);
+            let mut observed = 0u32;
+            let ep = run_mode_episode(
+                &mut env,
+                &scenario,
+                &mut pusher,
+                Chooser::Uniform(&features, &mut rng),
+                &mut runner,
+                |_, _, _, _, _| observed += 1,
+            );
+            let taus: u32 = ep.options.iter().map(|o| o.tau).sum();
+            assert_eq!(taus, ep.steps);
+            assert_eq!(observed, ep.steps);
+            assert!(ep.options.len() as u32 <= params.t_max_decisions);
+            assert!(ep
+                .options
+                .iter()
+                .all(|o| (1..=params.tau_max).contains(&o.tau)));
+            // Options follow each other without gaps.
+            let mut next = 0;
+            for o in &ep.options {
+                assert_eq!(o.start_step, next);
+                next += o.tau;
+            }
+            assert_eq!(ep.success, env.success());
+        }
+    }
+}

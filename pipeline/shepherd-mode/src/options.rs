@@ -1,0 +1,337 @@
+//! The two options of the semi-MDP (SPEC §3). `collect` pushes π* (the sheep furthest from
+//! the GCM) towards the LCCM; `drive` pushes the LCCM to the goal. A trained pushing
+//! policy produces every low-level step. An option ends when Eq. 4 holds
+//! (`‖P_a − P_b‖ < R_G`), after τ_max steps, or when the episode ends (success or the step
+//! budget).
+
+use serde::{Deserialize, Serialize};
+use shepherd_learn::{PushController, PushView};
+use shepherd_sim::clusters::{centroid, Flock, FlockKernel};
+use shepherd_sim::herding::HerdingEnv;
+use shepherd_sim::push::push_reached;
+use shepherd_sim::Vec2;
+
+/// A high-level action.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    Collect,
+    Drive,
+}
+
+impl Mode {
+    pub const ALL: [Mode; 2] = [Mode::Collect, Mode::Drive];
+
+    pub fn index(self) -> usize {
+        match self {
+            Mode::Collect => 0,
+            Mode::Drive => 1,
+        }
+    }
+
+    pub fn from_index(i: usize) -> Mode {
+        Mode::ALL[i]
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Collect => "collect",
+            Mode::Drive => "drive",
+        }
+    }
+}
+
+/// How an option follows the flock while it runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Retarget {
+    /// π* and the members of the largest cluster are fixed when the option starts; their
+    /// positions are tracked every step.
+    #[default]
+    OptionStart,
+    /// π*, the clusters and the LCCM are recomputed every step.
+    EveryStep,
+}
+
+/// Which L the pushing policy's state is normalised by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PushNormalisation {
+    /// The L the push policy was trained with (its features clip what lies beyond).
+    #[default]
+    TrainedL,
+    /// The current environment's L, as Eq. 3 reads literally.
+    EnvL,
+}
+
+/// Who P_a and P_b are during one option.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptionTargets {
+    pub mode: Mode,
+    /// π* at the option's start.
+    furthest: usize,
+    /// The largest cluster's members at the option's start.
+    members: Vec<usize>,
+}
+
+impl OptionTargets {
+    pub fn at_start(mode: Mode, flock: &Flock) -> Self {
+        OptionTargets {
+            mode,
+            furthest: flock.furthest,
+            members: flock.largest_members(),
+        }
+    }
+
+    /// (P_a, P_b) for the current positions of the tracked sheep.
+    pub fn points(&self, sheep: &[Vec2], goal: Vec2) -> (Vec2, Vec2) {
+        let lccm = centroid(self.members.iter().map(|&i| sheep[i]));
+        match self.mode {
+            Mode::Collect => (sheep[self.furthest], lccm),
+            Mode::Drive => (lccm, goal),
+        }
+    }
+}
+
+/// (P_a, P_b) of `mode` from a fresh flock analysis.
+pub fn points_now(mode: Mode, flock: &Flock, sheep: &[Vec2], goal: Vec2) -> (Vec2, Vec2) {
+    match mode {
+        Mode::Collect => (sheep[flock.furthest], flock.lccm),
+        Mode::Drive => (flock.lccm, goal),
+    }
+}
+
+/// The option settings of SPEC §3.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptionConfig {
+    /// `"option-start"` (default) or `"every-step"`.
+    pub retarget: Retarget,
+    /// `"trained-l"` (default) or `"env-l"`.
+    pub push_normalisation: PushNormalisation,
+}
+
+impl Default for OptionConfig {
+    fn default() -> Self {
+        OptionConfig {
+            retarget: Retarget::OptionStart,
+            push_normalisation: PushNormalisation::TrainedL,
+        }
+    }
+}
+
+/// How one option ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OptionOutcome {
+    pub mode: Mode,
+    /// The episode step at which the option started.
+    pub start_step: u32,
+    /// Steps the option took (1 ..= τ_max).
+    pub tau: u32,
+    /// Eq. 4 held for the option's P_a, P_b when it ended.
+    pub reached: bool,
+    /// Eq. 1 held: the episode is won.
+    pub success: bool,
+}
+
+/// Reusable buffers for running options.
+#[derive(Debug, Default, Clone)]
+pub struct OptionRunner {
+    kernel: FlockKernel,
+    flock: Flock,
+}
+
+impl OptionRunner {
+    /// The flock analysis of the current positions (also what Eq. 5 needs).
+    pub fn analyse(&mut self, env: &HerdingEnv) -> &Flock {
+        self.kernel.analyse(
+            &env.world.sheep,
+            env.world.params.r_cohesion,
+            &mut self.flock,
+        );
+        &self.flock
+    }
+
+    pub fn flock(&self) -> &Flock {
+        &self.flock
+    }
+
+    /// Runs `mode` from the current state (whose flock must be in [`Self::flock`], fresh),
+    /// for at most `tau_max` steps and never past `env.params.step_limit()`. `push_scale`
+    /// is the policy's training L (for [`PushNormalisation::EnvL`]). `observe` sees every
+    /// step: the env after it, the action, and the option's P_a, P_b.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run_option(
+        &mut self,
+        env: &mut HerdingEnv,
+        push: &mut impl PushController,
+        mode: Mode,
+        config: &OptionConfig,
+        push_scale: f64,
+        tau_max: u32,
+        mut observe: impl FnMut(&HerdingEnv, Vec2, Vec2, Vec2),
+    ) -> OptionOutcome {
+        let targets = OptionTargets::at_start(mode, &self.flock);
+        let start_step = env.steps;
+        let limit = env.params.step_limit();
+        let goal = env.goal.centre;
+        // EnvL: the policy sees every offset from P_b scaled by L_train / L_env, i.e. the
+        // state divided by the env's L instead of its own.
+        let scale = match config.push_normalisation {
+            PushNormalisation::TrainedL => 1.0,
+            PushNormalisation::EnvL => push_scale / env.params.side,
+        };
+        let (mut tau, mut reached, mut success) = (0, false, false);
+        while tau < tau_max && env.steps < limit {
+            let (a, b) = match config.retarget {
+                Retarget::OptionStart => targets.points(&env.world.sheep, goal),
+                Retarget::EveryStep => {
+                    self.analyse(env);
+                    points_now(mode, &self.flock, &env.world.sheep, goal)
+                }
+            };
+            let view = PushView {
+                dog: b + (env.world.dog - b) * scale,
+                sheep: b + (a - b) * scale,
+                target: b,
+                side: env.params.side,
+            };
+            let action = push.act(&view);
+            success = env.step(action);
+            tau += 1;
+            let (a, b) = match config.retarget {
+                Retarget::OptionStart => targets.points(&env.world.sheep, goal),
+                Retarget::EveryStep => {
+                    self.analyse(env);
+                    points_now(mode, &self.flock, &env.world.sheep, goal)
+                }
+            };
+            observe(env, action, a, b);
+            reached = push_reached(a, b, env.params.goal_radius);
+            if success || reached {
+                break;
+            }
+        }
+        OptionOutcome {
+            mode,
+            start_step,
+            tau,
+            reached,
+            success,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shepherd_learn::StrombomPush;
+    use shepherd_sim::herding::{Goal, HerdingEnvParams, HerdingPreset, HerdingScenario};
+    use shepherd_sim::params::SheepParams;
+
+    fn env_with(sheep: Vec<Vec2>, dog: Vec2, goal: Vec2, tau_max: u32) -> HerdingEnv {
+        let p = HerdingEnvParams {
+            n_sheep: sheep.len(),
+            tau_max,
+            ..HerdingEnvParams::preset(HerdingPreset::Simplified)
+        };
+        let s = HerdingScenario {
+            sheep,
+            dog,
+            goal: Goal {
+                centre: goal,
+                radius: p.goal_radius,
+            },
+        };
+        HerdingEnv::new(p, SheepParams::default(), &s).unwrap()
+    }
+
+    fn push() -> StrombomPush {
+        StrombomPush {
+            offset: 1.0,
+            v_dog: 1.5,
+        }
+    }
+
+    #[test]
+    fn option_stops_at_tau_max() {
+        // A lone sheep far from the goal: drive cannot reach Eq. 4 in 3 steps.
+        let mut env = env_with(
+            vec![Vec2::new(10.0, 10.0)],
+            Vec2::new(40.0, 40.0),
+            Vec2::new(40.0, 10.0),
+            3,
+        );
+        let mut runner = OptionRunner::default();
+        runner.analyse(&env);
+        let mut steps = 0;
+        let out = runner.run_option(
+            &mut env,
+            &mut push(),
+            Mode::Drive,
+            &OptionConfig::default(),
+            60.0,
+            3,
+            |_, _, _, _| steps += 1,
+        );
+        assert_eq!(
+            (out.tau, out.reached, out.success, steps),
+            (3, false, false, 3)
+        );
+        assert_eq!(env.steps, 3);
+    }
+
+    #[test]
+    fn option_stops_at_eq4() {
+        // Collect: the straggler (π*) is 9 from the cluster's centre (R_G = 8.7); one push
+        // from right behind it brings it within R_G.
+        let cluster = [
+            Vec2::new(20.0, 20.0),
+            Vec2::new(20.5, 20.0),
+            Vec2::new(20.0, 20.5),
+        ];
+        let mut sheep = cluster.to_vec();
+        sheep.push(Vec2::new(29.4, 20.2));
+        let mut env = env_with(sheep, Vec2::new(30.6, 20.2), Vec2::new(45.0, 45.0), 10);
+        let mut runner = OptionRunner::default();
+        assert_eq!(runner.analyse(&env).furthest, 3);
+        let out = runner.run_option(
+            &mut env,
+            &mut push(),
+            Mode::Collect,
+            &OptionConfig::default(),
+            60.0,
+            10,
+            |_, _, _, _| {},
+        );
+        assert!(out.reached && !out.success);
+        assert!(out.tau < 10, "took {} steps", out.tau);
+    }
+
+    #[test]
+    fn option_start_tracks_identities_every_step_recomputes() {
+        let flock_sheep = vec![
+            Vec2::new(10.0, 10.0),
+            Vec2::new(12.0, 10.0),
+            Vec2::new(40.0, 40.0),
+        ];
+        let mut runner = OptionRunner::default();
+        let env = env_with(
+            flock_sheep.clone(),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(25.0, 25.0),
+            10,
+        );
+        let flock = runner.analyse(&env).clone();
+        let t = OptionTargets::at_start(Mode::Collect, &flock);
+        // Move the tracked members: P_b follows them.
+        let moved = vec![
+            Vec2::new(11.0, 11.0),
+            Vec2::new(13.0, 11.0),
+            Vec2::new(40.0, 40.0),
+        ];
+        let (a, b) = t.points(&moved, Vec2::ZERO);
+        assert_eq!(a, Vec2::new(40.0, 40.0));
+        assert!((b - Vec2::new(12.0, 11.0)).norm() < 1e-12);
+    }
+}
