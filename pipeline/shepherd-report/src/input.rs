@@ -1,0 +1,88 @@
+//! What the runner's `report` stage hands this crate: a plain in-memory description of an
+//! experiment's cells and their tables (the runner reads the Parquet files; this crate
+//! never touches the artifact store).
+
+use std::collections::BTreeMap;
+
+use polars::prelude::DataFrame;
+
+/// One cell of the experiment grid: one run of one stage.
+#[derive(Debug, Clone, Default)]
+pub struct CellInput {
+    /// The stage's name in the experiment file (e.g. `push-train`).
+    pub stage: String,
+    /// The stage kind, which fixes the table contract (see [`crate::contract`]):
+    /// `push-train`, `push-eval`, `mode-train`, `mode-eval` or `strombom-eval`.
+    pub kind: String,
+    /// Readable id, e.g. `push/curriculum/seed-03`.
+    pub cell_id: String,
+    /// Grid axis values, e.g. `condition = curriculum`, `seed = 3`, `env = main`,
+    /// `policy = strombom`.
+    pub axes: BTreeMap<String, String>,
+    /// Whether the runner found the cell complete (manifest present, checksums verified).
+    /// Incomplete cells are listed as missing and never enter a statistic.
+    pub complete: bool,
+    /// The cell's tables by name (`episodes`, `evaluation`, `decisions`).
+    pub tables: BTreeMap<String, DataFrame>,
+    /// Wall time of the cell, from its manifest.
+    pub wall_seconds: Option<f64>,
+    pub config_hash: String,
+    /// Resolved configuration worth showing a reader (preset, features, step sizes,
+    /// retargeting rule, ...), key → value.
+    pub config_summary: BTreeMap<String, String>,
+}
+
+/// The whole experiment as the report sees it.
+#[derive(Debug, Clone, Default)]
+pub struct ExperimentInput {
+    pub name: String,
+    pub git_revision: String,
+    /// A description of the machine (cores, CPU model), shown in the report.
+    pub machine: String,
+    /// Wall time of the whole run (`just reproduce-all`), if measured.
+    pub total_wall_seconds: Option<f64>,
+    pub cells: Vec<CellInput>,
+    /// One evaluation trajectory to draw from above (optional).
+    pub trajectory: Option<TrajectoryInput>,
+}
+
+/// Positions of one evaluation episode, for the top-view figure.
+#[derive(Debug, Clone, Default)]
+pub struct TrajectoryInput {
+    /// Caption, e.g. `mode/curriculum/seed-00, main env, scenario 7`.
+    pub title: String,
+    /// Side L of the square field `[0, L]²`.
+    pub field_size: f64,
+    /// Goal centre `P_G` and radius `R_G`.
+    pub goal: (f64, f64),
+    pub goal_radius: f64,
+    /// The dog's position at every step.
+    pub dog: Vec<(f64, f64)>,
+    /// `sheep[i][t]`: sheep i's position at step t.
+    pub sheep: Vec<Vec<(f64, f64)>>,
+}
+
+/// Tunable choices of the report; [`Default`] is what `write_report` uses.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    /// Trailing moving-average window of the training curves, in episodes; `None` picks
+    /// `clamp(episodes / 50, 1, 100)`. The window used is stated in every caption.
+    pub smoothing_window: Option<usize>,
+    /// Bootstrap resamples per interval.
+    pub bootstrap_resamples: usize,
+    /// Seed of every bootstrap stream (mixed with the quantity's label).
+    pub bootstrap_seed: u64,
+    /// Number of equal intervals of scenario time in Fig 4 (the paper uses five).
+    pub mode_intervals: usize,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        Self {
+            smoothing_window: None,
+            bootstrap_resamples: 10_000,
+            bootstrap_seed: 0x5EED_2022,
+            mode_intervals: 5,
+        }
+    }
+}

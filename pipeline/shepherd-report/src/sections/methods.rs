@@ -1,0 +1,42 @@
+//! How every number of the report is computed, stated for the reader.
+
+use super::Builder;
+
+pub fn write(b: &mut Builder<'_>) {
+    let o = b.options;
+    b.heading(2, "Methods");
+    b.bullets(vec![
+        "A run is one cell: one seed of one condition. Statistics 'over runs' take one value \
+         per run (its success rate over its scenarios, its mean steps); missing or incomplete \
+         cells are never among them."
+            .to_string(),
+        "Mean; SD with n − 1; SE = SD/√n; median; IQM = the mean of the middle half \
+         (`scipy.stats.trim_mean(x, 0.25)`)."
+            .to_string(),
+        format!(
+            "95% CI: percentile bootstrap of the mean over runs, {} resamples, quantiles by \
+             Hyndman & Fan's definition 8, ChaCha8 stream seeded with {:#x} mixed with the \
+             quantity's name (deterministic).",
+            o.bootstrap_resamples, o.bootstrap_seed
+        ),
+        "Curriculum vs non-curriculum: over runs. Learned vs Strömbom: over scenarios pooled \
+         from all runs of the learned group (the Strömbom dog is one deterministic run on the \
+         same scenarios)."
+            .to_string(),
+        "Welch's t-test as `scipy.stats.ttest_ind(equal_var=False)`; Mann–Whitney U as \
+         `scipy.stats.mannwhitneyu(method=\"asymptotic\", use_continuity=True)`, two-sided, \
+         U of the first group; Hedges' g with the exact small-sample correction; probability \
+         of improvement P(A better than B) + ½P(tie) over all pairs. Checked against scipy in \
+         the crate's golden tests."
+            .to_string(),
+        match o.smoothing_window {
+            Some(w) => format!("Training curves: trailing moving average of {w} episodes per run, then mean ± SE over runs."),
+            None => "Training curves: trailing moving average per run of clamp(episodes/50, 1, 100) \
+                     episodes (stated in each caption), then mean ± SE over runs."
+                .to_string(),
+        },
+        "Units: steps are simulation time steps (Δt = 1); distances are in field units \
+         (the field is [0, L]²)."
+            .to_string(),
+    ]);
+}

@@ -1,0 +1,106 @@
+//! The report's sections, in reading order. Each builds its tables and figures from the
+//! typed runs through a [`Builder`], which records every table (for `tables/*.csv`) and
+//! renders every figure (for `figures/*`).
+
+mod common;
+mod methods;
+mod mode;
+mod overview;
+mod paper;
+mod provenance;
+mod push;
+mod strombom;
+
+use std::path::{Path, PathBuf};
+
+use crate::document::{Block, Document};
+use crate::error::ReportError;
+use crate::figures::{render, Plot};
+use crate::input::{ExperimentInput, ReportOptions};
+use crate::inventory::Inventory;
+use crate::runs::Runs;
+use crate::table::Table;
+
+/// Collects blocks, tables and figures while the sections are written.
+pub struct Builder<'a> {
+    pub doc: Document,
+    pub tables: Vec<Table>,
+    pub figure_files: Vec<PathBuf>,
+    figure_dir: &'a Path,
+    pub options: &'a ReportOptions,
+}
+
+impl<'a> Builder<'a> {
+    pub fn heading(&mut self, level: u8, text: &str) {
+        self.doc
+            .blocks
+            .push(Block::Heading(level, text.to_string()));
+    }
+
+    pub fn paragraph(&mut self, text: impl Into<String>) {
+        self.doc.blocks.push(Block::Paragraph(text.into()));
+    }
+
+    pub fn bullets(&mut self, items: Vec<String>) {
+        self.doc.blocks.push(Block::Bullets(items));
+    }
+
+    pub fn table(&mut self, table: Table) {
+        self.tables.push(table.clone());
+        self.doc.blocks.push(Block::Table(table));
+    }
+
+    pub fn figure(
+        &mut self,
+        plot: &impl Plot,
+        stem: &str,
+        caption: String,
+    ) -> Result<(), ReportError> {
+        let rendered = render(plot, stem, caption, self.figure_dir)?;
+        for ext in ["svg", "png"] {
+            self.figure_files
+                .push(self.figure_dir.join(format!("{stem}.{ext}")));
+        }
+        self.doc.blocks.push(Block::Figure(rendered));
+        Ok(())
+    }
+
+    /// The smoothing window for series of `episodes` episodes.
+    pub fn window(&self, episodes: usize) -> usize {
+        self.options
+            .smoothing_window
+            .unwrap_or_else(|| crate::training::auto_window(episodes))
+            .max(1)
+    }
+}
+
+/// Writes every section into a document; returns it with its tables and figure files.
+pub fn build(
+    input: &ExperimentInput,
+    inventory: &Inventory<'_>,
+    runs: &Runs,
+    figure_dir: &Path,
+    options: &ReportOptions,
+) -> Result<(Document, Vec<Table>, Vec<PathBuf>), ReportError> {
+    let mut b = Builder {
+        doc: Document {
+            title: format!("Reproduction report: {}", input.name),
+            blocks: Vec::new(),
+        },
+        tables: Vec::new(),
+        figure_files: Vec::new(),
+        figure_dir,
+        options,
+    };
+    overview::write(&mut b, input, inventory);
+    let push = push::analyse(runs, options);
+    let mode = mode::analyse(runs, options);
+    paper::write(&mut b, &push, &mode);
+    push::write(&mut b, inventory, runs, &push)?;
+    mode::write(&mut b, inventory, runs, &mode)?;
+    strombom::write(&mut b, inventory, runs)?;
+    overview::write_trajectory(&mut b, input)?;
+    provenance::write(&mut b, input, inventory);
+    methods::write(&mut b);
+    Ok((b.doc, b.tables, b.figure_files))
+}

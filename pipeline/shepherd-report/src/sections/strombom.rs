@@ -1,0 +1,196 @@
+//! The Strömbom dog (SPEC §5) on its own, and the learned policies against it scenario by
+//! scenario (the evaluation scenarios are shared, so each scenario pairs the two).
+
+use std::collections::BTreeMap;
+
+use super::Builder;
+use crate::contract::STROMBOM_EVAL;
+use crate::error::ReportError;
+use crate::figures::{PairedPanel, PairedScatter};
+use crate::group::Group;
+use crate::inventory::Inventory;
+use crate::runs::{EvalRun, Runs};
+use crate::table::{Table, Value};
+
+pub fn write(
+    b: &mut Builder<'_>,
+    inventory: &Inventory<'_>,
+    runs: &Runs,
+) -> Result<(), ReportError> {
+    b.heading(
+        2,
+        "The Strömbom dog and the learned policies against it (SPEC §5)",
+    );
+    let push_reference: Vec<&EvalRun> = runs
+        .push_eval
+        .iter()
+        .filter(|r| r.group == Group::Strombom)
+        .collect();
+    if runs.strombom_eval.is_empty() && push_reference.is_empty() {
+        let sentence = super::common::absent(inventory, STROMBOM_EVAL).unwrap_or_default();
+        b.paragraph(format!(
+            "{sentence} No Strömbom reference row in the push evaluation either."
+        ));
+        return Ok(());
+    }
+    let mut t = Table::new(
+        "strombom",
+        "The Strömbom dog on the shared evaluation scenarios",
+        &[
+            "evaluation",
+            "cells",
+            "scenarios",
+            "success (%)",
+            "steps, all",
+            "steps, solved",
+        ],
+    );
+    let mut row = |name: String, members: &[&EvalRun]| {
+        let success: Vec<bool> = members.iter().flat_map(|r| r.success.clone()).collect();
+        let length: Vec<f64> = members.iter().flat_map(|r| r.length.clone()).collect();
+        let pooled = EvalRun {
+            cell_id: String::new(),
+            group: Group::Strombom,
+            env: None,
+            scenario: Vec::new(),
+            success,
+            length,
+            decisions: None,
+        };
+        t.push(vec![
+            Value::text(name),
+            Value::Count(members.len()),
+            Value::Count(pooled.success.len()),
+            Value::Num(pooled.success_rate()),
+            Value::Num(pooled.mean_length()),
+            Value::Num(pooled.mean_length_solved()),
+        ]);
+    };
+    if !push_reference.is_empty() {
+        row("push (one sheep)".to_string(), &push_reference);
+    }
+    for env in runs.mode_envs() {
+        let members: Vec<&EvalRun> = runs
+            .strombom_eval
+            .iter()
+            .filter(|r| r.env.as_deref() == Some(env.as_str()))
+            .collect();
+        if !members.is_empty() {
+            row(format!("herding, {env} env"), &members);
+        }
+    }
+    b.table(t);
+
+    let mut panels = Vec::new();
+    let push_learned: Vec<&EvalRun> = runs
+        .push_eval
+        .iter()
+        .filter(|r| r.group.is_learned())
+        .collect();
+    if !push_reference.is_empty() && !push_learned.is_empty() {
+        panels.push(PairedPanel {
+            title: "pushing: episode length".to_string(),
+            axis_unit: "steps".to_string(),
+            points: paired(&push_learned, &push_reference),
+        });
+    }
+    for env in runs.mode_envs() {
+        let reference: Vec<&EvalRun> = runs
+            .strombom_eval
+            .iter()
+            .filter(|r| r.env.as_deref() == Some(env.as_str()))
+            .collect();
+        let learned: Vec<&EvalRun> = runs
+            .mode_eval
+            .iter()
+            .filter(|r| r.env.as_deref() == Some(env.as_str()))
+            .collect();
+        if !reference.is_empty() && !learned.is_empty() {
+            panels.push(PairedPanel {
+                title: format!("mode selection, {env} env: task time"),
+                axis_unit: "steps".to_string(),
+                points: paired(&learned, &reference),
+            });
+        }
+    }
+    if panels.is_empty() {
+        b.paragraph("No learned evaluation shares scenarios with a Strömbom evaluation yet.");
+        return Ok(());
+    }
+    let mut counts = Table::new(
+        "strombom_paired",
+        "Scenario by scenario: which is faster",
+        &[
+            "panel",
+            "learned group",
+            "scenarios paired",
+            "learned faster (%)",
+            "equal (%)",
+            "Strömbom faster (%)",
+        ],
+    )
+    .with_note(
+        "Per scenario, the learned group's mean steps over its runs against the Strömbom \
+         dog's; failed scenarios count at the steps they ran.",
+    );
+    for panel in &panels {
+        let mut groups: Vec<Group> = panel.points.iter().map(|p| p.0.clone()).collect();
+        groups.sort();
+        groups.dedup();
+        for g in groups {
+            let pts: Vec<&(Group, f64, f64)> = panel.points.iter().filter(|p| p.0 == g).collect();
+            let n = pts.len() as f64;
+            let share = |f: &dyn Fn(f64, f64) -> bool| {
+                100.0 * pts.iter().filter(|(_, x, y)| f(*x, *y)).count() as f64 / n
+            };
+            counts.push(vec![
+                Value::text(panel.title.clone()),
+                Value::text(g.label()),
+                Value::Count(pts.len()),
+                Value::Num(share(&|x, y| y < x)),
+                Value::Num(share(&|x, y| y == x)),
+                Value::Num(share(&|x, y| y > x)),
+            ]);
+        }
+    }
+    b.figure(
+        &PairedScatter { panels },
+        "fig6_learned_vs_strombom",
+        "Learned policies against the Strömbom dog: each point is one shared evaluation \
+         scenario, the Strömbom dog's steps on x, the learned group's mean steps over its \
+         runs on y; points below the diagonal are scenarios where the learned policy is \
+         faster. Failed scenarios count at the steps they ran."
+            .to_string(),
+    )?;
+    b.table(counts);
+    Ok(())
+}
+
+/// Per scenario: (learned group, Strömbom mean steps, learned group's mean steps).
+fn paired(learned: &[&EvalRun], reference: &[&EvalRun]) -> Vec<(Group, f64, f64)> {
+    let mean_by_scenario = |runs: &[&EvalRun]| -> BTreeMap<u64, f64> {
+        let mut sums: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+        for r in runs {
+            for (s, l) in r.scenario.iter().zip(&r.length) {
+                let e = sums.entry(*s).or_insert((0.0, 0.0));
+                e.0 += l;
+                e.1 += 1.0;
+            }
+        }
+        sums.into_iter().map(|(s, (sum, n))| (s, sum / n)).collect()
+    };
+    let strombom = mean_by_scenario(reference);
+    let mut groups: Vec<Group> = learned.iter().map(|r| r.group.clone()).collect();
+    groups.sort();
+    groups.dedup();
+    let mut points = Vec::new();
+    for g in groups {
+        let members: Vec<&EvalRun> = learned.iter().copied().filter(|r| r.group == g).collect();
+        for (s, y) in mean_by_scenario(&members) {
+            if let Some(x) = strombom.get(&s) {
+                points.push((g.clone(), *x, y));
+            }
+        }
+    }
+    points
+}

@@ -1,0 +1,245 @@
+//! The whole report over a small synthetic experiment: every output written, missing cells
+//! named and left out, absent stages said, bad input refused with a clear error.
+
+mod synthetic;
+
+use std::fs;
+
+use polars::prelude::*;
+use shepherd_report::{
+    write_report, write_report_with, ExperimentInput, ReportError, ReportOptions,
+};
+
+fn quick() -> ReportOptions {
+    ReportOptions {
+        bootstrap_resamples: 500,
+        ..ReportOptions::default()
+    }
+}
+
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    fs::read_to_string(path)
+        .expect("the table exists")
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+#[test]
+fn writes_every_output_of_the_full_experiment() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let summary = write_report_with(&synthetic::experiment(), dir.path(), &quick())
+        .expect("the report is written");
+    assert!(summary.report_md.exists() && summary.report_html.exists());
+    for stem in [
+        "fig1_push_training",
+        "fig2_mode_training",
+        "fig3_mode_evaluation_main",
+        "fig4_mode_decisions",
+        "fig5_push_evaluation",
+        "fig6_learned_vs_strombom",
+        "fig7_trajectory",
+    ] {
+        for ext in ["svg", "png"] {
+            let path = dir.path().join("figures").join(format!("{stem}.{ext}"));
+            assert!(path.exists(), "{} is written", path.display());
+        }
+        let png = fs::read(dir.path().join("figures").join(format!("{stem}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    }
+    for table in [
+        "paper_comparison",
+        "push_training",
+        "push_evaluation",
+        "push_comparisons",
+        "mode_training",
+        "mode_evaluation_main",
+        "mode_evaluation_simplified",
+        "mode_comparisons_main",
+        "mode_decisions",
+        "strombom",
+        "configuration",
+        "stage_wall_time",
+        "cells",
+    ] {
+        assert!(
+            dir.path()
+                .join("tables")
+                .join(format!("{table}.csv"))
+                .exists(),
+            "tables/{table}.csv is written"
+        );
+    }
+    let html = fs::read_to_string(&summary.report_html).unwrap();
+    assert!(html.contains("<svg"), "figures are inline");
+    assert!(
+        !html.contains("src=\"figures/"),
+        "the HTML needs no other file"
+    );
+    assert_eq!(summary.not_run, Vec::<String>::new());
+    // No temporary file is left behind.
+    for sub in ["", "tables", "figures"] {
+        for entry in fs::read_dir(dir.path().join(sub)).unwrap() {
+            let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+            assert!(!name.ends_with(".tmp"), "{name} left behind");
+        }
+    }
+}
+
+#[test]
+fn missing_cells_are_named_and_never_averaged() {
+    let dir = tempfile::tempdir().unwrap();
+    let summary = write_report_with(&synthetic::experiment(), dir.path(), &quick()).unwrap();
+    let missing: Vec<&str> = summary.missing.iter().map(|m| m.cell_id.as_str()).collect();
+    assert_eq!(
+        missing,
+        [
+            "push-eval/curriculum/seed-99",
+            "mode-eval/non-curriculum/seed-98"
+        ]
+    );
+    let md = fs::read_to_string(&summary.report_md).unwrap();
+    assert!(md.contains(
+        "`push-eval/curriculum/seed-99` (stage `push-eval`, kind `push-eval`): incomplete"
+    ));
+    assert!(md.contains("`mode-eval/non-curriculum/seed-98`"));
+    assert!(md.contains("table(s) absent: decisions"));
+
+    // The curriculum push success is the mean of the three complete runs only.
+    let per_run = csv_rows(&dir.path().join("tables/push_evaluation_runs.csv"));
+    let curriculum: Vec<f64> = per_run
+        .iter()
+        .filter(|r| r[1] == "curriculum")
+        .map(|r| r[4].parse().unwrap())
+        .collect();
+    assert_eq!(curriculum.len(), synthetic::SEEDS as usize);
+    let summary_rows = csv_rows(&dir.path().join("tables/push_evaluation.csv"));
+    let row = summary_rows
+        .iter()
+        .find(|r| r[0] == "curriculum" && r[1] == "success rate (%)")
+        .expect("a curriculum success row");
+    assert_eq!(row[2], synthetic::SEEDS.to_string(), "runs");
+    let mean: f64 = row[4].parse().unwrap();
+    let expected = curriculum.iter().sum::<f64>() / curriculum.len() as f64;
+    assert!((mean - expected).abs() < 1e-12 && mean < 100.0);
+    // The mode evaluation likewise counts only complete non-curriculum runs.
+    let mode_runs = csv_rows(&dir.path().join("tables/mode_evaluation_runs_main.csv"));
+    assert!(!mode_runs
+        .iter()
+        .any(|r| r[0] == "mode-eval/non-curriculum/seed-98"));
+    let cells = fs::read_to_string(dir.path().join("tables/cells.csv")).unwrap();
+    assert!(cells.contains("push-eval/curriculum/seed-99,push-eval,push-eval,condition=curriculum seed=99,missing: incomplete"));
+}
+
+#[test]
+fn stages_without_cells_are_reported_as_not_run_yet() {
+    let mut input = synthetic::experiment();
+    input.cells.retain(|c| c.kind.starts_with("push"));
+    input.trajectory = None;
+    let dir = tempfile::tempdir().unwrap();
+    let summary = write_report_with(&input, dir.path(), &quick()).unwrap();
+    assert_eq!(
+        summary.not_run,
+        ["mode-train", "mode-eval", "strombom-eval"]
+    );
+    let md = fs::read_to_string(&summary.report_md).unwrap();
+    assert!(md.contains("Not run yet: the experiment has no `mode-train` cell."));
+    assert!(md.contains("Not run yet: the experiment has no `mode-eval` cell."));
+    assert!(dir.path().join("figures/fig1_push_training.svg").exists());
+    assert!(!dir.path().join("figures/fig2_mode_training.svg").exists());
+}
+
+#[test]
+fn a_stage_with_only_missing_cells_is_said_so() {
+    let mut input = synthetic::experiment();
+    for c in input.cells.iter_mut().filter(|c| c.kind == "mode-train") {
+        c.complete = false;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let md = fs::read_to_string(
+        write_report_with(&input, dir.path(), &quick())
+            .unwrap()
+            .report_md,
+    )
+    .unwrap();
+    assert!(md.contains("No complete `mode-train` cell yet (6 missing, listed above)"));
+}
+
+#[test]
+fn zero_complete_cells_is_a_clear_error() {
+    let mut input = synthetic::experiment();
+    for c in &mut input.cells {
+        c.complete = false;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let err = write_report(&input, dir.path()).unwrap_err();
+    assert!(matches!(err, ReportError::NoCompleteCells { .. }));
+    let message = err.to_string();
+    assert!(message.starts_with("experiment `synthetic` has no complete cell to report on (29 cell(s) given; missing: push/curriculum/seed-00 (incomplete"), "{message}");
+    assert!(message.ends_with(", and 24 more)"), "{message}");
+    assert!(!dir.path().join("report.md").exists(), "nothing is written");
+
+    let empty = ExperimentInput {
+        name: "empty".to_string(),
+        ..ExperimentInput::default()
+    };
+    assert_eq!(
+        write_report(&empty, dir.path()).unwrap_err().to_string(),
+        "experiment `empty` has no complete cell to report on (0 cell(s) given)"
+    );
+}
+
+#[test]
+fn a_table_that_breaks_the_contract_names_cell_table_and_column() {
+    let mut input = synthetic::experiment();
+    let cell = input
+        .cells
+        .iter_mut()
+        .find(|c| c.kind == "push-eval")
+        .unwrap();
+    let frame = cell.tables.get_mut("evaluation").unwrap();
+    let as_text: Vec<String> = (0..frame.height()).map(|_| "yes".to_string()).collect();
+    frame
+        .with_column(Column::new("success".into(), as_text))
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = write_report_with(&input, dir.path(), &quick()).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "cell `push-eval/curriculum/seed-00`, table `evaluation`: column `success` should be Boolean, is str"
+    );
+
+    let mut input = synthetic::experiment();
+    let cell = input
+        .cells
+        .iter_mut()
+        .find(|c| c.kind == "mode-eval")
+        .unwrap();
+    let frame = cell.tables.get_mut("decisions").unwrap();
+    *frame = frame.drop("tau").unwrap();
+    let err = write_report_with(&input, dir.path(), &quick()).unwrap_err();
+    assert!(
+        err.to_string().starts_with("cell `mode-eval/curriculum/seed-00`, table `decisions`: column `tau` is missing (columns present: scenario, env, index, start_step, mode)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_report_is_deterministic() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let input = synthetic::experiment();
+    write_report_with(&input, a.path(), &quick()).unwrap();
+    write_report_with(&input, b.path(), &quick()).unwrap();
+    for file in [
+        "report.md",
+        "report.html",
+        "tables/push_evaluation.csv",
+        "figures/fig4_mode_decisions.png",
+    ] {
+        assert_eq!(
+            fs::read(a.path().join(file)).unwrap(),
+            fs::read(b.path().join(file)).unwrap(),
+            "{file}"
+        );
+    }
+}
