@@ -1,0 +1,36 @@
+//! Linear actor-critic learning for the shepherding reproduction (SPEC §2, §4): feature
+//! maps over a clipped state, a TD(λ) critic, Gaussian and softmax actors with eligibility
+//! traces, push training with Algorithm 1's curriculum, push evaluation, and policies as
+//! bytes. Pure and deterministic: no I/O, no threads, every draw from a seeded stream.
+//!
+//! | what | item |
+//! |---|---|
+//! | tile coding (tabular = one tiling) | [`tiles::TileCoder`] |
+//! | push state: Eq. 3, or the sheep→target frame | [`push_basis::PushBasis`] |
+//! | critic `V(s) = wᵀφ(s)`, TD(λ) | [`critic::LinearCritic`] |
+//! | Gaussian actor (push) | [`gaussian::GaussianActor`] |
+//! | softmax actor (mode selection) | [`softmax::SoftmaxActor`] |
+//! | push training, Algorithm 1 | [`push_train::train_push`] |
+//! | push evaluation (§6.1.2) | [`push_eval::evaluate_push`] |
+//! | Strömbom reference | [`controller::StrombomPush`] |
+//! | policy format | [`policy_bytes`], [`push_policy::PushPolicy::to_bytes`] |
+
+pub mod controller;
+pub mod critic;
+pub mod error;
+pub mod gaussian;
+pub mod policy_bytes;
+pub mod push_basis;
+pub mod push_eval;
+pub mod push_policy;
+pub mod push_train;
+pub mod softmax;
+pub mod tiles;
+pub mod traces;
+
+pub use controller::{PushController, StrombomPush};
+pub use error::{ConfigError, PolicyFileError};
+pub use push_basis::{PushBasisConfig, PushBasisKind, PushFeatureLayout, PushView};
+pub use push_eval::{evaluate_push, evaluation_seeds, PushEvalRow};
+pub use push_policy::PushPolicy;
+pub use push_train::{train_push, PushCondition, PushEpisodeRow, PushTrainConfig, PushTrainOutput};

@@ -1,0 +1,385 @@
+//! What the pushing actor and critic see (SPEC §4). Two bases over one [`PushView`]:
+//!
+//! - `raw-eq3`: tile coding of the paper's state, Eq. 3, with actions in field axes;
+//! - `frame` (default): the same positions expressed in the frame of the sheep→target axis,
+//!   mirrored so the dog is always on the left of it: the dog's angle around the sheep
+//!   (0 = between sheep and target, π = straight behind), `ln(1 + ‖P_β − P_a‖)`,
+//!   `‖P_a − P_b‖ / L`, and optionally where the sheep's nearest wall lies in that frame.
+//!   The action is read in the same frame and rotated (and mirrored) back, so one learned
+//!   behaviour serves every direction. The log distance gives fine tiles near the sheep,
+//!   where the dog must be placed to about one unit, and coarse ones far away, where only
+//!   the direction matters.
+
+use crate::tiles::{TileCoder, TileCoding, TileCodingError};
+use serde::{Deserialize, Serialize};
+use shepherd_sim::push::push_state;
+use shepherd_sim::Vec2;
+use std::f64::consts::PI;
+
+/// The positions one pushing decision depends on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PushView {
+    /// P_β.
+    pub dog: Vec2,
+    /// P_a, the sheep (or cluster centre) being pushed.
+    pub sheep: Vec2,
+    /// P_b, where it is pushed to.
+    pub target: Vec2,
+    /// L of the field the dog is in (for the walls; the state itself is normalised by the
+    /// training field's L, see [`PushFeatureLayout::scale`]).
+    pub side: f64,
+}
+
+/// Which basis the pushing policy uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PushBasisKind {
+    /// Tile coding of Eq. 3; actions in field axes (the paper-faithful ablation).
+    RawEq3,
+    /// The rotation- and mirror-invariant frame of the sheep→target axis.
+    #[default]
+    Frame,
+}
+
+/// Which axis a `frame` action is read along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ActionAxis {
+    /// x along the sheep→target axis.
+    SheepToTarget,
+    /// x from the dog towards the sheep, y around it: "approach" and "circle" are constant
+    /// actions across tiles, which suits a piecewise-constant policy.
+    #[default]
+    DogToSheep,
+}
+
+/// The pushing basis, as configured. Only the section named by `kind` is used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PushBasisConfig {
+    /// `"frame"` or `"raw-eq3"`.
+    pub kind: PushBasisKind,
+    /// `frame`: the axis actions are read along, `"dog-to-sheep"` or `"sheep-to-target"`.
+    pub action_axis: ActionAxis,
+    /// `frame`: tiles over (dog angle around the sheep in [0, π], ln(1 + dog–sheep distance),
+    /// sheep–target distance / L).
+    pub frame: TileCoding,
+    /// `frame`: an additional tile coder over (dog angle, ln(1 + dog–sheep distance), the
+    /// angle of the sheep's nearest wall in the frame in [−π, π], the sheep's distance to
+    /// that wall); absent = the frame ignores walls.
+    pub walls: Option<TileCoding>,
+    /// `frame`: an additional tile coder over (dog angle, angle of the sheep's nearest wall,
+    /// the sheep's distance to it, the dog's distance to the same wall): whether the dog
+    /// is between the sheep and the wall; absent = not used.
+    pub dog_walls: Option<TileCoding>,
+    /// `raw-eq3`: tiles over the four components of Eq. 3, each in [−1, 1].
+    pub raw: TileCoding,
+}
+
+impl Default for PushBasisConfig {
+    fn default() -> Self {
+        PushBasisConfig {
+            kind: PushBasisKind::Frame,
+            action_axis: ActionAxis::DogToSheep,
+            frame: TileCoding {
+                tilings: 8,
+                tiles: vec![12, 10, 4],
+                ranges: vec![[0.0, PI], [0.0, 4.5], [0.0, 1.0]],
+            },
+            walls: Some(TileCoding {
+                tilings: 8,
+                tiles: vec![6, 5, 8, 4],
+                ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 8.0]],
+            }),
+            dog_walls: None,
+            raw: TileCoding {
+                tilings: 8,
+                tiles: vec![10, 10, 10, 10],
+                ranges: vec![[-1.0, 1.0]; 4],
+            },
+        }
+    }
+}
+
+/// Everything that fixes the meaning of a feature index: saved with every policy, and a
+/// policy is refused against any other layout.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PushFeatureLayout {
+    pub basis: PushBasisConfig,
+    /// The L distances are normalised by: the side of the training field.
+    pub scale: f64,
+}
+
+/// A decision's features and the frame its action is read in.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PushObservation {
+    /// Indices of the active binary features.
+    pub active: Vec<usize>,
+    pub frame: ActionFrame,
+}
+
+/// Maps an action from the policy's frame to field axes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActionFrame {
+    /// The frame's x axis in field coordinates.
+    pub axis: Vec2,
+    /// −1 when the frame is mirrored (its y axis flipped), else 1.
+    pub mirror: f64,
+}
+
+impl Default for ActionFrame {
+    fn default() -> Self {
+        ActionFrame {
+            axis: Vec2::new(1.0, 0.0),
+            mirror: 1.0,
+        }
+    }
+}
+
+impl ActionFrame {
+    pub fn to_field(&self, a: Vec2) -> Vec2 {
+        Vec2::new(a.x, self.mirror * a.y).from_frame(self.axis)
+    }
+}
+
+/// A built pushing basis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PushBasis {
+    layout: PushFeatureLayout,
+    main: TileCoder,
+    walls: Option<TileCoder>,
+    dog_walls: Option<TileCoder>,
+}
+
+impl PushBasis {
+    pub fn new(layout: PushFeatureLayout) -> Result<Self, TileCodingError> {
+        if !(layout.scale.is_finite() && layout.scale > 0.0) {
+            return Err(TileCodingError(format!(
+                "the normalising length L must be positive, got {}",
+                layout.scale
+            )));
+        }
+        let optional = |t: &Option<TileCoding>, name| match t {
+            Some(t) => check_dims(t, 4, name).map(Some),
+            None => Ok(None),
+        };
+        let (main, walls, dog_walls) = match layout.basis.kind {
+            PushBasisKind::RawEq3 => (check_dims(&layout.basis.raw, 4, "raw")?, None, None),
+            PushBasisKind::Frame => (
+                check_dims(&layout.basis.frame, 3, "frame")?,
+                optional(&layout.basis.walls, "walls")?,
+                optional(&layout.basis.dog_walls, "dog_walls")?,
+            ),
+        };
+        Ok(PushBasis {
+            layout,
+            main,
+            walls,
+            dog_walls,
+        })
+    }
+
+    pub fn layout(&self) -> &PushFeatureLayout {
+        &self.layout
+    }
+
+    /// The length of the feature vector.
+    pub fn features(&self) -> usize {
+        self.main.features()
+            + self.walls.as_ref().map_or(0, TileCoder::features)
+            + self.dog_walls.as_ref().map_or(0, TileCoder::features)
+    }
+
+    /// How many features every observation activates.
+    pub fn active_per_observation(&self) -> usize {
+        self.main.tilings()
+            + self.walls.as_ref().map_or(0, TileCoder::tilings)
+            + self.dog_walls.as_ref().map_or(0, TileCoder::tilings)
+    }
+
+    /// Fills `out` with the features of `view` and the frame of its action.
+    pub fn observe(&self, view: &PushView, out: &mut PushObservation) {
+        out.active.clear();
+        match self.layout.basis.kind {
+            PushBasisKind::RawEq3 => {
+                // Eq. 3, normalised by the training L.
+                let s = push_state(view.dog, view.sheep, view.target, self.layout.scale);
+                self.main.push_active(&s, 0, &mut out.active);
+                out.frame = ActionFrame::default();
+            }
+            PushBasisKind::Frame => self.observe_frame(view, out),
+        }
+    }
+
+    fn observe_frame(&self, view: &PushView, out: &mut PushObservation) {
+        let to_target = view.target - view.sheep;
+        let axis = to_target.unit_or_zero();
+        let axis = if axis == Vec2::ZERO {
+            Vec2::new(1.0, 0.0)
+        } else {
+            axis
+        };
+        let dog = (view.dog - view.sheep).to_frame(axis);
+        let mirror = if dog.y < 0.0 { -1.0 } else { 1.0 };
+        let angle = dog.y.abs().atan2(dog.x);
+        let log_distance = dog.x.hypot(dog.y).ln_1p();
+        let x = [angle, log_distance, to_target.norm() / self.layout.scale];
+        self.main.push_active(&x, 0, &mut out.active);
+        if self.walls.is_some() || self.dog_walls.is_some() {
+            let (normal, distance) = nearest_wall(view.sheep, view.side);
+            let n = normal.to_frame(axis);
+            let wall_angle = (mirror * n.y).atan2(n.x);
+            let mut base = self.main.features();
+            if let Some(walls) = &self.walls {
+                let x = [angle, log_distance, wall_angle, distance];
+                walls.push_active(&x, base, &mut out.active);
+                base += walls.features();
+            }
+            if let Some(dog_walls) = &self.dog_walls {
+                // The dog's distance to the sheep's nearest wall (the wall's outward normal
+                // points out of the field, so moving along it approaches the wall).
+                let dog_distance = distance - (view.dog - view.sheep).dot(normal);
+                let x = [angle, wall_angle, distance, dog_distance];
+                dog_walls.push_active(&x, base, &mut out.active);
+            }
+        }
+        let action_axis = match self.layout.basis.action_axis {
+            ActionAxis::SheepToTarget => axis,
+            ActionAxis::DogToSheep => {
+                let radial = (view.sheep - view.dog).unit_or_zero();
+                if radial == Vec2::ZERO {
+                    axis
+                } else {
+                    radial
+                }
+            }
+        };
+        out.frame = ActionFrame {
+            axis: action_axis,
+            mirror,
+        };
+    }
+}
+
+fn check_dims(t: &TileCoding, dims: usize, name: &str) -> Result<TileCoder, TileCodingError> {
+    if t.tiles.len() != dims {
+        return Err(TileCodingError(format!(
+            "the {name} basis has {dims} dimensions, the tile coding {}",
+            t.tiles.len()
+        )));
+    }
+    TileCoder::new(t.clone())
+}
+
+/// The outward normal of the wall of `[0, side]²` nearest to `p`, and the distance to it.
+fn nearest_wall(p: Vec2, side: f64) -> (Vec2, f64) {
+    [
+        (Vec2::new(-1.0, 0.0), p.x),
+        (Vec2::new(1.0, 0.0), side - p.x),
+        (Vec2::new(0.0, -1.0), p.y),
+        (Vec2::new(0.0, 1.0), side - p.y),
+    ]
+    .into_iter()
+    .fold((Vec2::ZERO, f64::INFINITY), |best, w| {
+        if w.1 < best.1 {
+            w
+        } else {
+            best
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn basis(config: PushBasisConfig) -> PushBasis {
+        PushBasis::new(PushFeatureLayout {
+            basis: config,
+            scale: 60.0,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_frame_is_invariant_to_rotation_and_mirroring() {
+        let b = basis(PushBasisConfig::default());
+        // Off the centre, so the sheep's nearest wall is unique.
+        let view = PushView {
+            dog: Vec2::new(12.0, 25.0),
+            sheep: Vec2::new(22.0, 30.0),
+            target: Vec2::new(32.0, 33.0),
+            side: 60.0,
+        };
+        let mut o = PushObservation::default();
+        b.observe(&view, &mut o);
+        // The same configuration reflected in the line x = 30 and turned by a quarter about
+        // the centre: symmetries of the field, so the walls look the same too.
+        let reflect = |p: Vec2| Vec2::new(60.0 - p.x, p.y);
+        let turn = |p: Vec2| Vec2::new(60.0 - p.y, p.x);
+        for map in [&reflect as &dyn Fn(Vec2) -> Vec2, &turn] {
+            let v = PushView {
+                dog: map(view.dog),
+                sheep: map(view.sheep),
+                target: map(view.target),
+                side: 60.0,
+            };
+            let mut o2 = PushObservation::default();
+            b.observe(&v, &mut o2);
+            assert_eq!(o.active, o2.active);
+            // Action x points from the dog to the sheep in either picture.
+            let ahead = o2.frame.to_field(Vec2::new(1.0, 0.0));
+            assert!((ahead - (v.sheep - v.dog).unit_or_zero()).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_frame_action_turns_back_to_the_field() {
+        let b = basis(PushBasisConfig {
+            action_axis: ActionAxis::SheepToTarget,
+            ..PushBasisConfig::default()
+        });
+        let mut o = PushObservation::default();
+        // Dog south of the sheep, target east: the dog's side (right of the axis) is mirrored.
+        let view = PushView {
+            dog: Vec2::new(30.0, 20.0),
+            sheep: Vec2::new(30.0, 30.0),
+            target: Vec2::new(50.0, 30.0),
+            side: 60.0,
+        };
+        b.observe(&view, &mut o);
+        assert_eq!(o.frame.mirror, -1.0);
+        // Frame +y points towards the dog's side: here south.
+        let towards_dog_side = o.frame.to_field(Vec2::new(0.0, 1.0));
+        assert!((towards_dog_side - Vec2::new(0.0, -1.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn raw_and_wall_bases_activate_their_tilings() {
+        let mut c = PushBasisConfig {
+            walls: Some(TileCoding {
+                tilings: 4,
+                tiles: vec![6, 4, 8, 3],
+                ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 6.0]],
+            }),
+            ..PushBasisConfig::default()
+        };
+        let view = PushView {
+            dog: Vec2::new(1.0, 59.0),
+            sheep: Vec2::new(0.5, 3.0),
+            target: Vec2::new(55.0, 2.0),
+            side: 60.0,
+        };
+        let mut o = PushObservation::default();
+        let b = basis(c.clone());
+        b.observe(&view, &mut o);
+        assert_eq!(o.active.len(), 12);
+        assert!(o.active.iter().all(|&i| i < b.features()));
+        c.kind = PushBasisKind::RawEq3;
+        let b = basis(c);
+        b.observe(&view, &mut o);
+        assert_eq!(o.active.len(), 8);
+        assert_eq!(o.frame, ActionFrame::default());
+    }
+}

@@ -1,0 +1,439 @@
+//! Push training (SPEC §2, §5.2.1): linear actor-critic with eligibility traces on the
+//! pushing sub-task, with Algorithm 1's curriculum or without it. A pure function of the
+//! configuration and the seed: episode k draws its scenario and every action from the
+//! stream `derive_indexed(derive_seed(seed, "push-train"), k)`.
+
+use crate::critic::{CriticConfig, LinearCritic};
+use crate::error::ConfigError;
+use crate::gaussian::{GaussianActor, MeanSquash, SigmaConfig, SigmaMode};
+use crate::policy_bytes::fnv1a_hex;
+use crate::push_basis::{PushBasis, PushBasisConfig, PushFeatureLayout, PushObservation, PushView};
+use crate::push_policy::{PushPolicy, PushPolicyMeta};
+use crate::traces::TraceKind;
+use serde::{Deserialize, Serialize};
+use shepherd_sim::curriculum::{Algorithm1Curriculum, CurriculumParams};
+use shepherd_sim::params::SheepParams;
+use shepherd_sim::push::{
+    draw_push_scenario, normalized_reward, PushBounds, PushEnv, PushEnvParams,
+};
+use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
+use shepherd_sim::Vec2;
+
+/// Whether scenarios follow Algorithm 1 or are drawn unrestricted from the start.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum PushCondition {
+    #[default]
+    Curriculum,
+    NonCurriculum,
+}
+
+/// The actor's learning parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActorConfig {
+    /// α_θ, per step, before division by the number of active features.
+    pub step_size: f64,
+    /// λ_θ of the actor's traces.
+    pub lambda: f64,
+    /// How the linear mean is kept in [−1, 1]: `"tanh"` or `"clip"`.
+    pub squash: MeanSquash,
+    /// Scale actor updates by `I = γ^t` as Sutton & Barto's episodic box does; off by
+    /// default because it all but stops learning late in 250-step episodes.
+    pub discount_updates: bool,
+    /// Scale the mean's score by σ² (the natural gradient of the mean: the inverse Fisher
+    /// information is σ²), so the step size means the same whatever σ the schedule is at.
+    pub natural_gradient: bool,
+}
+
+impl Default for ActorConfig {
+    fn default() -> Self {
+        ActorConfig {
+            step_size: 0.3,
+            lambda: 0.9,
+            squash: MeanSquash::Tanh,
+            discount_updates: false,
+            natural_gradient: true,
+        }
+    }
+}
+
+/// The learner: discount, critic, actor, exploration and traces.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PushLearnerConfig {
+    /// γ (SPEC §4: 0.98).
+    pub gamma: f64,
+    pub critic: CriticConfig,
+    pub actor: ActorConfig,
+    /// The exploration noise σ of the Gaussian actor.
+    pub sigma: SigmaConfig,
+    /// `"accumulating"` or `"replacing"` traces, for the critic and the actor.
+    pub traces: TraceKind,
+    /// Trace entries smaller than this are dropped (keeps a step O(live entries)).
+    pub trace_cutoff: f64,
+}
+
+impl Default for PushLearnerConfig {
+    fn default() -> Self {
+        PushLearnerConfig {
+            gamma: 0.98,
+            critic: CriticConfig::default(),
+            actor: ActorConfig::default(),
+            sigma: SigmaConfig::default(),
+            traces: TraceKind::Accumulating,
+            trace_cutoff: 1e-3,
+        }
+    }
+}
+
+/// One push training run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PushTrainConfig {
+    /// Training episodes (SPEC §2: 10,000).
+    pub episodes: usize,
+    /// `"curriculum"` (Algorithm 1) or `"non-curriculum"` (unrestricted scenarios).
+    pub condition: PushCondition,
+    /// Table 2 and the reward.
+    pub env: PushEnvParams,
+    /// Table 1.
+    pub sheep: SheepParams,
+    /// Algorithm 1's d₀, θ, ω, δ (used by the curriculum condition).
+    pub curriculum: CurriculumParams,
+    /// What the actor and critic see.
+    pub basis: PushBasisConfig,
+    pub learner: PushLearnerConfig,
+}
+
+impl Default for PushTrainConfig {
+    fn default() -> Self {
+        PushTrainConfig {
+            episodes: 10_000,
+            condition: PushCondition::Curriculum,
+            env: PushEnvParams::default(),
+            sheep: SheepParams::default(),
+            curriculum: CurriculumParams::default(),
+            basis: PushBasisConfig::default(),
+            learner: PushLearnerConfig::default(),
+        }
+    }
+}
+
+impl PushTrainConfig {
+    /// FNV-1a of the configuration's JSON: stored in every policy it trains.
+    pub fn hash(&self) -> String {
+        fnv1a_hex(&serde_json::to_vec(self).expect("the configuration serialises"))
+    }
+
+    fn validate(&self) -> Result<(), ConfigError> {
+        self.env.validate()?;
+        self.sheep.validate()?;
+        self.curriculum.validate()?;
+        let l = &self.learner;
+        let fail = |parameter: &str, rule: &str| {
+            Err(ConfigError::Learner {
+                parameter: parameter.to_owned(),
+                rule: rule.to_owned(),
+            })
+        };
+        let unit = |v: f64| (0.0..=1.0).contains(&v);
+        if !unit(l.gamma) {
+            return fail("learner.gamma", "must lie in [0, 1]");
+        }
+        if !unit(l.critic.lambda) || !unit(l.actor.lambda) {
+            return fail("learner.*.lambda", "must lie in [0, 1]");
+        }
+        if !(l.critic.step_size >= 0.0 && l.actor.step_size >= 0.0 && l.sigma.step_size >= 0.0) {
+            return fail("learner.*.step_size", "must be >= 0");
+        }
+        if !(l.sigma.end > 0.0 && l.sigma.start >= l.sigma.end) {
+            return fail("learner.sigma", "needs start >= end > 0");
+        }
+        if l.trace_cutoff.is_nan() || l.trace_cutoff < 0.0 {
+            return fail("learner.trace_cutoff", "must be >= 0");
+        }
+        Ok(())
+    }
+}
+
+/// One training episode, as the runner records it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PushEpisodeRow {
+    /// 0-based.
+    pub episode: u32,
+    /// The return R (undiscounted).
+    pub reward: f64,
+    /// R̂ of Eq. 6.
+    pub normalized_reward: f64,
+    /// Eq. 4 was reached.
+    pub success: bool,
+    /// Steps taken.
+    pub length: u32,
+    /// Initial D_ab.
+    pub d_ab: f64,
+    /// Initial D_aβ.
+    pub d_a_dog: f64,
+    /// Algorithm 1's bound D⁰_ab in force (D_max without curriculum).
+    pub bound_d_ab: f64,
+    /// Algorithm 1's bound D⁰_aβ in force.
+    pub bound_d_a_dog: f64,
+}
+
+/// What a training run returns.
+#[derive(Debug, Clone)]
+pub struct PushTrainOutput {
+    pub policy: PushPolicy,
+    pub episodes: Vec<PushEpisodeRow>,
+}
+
+/// Trains a pushing policy (SPEC §2) with the linear actor-critic of SPEC §4.
+pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput, ConfigError> {
+    config.validate()?;
+    let env_params = config.env;
+    let layout = PushFeatureLayout {
+        basis: config.basis.clone(),
+        scale: env_params.side,
+    };
+    let basis = PushBasis::new(layout.clone())?;
+    let l = &config.learner;
+    let (features, active_count) = (basis.features(), basis.active_per_observation() as f64);
+    let mut critic = LinearCritic::new(features, l.traces, l.trace_cutoff);
+    let mut actor = GaussianActor::new(
+        features,
+        l.actor.squash,
+        l.sigma.start,
+        l.traces,
+        l.trace_cutoff,
+    );
+    // Step sizes per active feature, so they mean the same for any number of tilings.
+    let (alpha_w, alpha_theta) = (
+        l.critic.step_size / active_count,
+        l.actor.step_size / active_count,
+    );
+    let mut curriculum = match config.condition {
+        PushCondition::Curriculum => Some(Algorithm1Curriculum::new(
+            config.curriculum,
+            config.sheep.r_dog,
+            env_params.goal_radius,
+            env_params.side,
+        )?),
+        PushCondition::NonCurriculum => None,
+    };
+    let unrestricted = PushBounds::unrestricted(env_params.side);
+    let run = derive_seed(seed, "push-train");
+    let first = draw_push_scenario(&env_params, unrestricted, &mut stream(run));
+    let mut env = PushEnv::new(env_params, config.sheep, &first)?;
+    let (mut s, mut s_next) = (PushObservation::default(), PushObservation::default());
+    let mut rows = Vec::with_capacity(config.episodes);
+
+    for episode in 0..config.episodes {
+        let bounds = curriculum
+            .as_mut()
+            .map_or(unrestricted, Algorithm1Curriculum::bounds_for_next_episode);
+        let mut rng = stream(derive_indexed(run, episode as u64));
+        let scenario = draw_push_scenario(&env_params, bounds, &mut rng);
+        env.reset(&scenario);
+        if l.sigma.mode == SigmaMode::Scheduled {
+            actor.sigma = [l.sigma.scheduled(episode); 2];
+        }
+        critic.begin_episode();
+        actor.begin_episode();
+        basis.observe(&view(&env), &mut s);
+        let mut importance = 1.0;
+        let mut episode_return = 0.0;
+        let reached = loop {
+            // A ~ π(·|S, θ); take A, observe R, S′.
+            let a = actor.sample(&s.active, &mut rng);
+            let step = env.step(s.frame.to_field(Vec2::new(a.action[0], a.action[1])));
+            episode_return += step.reward;
+            basis.observe(&view(&env), &mut s_next);
+            // δ ← R + γ v̂(S′, w) − v̂(S, w), with v̂(terminal) = 0. T_max is a time limit,
+            // not a state of the task, so a timed-out S′ still bootstraps.
+            let v_next = if step.reached {
+                0.0
+            } else {
+                critic.value(&s_next.active)
+            };
+            let delta = step.reward + l.gamma * v_next - critic.value(&s.active);
+            // z_w ← γλ_w z_w + ∇v̂(S, w);  z_θ ← γλ_θ z_θ + I ∇ln π(A|S, θ)
+            critic.update_traces(l.gamma * l.critic.lambda, &s.active);
+            actor.update_traces(
+                l.gamma * l.actor.lambda,
+                &s.active,
+                &a,
+                importance,
+                l.actor.natural_gradient,
+            );
+            // w ← w + α_w δ z_w;  θ ← θ + α_θ δ z_θ
+            critic.learn(alpha_w, delta);
+            actor.learn(alpha_theta, delta);
+            if l.sigma.mode == SigmaMode::Learned {
+                actor.learn_sigma(l.sigma.step_size, delta, &a, l.sigma.end, l.sigma.start);
+            }
+            // I ← γ I
+            if l.actor.discount_updates {
+                importance *= l.gamma;
+            }
+            std::mem::swap(&mut s, &mut s_next);
+            if step.done {
+                break step.reached;
+            }
+        };
+        if let Some(c) = curriculum.as_mut() {
+            c.record(reached);
+        }
+        rows.push(PushEpisodeRow {
+            episode: episode as u32,
+            reward: episode_return,
+            normalized_reward: normalized_reward(episode_return, &env_params, &scenario),
+            success: reached,
+            length: env.steps,
+            d_ab: scenario.sheep.distance(scenario.target),
+            d_a_dog: scenario.sheep.distance(scenario.dog),
+            bound_d_ab: bounds.d_ab,
+            bound_d_a_dog: bounds.d_a_dog,
+        });
+    }
+
+    let meta = PushPolicyMeta {
+        layout,
+        squash: l.actor.squash,
+        sigma: actor.sigma,
+        training_config_hash: config.hash(),
+        seed,
+        episodes: config.episodes,
+    };
+    let policy = PushPolicy::new(meta, actor.theta(), critic.weights())
+        .expect("the trained weights fit their own layout");
+    Ok(PushTrainOutput {
+        policy,
+        episodes: rows,
+    })
+}
+
+/// The basis' view of the push environment.
+pub fn view(env: &PushEnv) -> PushView {
+    PushView {
+        dog: env.world.dog,
+        sheep: env.sheep(),
+        target: env.target,
+        side: env.params.side,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::PushController;
+    use crate::push_eval::{evaluate_push, evaluation_seeds, summarise};
+    use rand::Rng;
+    use shepherd_sim::streams::Stream;
+
+    /// A small field where a run takes well under a second even in the test profile.
+    fn small() -> PushTrainConfig {
+        PushTrainConfig {
+            episodes: 1500,
+            env: PushEnvParams {
+                side: 20.0,
+                t_max: 120,
+                ..PushEnvParams::default()
+            },
+            learner: PushLearnerConfig {
+                sigma: SigmaConfig {
+                    decay_episodes: 1500,
+                    ..SigmaConfig::default()
+                },
+                ..PushLearnerConfig::default()
+            },
+            ..PushTrainConfig::default()
+        }
+    }
+
+    /// The dog moving uniformly at random.
+    struct RandomDog(Stream);
+
+    impl PushController for RandomDog {
+        fn act(&mut self, _: &PushView) -> Vec2 {
+            Vec2::new(
+                self.0.random_range(-1.0..1.0),
+                self.0.random_range(-1.0..1.0),
+            )
+        }
+    }
+
+    #[test]
+    fn a_small_curriculum_run_beats_a_random_dog() {
+        let config = small();
+        let out = train_push(&config, 7).unwrap();
+        assert_eq!(out.episodes.len(), config.episodes);
+        let seeds = evaluation_seeds(1, 100);
+        let mut policy = out.policy;
+        let (learned, _) =
+            summarise(&evaluate_push(&mut policy, &config.env, &config.sheep, &seeds).unwrap());
+        let mut random = RandomDog(stream(3));
+        let (chance, _) =
+            summarise(&evaluate_push(&mut random, &config.env, &config.sheep, &seeds).unwrap());
+        assert!(
+            learned > chance + 0.3,
+            "learned {learned:.2} vs random {chance:.2}"
+        );
+    }
+
+    #[test]
+    fn training_is_a_function_of_config_and_seed() {
+        let config = PushTrainConfig {
+            episodes: 200,
+            ..small()
+        };
+        let (a, b) = (
+            train_push(&config, 5).unwrap(),
+            train_push(&config, 5).unwrap(),
+        );
+        assert_eq!(a.episodes, b.episodes);
+        assert_eq!(a.policy.to_bytes(), b.policy.to_bytes());
+        let c = train_push(&config, 6).unwrap();
+        assert_ne!(a.episodes, c.episodes);
+    }
+
+    #[test]
+    fn rows_follow_algorithm_1_and_eq_6() {
+        let config = PushTrainConfig {
+            episodes: 300,
+            ..small()
+        };
+        let out = train_push(&config, 2).unwrap();
+        let first = out.episodes[0];
+        // D⁰_ab = R_G + d₀, D⁰_aβ = R_πβ + d₀ (capped at D_max = 20√2 here).
+        assert!((first.bound_d_ab - 3.2).abs() < 1e-12);
+        assert!((first.bound_d_a_dog - 20.0 * std::f64::consts::SQRT_2).abs() < 1e-12);
+        for r in &out.episodes {
+            assert!(r.d_ab <= r.bound_d_ab + 1e-12 && r.d_a_dog <= r.bound_d_a_dog + 1e-12);
+            let expected_return = -0.06 * f64::from(r.length) + if r.success { 15.0 } else { 0.0 };
+            assert!((r.reward - expected_return).abs() < 1e-9);
+            let d_max = std::f64::consts::SQRT_2 * 20.0;
+            let eq6 = (r.reward + 0.06 * 120.0) * (r.d_ab + r.d_a_dog) / (2.0 * d_max);
+            assert!((r.normalized_reward - eq6).abs() < 1e-9);
+        }
+        let non = train_push(
+            &PushTrainConfig {
+                condition: PushCondition::NonCurriculum,
+                ..config
+            },
+            2,
+        )
+        .unwrap();
+        assert!(non
+            .episodes
+            .iter()
+            .all(|r| r.bound_d_ab == 20.0 * std::f64::consts::SQRT_2));
+    }
+
+    #[test]
+    fn bad_learning_parameters_are_named() {
+        let mut config = small();
+        config.learner.gamma = 1.5;
+        let e = train_push(&config, 0).unwrap_err();
+        assert!(e.to_string().contains("learner.gamma"), "{e}");
+    }
+}
