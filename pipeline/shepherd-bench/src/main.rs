@@ -10,7 +10,7 @@ mod strombom;
 
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: shepherd-bench <benchmark>\n\nbenchmarks:\n  sim       simulator steps per second on one thread, N in {1, 15, 50, 200, 1000, 10000}\n  strombom  the Strömbom dog on 100 evaluation scenarios [--simplified] [--grid] [--scenarios K]\n  mode      mode-selection training + evaluation on one seed [--simplified K] [--main K] [--seed S] [--push-policy FILE]\n  push      push training steps per CPU-second (learning included) [--episodes K] [--seeds S] [--condition C] [--config JSON]\n  push-protocol  15 seeds × 2 conditions of push training + greedy evaluation on 2 threads, per-seed table and wall time [--seeds S] [--threads T] [--episodes K] [--scenarios K] [--condition C] [--config JSON]";
+const USAGE: &str = "usage: shepherd-bench <benchmark>\n\nbenchmarks:\n  sim       simulator steps per second on one thread, N in {1, 15, 50, 200, 1000, 10000}\n  strombom  the Strömbom dog on 100 evaluation scenarios [--simplified] [--grid] [--scenarios K] [--decisions K]\n  mode      mode-selection training + evaluation on one seed [--simplified K] [--main K] [--seed S] [--push-policy FILE]\n  push      push training steps per CPU-second (learning included) [--episodes K] [--seeds S] [--condition C] [--config JSON]\n  push-protocol  15 seeds × 2 conditions of push training + greedy evaluation on 2 threads, per-seed table and wall time [--seeds S] [--threads T] [--episodes K] [--scenarios K] [--condition C] [--config JSON]";
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
