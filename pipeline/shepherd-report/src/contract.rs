@@ -8,6 +8,7 @@
 use polars::prelude::{DataFrame, DataType};
 
 use crate::error::ReportError;
+use crate::input::CellInput;
 
 /// How a contract column is typed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,7 +23,21 @@ pub enum ColumnType {
 #[derive(Debug, Clone, Copy)]
 pub struct TableSpec {
     pub table: &'static str,
+    /// Another name the same table may carry (the runner's `strombom-eval` writes its
+    /// per-scenario table as `scenarios`); `table` is looked up first.
+    pub alias: Option<&'static str>,
     pub columns: &'static [(&'static str, ColumnType)],
+}
+
+impl TableSpec {
+    /// The table's name and frame in `cell`, under its name or its alias.
+    pub fn find<'a>(&self, cell: &'a CellInput) -> Option<(&'a str, &'a DataFrame)> {
+        [Some(self.table), self.alias]
+            .into_iter()
+            .flatten()
+            .find_map(|name| cell.tables.get_key_value(name))
+            .map(|(name, frame)| (name.as_str(), frame))
+    }
 }
 
 use ColumnType::{Bool, Float, Integer, Text};
@@ -39,6 +54,7 @@ pub const KINDS: [&str; 5] = [PUSH_TRAIN, PUSH_EVAL, MODE_TRAIN, MODE_EVAL, STRO
 /// `push-train` → `episodes`: one row per training episode (SPEC §2, Eq. 6).
 pub const PUSH_EPISODES: TableSpec = TableSpec {
     table: "episodes",
+    alias: None,
     columns: &[
         ("episode", Integer),
         ("reward", Float),
@@ -55,6 +71,7 @@ pub const PUSH_EPISODES: TableSpec = TableSpec {
 /// `push-eval` → `evaluation`: one row per evaluation scenario.
 pub const PUSH_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
+    alias: Some("scenarios"),
     columns: &[
         ("scenario", Integer),
         ("success", Bool),
@@ -65,6 +82,7 @@ pub const PUSH_EVALUATION: TableSpec = TableSpec {
 /// `mode-train` → `episodes`: one row per training episode, in either env.
 pub const MODE_EPISODES: TableSpec = TableSpec {
     table: "episodes",
+    alias: None,
     columns: &[
         ("episode", Integer),
         ("env", Text),
@@ -80,6 +98,7 @@ pub const MODE_EPISODES: TableSpec = TableSpec {
 /// `mode-eval` → `evaluation`: one row per scenario and env.
 pub const MODE_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
+    alias: Some("scenarios"),
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -92,6 +111,7 @@ pub const MODE_EVALUATION: TableSpec = TableSpec {
 /// `mode-eval` → `decisions`: one row per mode decision.
 pub const MODE_DECISIONS: TableSpec = TableSpec {
     table: "decisions",
+    alias: None,
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -102,15 +122,13 @@ pub const MODE_DECISIONS: TableSpec = TableSpec {
     ],
 };
 
-/// `strombom-eval` → `evaluation`: the rule-based dog on the shared scenarios.
+/// `strombom-eval` → `evaluation` (or `scenarios`): the rule-based dog on the shared
+/// scenarios. A scenario seed column (`seed` or `scenario_seed`) may be present; the
+/// report pairs by `scenario` and does not read it.
 pub const STROMBOM_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
-    columns: &[
-        ("scenario", Integer),
-        ("seed", Integer),
-        ("success", Bool),
-        ("steps", Integer),
-    ],
+    alias: Some("scenarios"),
+    columns: &[("scenario", Integer), ("success", Bool), ("steps", Integer)],
 };
 
 /// The tables a kind must provide for its cell to count.

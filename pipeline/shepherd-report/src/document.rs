@@ -106,8 +106,8 @@ const STYLE: &str = "body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max
 margin:2em auto;padding:0 1em;color:#222;line-height:1.45}\
 h1{font-size:1.7em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:.5em 0 1.5em;font-size:.85em;display:block;overflow-x:auto}\
-th,td{border:1px solid #ccc;padding:.25em .5em;white-space:nowrap}th{background:#f2f2f2}\
-td.n{text-align:right;font-variant-numeric:tabular-nums}\
+th,td{border:1px solid #ccc;padding:.25em .45em;vertical-align:top}th{background:#f2f2f2;font-weight:600}\
+td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\
 caption{text-align:left;font-weight:bold;padding:.3em 0}\
 figure{margin:1em 0 2em}figure svg{max-width:100%;height:auto;border:1px solid #eee}\
 figcaption{font-size:.9em;color:#444;margin-top:.3em}code{background:#f4f4f4;padding:0 .2em}\

@@ -103,10 +103,11 @@ fn why_missing(cell: &CellInput) -> Option<String> {
     if !cell.complete {
         return Some("incomplete: no verified manifest".to_string());
     }
-    let absent: Vec<&str> = required_tables(&cell.kind)
+    let specs = required_tables(&cell.kind);
+    let absent: Vec<&str> = specs
         .iter()
+        .filter(|spec| spec.find(cell).is_none())
         .map(|spec| spec.table)
-        .filter(|t| !cell.tables.contains_key(*t))
         .collect();
     if !absent.is_empty() {
         return Some(format!(
@@ -114,14 +115,16 @@ fn why_missing(cell: &CellInput) -> Option<String> {
             absent.join(", ")
         ));
     }
-    let empty: Vec<&str> = required_tables(&cell.kind)
-        .iter()
-        .map(|spec| spec.table)
-        .filter(|t| cell.tables[*t].height() == 0)
-        .collect();
     // A run's decision log may be empty only if its evaluation is; an empty evaluation
     // or training table is a run without results.
-    if empty.iter().any(|t| *t != "decisions") {
+    let empty: Vec<&str> = specs
+        .iter()
+        .filter(|spec| spec.table != "decisions")
+        .filter_map(|spec| spec.find(cell))
+        .filter(|(_, frame)| frame.height() == 0)
+        .map(|(name, _)| name)
+        .collect();
+    if !empty.is_empty() {
         return Some(format!(
             "complete, but table(s) empty: {}",
             empty.join(", ")

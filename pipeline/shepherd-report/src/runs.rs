@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 
 use crate::contract::{
-    TableReader, MODE_DECISIONS, MODE_EPISODES, MODE_EVAL, MODE_EVALUATION, MODE_TRAIN,
+    TableReader, TableSpec, MODE_DECISIONS, MODE_EPISODES, MODE_EVAL, MODE_EVALUATION, MODE_TRAIN,
     PUSH_EPISODES, PUSH_EVAL, PUSH_EVALUATION, PUSH_TRAIN, STROMBOM_EVAL, STROMBOM_EVALUATION,
 };
 use crate::error::ReportError;
@@ -162,8 +162,12 @@ pub fn env_rank(env: &str) -> u8 {
     }
 }
 
-fn reader<'a>(cell: &'a CellInput, table: &'a str) -> TableReader<'a> {
-    TableReader::new(&cell.cell_id, table, &cell.tables[table])
+/// A reader of a contract table of a usable cell (the inventory checked it is there).
+fn reader<'a>(cell: &'a CellInput, spec: &TableSpec) -> TableReader<'a> {
+    let (name, frame) = spec
+        .find(cell)
+        .expect("usable cells have every contract table");
+    TableReader::new(&cell.cell_id, name, frame)
 }
 
 /// Row order by the given key column (episode or scenario), stable.
@@ -178,7 +182,7 @@ fn pick<T: Clone>(values: &[T], order: &[usize]) -> Vec<T> {
 }
 
 fn read_push_train(cell: &CellInput) -> Result<PushTrainRun, ReportError> {
-    let t = reader(cell, PUSH_EPISODES.table);
+    let t = reader(cell, &PUSH_EPISODES);
     let order = order_by(&t.numbers("episode")?);
     let d_ab = t.numbers("d_ab")?;
     let d_a_dog = t.numbers("d_a_dog")?;
@@ -198,7 +202,7 @@ fn read_push_train(cell: &CellInput) -> Result<PushTrainRun, ReportError> {
 }
 
 fn read_push_eval(cell: &CellInput) -> Result<EvalRun, ReportError> {
-    let t = reader(cell, PUSH_EVALUATION.table);
+    let t = reader(cell, &PUSH_EVALUATION);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
     Ok(EvalRun {
@@ -213,7 +217,7 @@ fn read_push_eval(cell: &CellInput) -> Result<EvalRun, ReportError> {
 }
 
 fn read_mode_train(cell: &CellInput) -> Result<ModeTrainRun, ReportError> {
-    let t = reader(cell, MODE_EPISODES.table);
+    let t = reader(cell, &MODE_EPISODES);
     let order = order_by(&t.numbers("episode")?);
     let env = pick(&t.texts("env")?, &order);
     let reward = pick(&t.numbers("reward")?, &order);
@@ -235,7 +239,7 @@ fn read_mode_train(cell: &CellInput) -> Result<ModeTrainRun, ReportError> {
 type LoggedDecision = (f64, f64, bool);
 
 fn read_mode_eval(cell: &CellInput) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), ReportError> {
-    let t = reader(cell, MODE_EVALUATION.table);
+    let t = reader(cell, &MODE_EVALUATION);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
     let env = pick(&t.texts("env")?, &order);
@@ -244,7 +248,7 @@ fn read_mode_eval(cell: &CellInput) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), 
     let decisions = pick(&t.numbers("decisions")?, &order);
     let scenario = pick(&scenario, &order);
 
-    let d = reader(cell, MODE_DECISIONS.table);
+    let d = reader(cell, &MODE_DECISIONS);
     let d_scenario = d.numbers("scenario")?;
     let d_env = d.texts("env")?;
     let d_index = d.numbers("index")?;
@@ -311,23 +315,26 @@ fn read_mode_eval(cell: &CellInput) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), 
 }
 
 fn read_strombom_eval(cell: &CellInput) -> Result<EvalRun, ReportError> {
-    let t = reader(cell, STROMBOM_EVALUATION.table);
+    let t = reader(cell, &STROMBOM_EVALUATION);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
-    t.numbers("seed")?;
     Ok(EvalRun {
         cell_id: cell.cell_id.clone(),
         group: Group::Strombom,
-        // Without an env axis the run still shows, under a name that says so.
-        env: Some(
-            cell.axes
-                .get("env")
-                .cloned()
-                .unwrap_or_else(|| "(no env axis)".to_string()),
-        ),
+        env: Some(strombom_env(cell)),
         scenario: order.iter().map(|i| scenario[*i] as u64).collect(),
         success: pick(&t.flags("success")?, &order),
         length: pick(&t.numbers("steps")?, &order),
         decisions: None,
     })
+}
+
+/// The env of a Strömbom cell: its `env` axis, or the runner's parameter axis
+/// `env.preset`; without either the run still shows, under a name that says so.
+fn strombom_env(cell: &CellInput) -> String {
+    ["env", "env.preset"]
+        .iter()
+        .find_map(|k| cell.axes.get(*k))
+        .cloned()
+        .unwrap_or_else(|| "(no env axis)".to_string())
 }

@@ -243,3 +243,25 @@ fn the_report_is_deterministic() {
         );
     }
 }
+
+#[test]
+fn the_runners_strombom_table_shape_is_read_too() {
+    // shepherd-runner's strombom-eval writes `scenarios` (scenario, scenario_seed, success,
+    // steps) and names its env axis `env.preset`.
+    let mut input = synthetic::experiment();
+    input.trajectory = None;
+    for cell in input.cells.iter_mut().filter(|c| c.kind == "strombom-eval") {
+        let mut frame = cell.tables.remove("evaluation").unwrap();
+        frame.rename("seed", "scenario_seed".into()).unwrap();
+        cell.tables.insert("scenarios".to_string(), frame);
+        let env = cell.axes.remove("env").unwrap();
+        cell.axes.insert("env.preset".to_string(), env);
+    }
+    let dir = tempfile::tempdir().unwrap();
+    write_report_with(&input, dir.path(), &quick()).unwrap();
+    let strombom = fs::read_to_string(dir.path().join("tables/strombom.csv")).unwrap();
+    assert!(strombom.contains("herding, simplified env"), "{strombom}");
+    assert!(strombom.contains("herding, main env"), "{strombom}");
+    let main = fs::read_to_string(dir.path().join("tables/mode_evaluation_main.csv")).unwrap();
+    assert!(main.contains("Strömbom,success rate (%),1,20,"), "{main}");
+}
