@@ -12,7 +12,7 @@ use crate::stage::{seed_string, CellWork, DynStageKind, EvalSet, PlanContext};
 use crate::stages;
 use serde::Serialize;
 use shepherd_sim::streams::derive_seed;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeSet, HashMap};
 
 /// An expanded experiment.
 pub struct Plan {
@@ -55,6 +55,8 @@ pub struct CellPlan {
     pub seed: u64,
     /// Its condition, if any.
     pub condition: Option<Condition>,
+    /// Its replicate: the value of its `seeds` axis (or its `each` input's), if any.
+    pub replicate: Option<u64>,
     /// Its axis values, for display: (axis, value).
     pub axes: Vec<(String, String)>,
     /// For a stage with an `each` input: the upstream cell this cell is for.
@@ -118,6 +120,7 @@ struct Base {
     components: Vec<String>,
     axes: Vec<(String, String)>,
     condition: Option<Condition>,
+    replicate: Option<u64>,
     each_input: Option<String>,
 }
 
@@ -415,6 +418,7 @@ fn expand_stage(
         components: Vec::new(),
         axes: Vec::new(),
         condition: None,
+        replicate: None,
         each_input: None,
     }];
     for (j, rule) in stage.inputs.iter().enumerate() {
@@ -453,6 +457,7 @@ fn expand_stage(
                     components: c.rel.split('/').map(str::to_string).collect(),
                     axes: c.axes.clone(),
                     condition: c.condition,
+                    replicate: c.replicate,
                     each_input: Some(c.id.clone()),
                 })
                 .collect();
@@ -537,7 +542,7 @@ fn expand_stage(
     let ctx = PlanContext { eval_sets };
     let stage_seed = derive_seed(root_seed, &stage.name);
     let mut cells: Vec<CellPlan> = Vec::new();
-    let mut ids: BTreeMap<String, ()> = BTreeMap::new();
+    let mut ids: BTreeSet<String> = BTreeSet::new();
     for base in &bases {
         for combo in product(&axes) {
             let mut components = base.components.clone();
@@ -548,7 +553,7 @@ fn expand_stage(
                 components.join("/")
             };
             let id = format!("{}/{rel}", stage.name);
-            if ids.insert(id.clone(), ()).is_some() {
+            if !ids.insert(id.clone()) {
                 return Err(source.error_at(&grid_at, format!("duplicate cell id {id:?}")));
             }
             let condition = combo
@@ -637,6 +642,12 @@ fn expand_stage(
                 seed,
                 condition,
                 axes: cell_axes,
+                replicate: combo
+                    .iter()
+                    .find(|v| v.axis == "seed")
+                    .and_then(|v| v.value.as_integer())
+                    .map(|s| s as u64)
+                    .or(base.replicate),
                 each_input: base.each_input.clone(),
                 params,
                 work,
@@ -659,4 +670,86 @@ fn product(axes: &[Vec<AxisValue>]) -> Vec<Vec<AxisValue>> {
             })
             .collect()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan_of(text: &str) -> Plan {
+        let source = SpecSource {
+            file: "t.toml".into(),
+            text: text.into(),
+        };
+        plan(&source, &crate::load::load(&source).unwrap()).unwrap()
+    }
+
+    const SPEC: &str = r#"
+experiment = "ids"
+[eval_sets.herding]
+scenarios = 5
+[[stage]]
+name = "push"
+kind = "push-train"
+grid = { seeds = 12, conditions = ["curriculum", "non-curriculum"] }
+[[stage]]
+name = "eval"
+kind = "push-eval"
+[[stage.inputs]]
+name = "policy"
+from = "push"
+each = true
+condition = "curriculum"
+[[stage]]
+name = "baseline"
+kind = "strombom-eval"
+grid.params."env.n_sheep" = [10, 20]
+params.eval_set = "herding"
+"#;
+
+    #[test]
+    fn cells_get_readable_ids_and_seeds_from_experiment_stage_and_cell() {
+        let plan = plan_of(SPEC);
+        let push = plan.stage("push").unwrap();
+        assert_eq!(push.cells.len(), 24);
+        assert_eq!(push.cells[3].id, "push/curriculum/seed-03");
+        assert_eq!(push.cells[12].id, "push/non-curriculum/seed-00");
+        assert_eq!(push.cells[3].replicate, Some(3));
+        assert_eq!(push.cells[3].condition, Some(Condition::Curriculum));
+        let root = derive_seed(0, "ids");
+        assert_eq!(
+            push.cells[3].seed,
+            derive_seed(derive_seed(root, "push"), "curriculum/seed-03")
+        );
+        let seeds: BTreeSet<u64> = plan.cells().map(|c| c.seed).collect();
+        assert_eq!(seeds.len(), plan.cells().count());
+
+        // `each` mirrors the upstream ids, condition and replicate.
+        let eval = plan.stage("eval").unwrap();
+        assert_eq!(eval.cells.len(), 12);
+        assert_eq!(eval.cells[5].id, "eval/curriculum/seed-05");
+        assert_eq!(
+            eval.cells[5].each_input.as_deref(),
+            Some("push/curriculum/seed-05")
+        );
+        assert_eq!(eval.cells[5].replicate, Some(5));
+
+        // Evaluation scenarios come from the experiment and the set's name, not the cell.
+        assert_eq!(
+            plan.eval_sets[0].seed,
+            derive_seed(root, "eval-set/herding")
+        );
+        let baseline = plan.stage("baseline").unwrap();
+        assert_eq!(baseline.cells[1].id, "baseline/env.n_sheep-20");
+        for cell in &baseline.cells {
+            assert!(cell
+                .config_text
+                .contains(&format!("seed = \"{}\"", plan.eval_sets[0].seed)));
+        }
+        assert_ne!(baseline.cells[0].config_hash, baseline.cells[1].config_hash);
+        // Re-planning gives the same hashes.
+        let again = plan_of(SPEC);
+        let hashes = |p: &Plan| p.cells().map(|c| c.config_hash.clone()).collect::<Vec<_>>();
+        assert_eq!(hashes(&plan), hashes(&again));
+    }
 }

@@ -53,7 +53,7 @@ impl Reporter {
         let bar = self.bars.as_ref().map(|(multi, overall)| {
             let bar = multi.add(ProgressBar::new(episodes));
             bar.set_style(
-                ProgressStyle::with_template("  {prefix:40} {pos:>7}/{len:7} {per_sec:>14}")
+                ProgressStyle::with_template("  {prefix:40} {pos:>7}/{len:<7} {msg}")
                     .expect("valid template"),
             );
             bar.set_prefix(id.to_string());
@@ -105,6 +105,11 @@ impl CellProgress {
         if let Some((bar, overall)) = &self.bar {
             bar.inc(episodes);
             overall.inc(episodes);
+            let seconds = self.started.elapsed().as_secs_f64();
+            if seconds > 0.0 {
+                let rate = self.done.load(Ordering::Relaxed) as f64 / seconds;
+                bar.set_message(format!("{rate:.1} episodes/s"));
+            }
         }
     }
 

@@ -92,6 +92,14 @@ pub fn run(
     std::fs::create_dir_all(&store.root)
         .map_err(|e| RunnerError::io("create the artifacts directory", &store.root, e))?;
     let _lock = lock::acquire(&store.root, Access::Run(opts.shard))?;
+    if opts.shard.is_none() {
+        // Holding the directory alone: whatever a crashed runner left half-done goes.
+        let partial = store.root.join(".partial");
+        if partial.exists() {
+            std::fs::remove_dir_all(&partial)
+                .map_err(|e| RunnerError::io("clean up", &partial, e))?;
+        }
+    }
 
     // A stage runs only if its kind exists and every stage it depends on runs.
     let mut runnable: Vec<bool> = Vec::new();
@@ -344,6 +352,7 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
         id: &cell.id,
         seed: cell.seed,
         condition: cell.condition,
+        replicate: cell.replicate,
         eval_sets: &eval_sets,
         inputs: &p.given,
         dir: &partial,

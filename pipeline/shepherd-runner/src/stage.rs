@@ -129,6 +129,9 @@ pub struct CellRun<'a> {
     pub seed: u64,
     /// Its condition, if its stage takes one.
     pub condition: Option<Condition>,
+    /// Its replicate (the `seeds` axis value, e.g. 3 for `seed-03`), if any: mode-selection
+    /// run k uses the (k mod 3)-th push policy.
+    pub replicate: Option<u64>,
     pub(crate) eval_sets: &'a [EvalSet],
     pub(crate) inputs: &'a GivenInputs,
     pub(crate) dir: &'a Path,
