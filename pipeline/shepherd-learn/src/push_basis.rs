@@ -53,6 +53,17 @@ pub enum ActionAxis {
     DogToSheep,
 }
 
+/// How the `walls` and `dog_walls` coders see a distance to a wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallDistance {
+    /// In field units.
+    Linear,
+    /// `ln(1 + d)`: finest next to the wall, where a sheep on it is lost.
+    #[default]
+    Log,
+}
+
 /// The pushing basis, as configured. Only the section named by `kind` is used.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -72,6 +83,8 @@ pub struct PushBasisConfig {
     /// the sheep's distance to it, the dog's distance to the same wall): whether the dog
     /// is between the sheep and the wall; absent = not used.
     pub dog_walls: Option<TileCoding>,
+    /// `frame`: the scale of the wall distances, `"log"` (`ln(1 + d)`) or `"linear"`.
+    pub wall_distance: WallDistance,
     /// `raw-eq3`: tiles over the four components of Eq. 3, each in [−1, 1].
     pub raw: TileCoding,
 }
@@ -89,9 +102,10 @@ impl Default for PushBasisConfig {
             walls: Some(TileCoding {
                 tilings: 8,
                 tiles: vec![6, 5, 8, 4],
-                ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 8.0]],
+                ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 2.2]],
             }),
             dog_walls: None,
+            wall_distance: WallDistance::Log,
             raw: TileCoding {
                 tilings: 8,
                 tiles: vec![10, 10, 10, 10],
@@ -230,9 +244,13 @@ impl PushBasis {
             let (normal, distance) = nearest_wall(view.sheep, view.side);
             let n = normal.to_frame(axis);
             let wall_angle = (mirror * n.y).atan2(n.x);
+            let scaled = |d: f64| match self.layout.basis.wall_distance {
+                WallDistance::Linear => d,
+                WallDistance::Log => d.max(0.0).ln_1p(),
+            };
             let mut base = self.main.features();
             if let Some(walls) = &self.walls {
-                let x = [angle, log_distance, wall_angle, distance];
+                let x = [angle, log_distance, wall_angle, scaled(distance)];
                 walls.push_active(&x, base, &mut out.active);
                 base += walls.features();
             }
@@ -240,7 +258,7 @@ impl PushBasis {
                 // The dog's distance to the sheep's nearest wall (the wall's outward normal
                 // points out of the field, so moving along it approaches the wall).
                 let dog_distance = distance - (view.dog - view.sheep).dot(normal);
-                let x = [angle, wall_angle, distance, dog_distance];
+                let x = [angle, wall_angle, scaled(distance), scaled(dog_distance)];
                 dog_walls.push_active(&x, base, &mut out.active);
             }
         }

@@ -72,6 +72,12 @@ pub struct PushLearnerConfig {
     pub traces: TraceKind,
     /// Trace entries smaller than this are dropped (keeps a step O(live entries)).
     pub trace_cutoff: f64,
+    /// Both step sizes fall linearly from their value at the first episode to this
+    /// fraction of it at the last (1 = constant).
+    pub final_step_fraction: f64,
+    /// The policy returned is the mean of the actor's weights at the end of each of the
+    /// last this-many episodes (Polyak–Ruppert averaging; 0 = the final weights).
+    pub average_last_episodes: usize,
 }
 
 impl Default for PushLearnerConfig {
@@ -83,6 +89,8 @@ impl Default for PushLearnerConfig {
             sigma: SigmaConfig::default(),
             traces: TraceKind::Accumulating,
             trace_cutoff: 1e-3,
+            final_step_fraction: 1.0,
+            average_last_episodes: 0,
         }
     }
 }
@@ -153,6 +161,9 @@ impl PushTrainConfig {
         if l.trace_cutoff.is_nan() || l.trace_cutoff < 0.0 {
             return fail("learner.trace_cutoff", "must be >= 0");
         }
+        if !(0.0..=1.0).contains(&l.final_step_fraction) {
+            return fail("learner.final_step_fraction", "must lie in [0, 1]");
+        }
         Ok(())
     }
 }
@@ -207,10 +218,12 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         l.trace_cutoff,
     );
     // Step sizes per active feature, so they mean the same for any number of tilings.
-    let (alpha_w, alpha_theta) = (
+    let (alpha_w0, alpha_theta0) = (
         l.critic.step_size / active_count,
         l.actor.step_size / active_count,
     );
+    let average_from = config.episodes.saturating_sub(l.average_last_episodes);
+    let mut average: Option<ndarray::Array2<f64>> = None;
     let mut curriculum = match config.condition {
         PushCondition::Curriculum => Some(Algorithm1Curriculum::new(
             config.curriculum,
@@ -240,6 +253,12 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         critic.begin_episode();
         actor.begin_episode();
         basis.observe(&view(&env), &mut s);
+        let anneal = if config.episodes > 1 {
+            1.0 - (1.0 - l.final_step_fraction) * episode as f64 / (config.episodes - 1) as f64
+        } else {
+            1.0
+        };
+        let (alpha_w, alpha_theta) = (alpha_w0 * anneal, alpha_theta0 * anneal);
         let mut importance = 1.0;
         let mut episode_return = 0.0;
         let reached = loop {
@@ -283,6 +302,15 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         if let Some(c) = curriculum.as_mut() {
             c.record(reached);
         }
+        if episode >= average_from {
+            let theta = actor.theta();
+            let k = (episode - average_from + 1) as f64;
+            match average.as_mut() {
+                // θ̄ ← θ̄ + (θ − θ̄)/k
+                Some(mean) => mean.zip_mut_with(&theta, |m, &t| *m += (t - *m) / k),
+                None => average = Some(theta),
+            }
+        }
         rows.push(PushEpisodeRow {
             episode: episode as u32,
             reward: episode_return,
@@ -304,7 +332,8 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         seed,
         episodes: config.episodes,
     };
-    let policy = PushPolicy::new(meta, actor.theta(), critic.weights())
+    let theta = average.unwrap_or_else(|| actor.theta());
+    let policy = PushPolicy::new(meta, theta, critic.weights())
         .expect("the trained weights fit their own layout");
     Ok(PushTrainOutput {
         policy,

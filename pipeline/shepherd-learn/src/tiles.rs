@@ -7,6 +7,9 @@
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
+/// The most dimensions a tile coder takes (tile coding is for low-dimensional states).
+pub const MAX_DIMS: usize = 8;
+
 /// The layout of a tile coder. Part of a policy's feature layout: a policy is only ever
 /// loaded against the same layout it was trained with.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -58,8 +61,17 @@ impl TileCoding {
                 self.ranges[j]
             ));
         }
-        if self.features() > u32::MAX as usize {
-            return fail(format!("{} features is too many", self.features()));
+        if self.tiles.len() > MAX_DIMS {
+            return fail(format!(
+                "{} dimensions; at most {MAX_DIMS} are supported",
+                self.tiles.len()
+            ));
+        }
+        let per_tiling =
+            (0..self.tiles.len()).try_fold(1usize, |n, j| n.checked_mul(self.cells(j)));
+        match per_tiling.and_then(|n| n.checked_mul(self.tilings)) {
+            Some(n) if n <= u32::MAX as usize => {}
+            _ => return fail("too many features (more than 2³²)".into()),
         }
         Ok(())
     }
@@ -146,17 +158,23 @@ impl TileCoder {
     /// `active`, each shifted by `base` so several coders can share one feature vector.
     pub fn push_active(&self, x: &[f64], base: usize, active: &mut Vec<usize>) {
         debug_assert_eq!(x.len(), self.dims.len());
+        debug_assert!(self.dims.len() <= MAX_DIMS);
         let n = self.dims.len();
-        for k in 0..self.layout.tilings {
+        // Each input in tile widths from the low end, clipped; NaN clips to the low end,
+        // so a broken input still gets a valid feature.
+        let mut u = [0.0; MAX_DIMS];
+        for (j, dim) in self.dims.iter().enumerate() {
+            let v = if x[j] >= dim.low {
+                x[j].min(dim.high)
+            } else {
+                dim.low
+            };
+            u[j] = (v - dim.low) * dim.inv_width;
+        }
+        for (k, offsets) in self.offsets.chunks_exact(n).enumerate() {
             let mut index = base + k * self.per_tiling;
             for (j, dim) in self.dims.iter().enumerate() {
-                // NaN clips to the low end: a broken input still gets a valid feature.
-                let v = if x[j] >= dim.low {
-                    x[j].min(dim.high)
-                } else {
-                    dim.low
-                };
-                let cell = ((v - dim.low) * dim.inv_width + self.offsets[k * n + j]) as usize;
+                let cell = (u[j] + offsets[j]) as usize;
                 index += cell.min(dim.last_cell) * dim.stride;
             }
             active.push(index);

@@ -35,12 +35,10 @@ pub struct TracedWeights {
     /// Traces whose every channel is below this after a fold are dropped (0 keeps all).
     cutoff: f64,
     channels: usize,
-    /// ŵ: the weights as of each feature's last update time `since`.
-    w: Vec<f64>,
-    /// ẑ: the traces divided by `scale`.
-    z: Vec<f64>,
-    /// D_i: the value of `sum` when ŵ_i was last brought up to date.
-    since: Vec<f64>,
+    /// Per feature i, side by side so a step touches one cache line per feature:
+    /// `[ŵ_i0 … ŵ_i(C−1), ẑ_i0 … ẑ_i(C−1), D_i]`, where ŵ are the weights as of D_i (the
+    /// value of `sum` when they were last brought up to date) and ẑ the traces over `scale`.
+    rows: Vec<f64>,
     scale: f64,
     /// D = Σ step · scale, since the last fold.
     sum: f64,
@@ -55,9 +53,7 @@ impl TracedWeights {
             kind,
             cutoff,
             channels,
-            w: vec![0.0; features * channels],
-            z: vec![0.0; features * channels],
-            since: vec![0.0; features],
+            rows: vec![0.0; features * (2 * channels + 1)],
             scale: 1.0,
             sum: 0.0,
             live: Vec::new(),
@@ -66,42 +62,54 @@ impl TracedWeights {
     }
 
     pub fn features(&self) -> usize {
-        self.since.len()
+        self.is_live.len()
     }
 
     pub fn channels(&self) -> usize {
         self.channels
     }
 
+    #[inline]
+    fn row(&self, i: usize) -> &[f64] {
+        let stride = 2 * self.channels + 1;
+        &self.rows[i * stride..(i + 1) * stride]
+    }
+
+    #[inline]
+    fn row_mut(&mut self, i: usize) -> &mut [f64] {
+        let stride = 2 * self.channels + 1;
+        &mut self.rows[i * stride..(i + 1) * stride]
+    }
+
     /// `w[i, c]`, up to date.
     #[inline]
     pub fn weight(&self, i: usize, c: usize) -> f64 {
-        let k = i * self.channels + c;
-        self.w[k] + self.z[k] * (self.sum - self.since[i])
+        let (ch, row) = (self.channels, self.row(i));
+        row[c] + row[ch + c] * (self.sum - row[2 * ch])
     }
 
     /// `Σ_{i active} w[i, c]` for every channel c, into `out`: the linear function at binary φ.
     #[inline]
     pub fn dot(&self, active: &[usize], out: &mut [f64]) {
         out.fill(0.0);
+        let ch = self.channels;
         for &i in active {
-            let pending = self.sum - self.since[i];
-            let k = i * self.channels;
+            let row = self.row(i);
+            let pending = self.sum - row[2 * ch];
             for (c, o) in out.iter_mut().enumerate() {
-                *o += self.w[k + c] + self.z[k + c] * pending;
+                *o += row[c] + row[ch + c] * pending;
             }
         }
     }
 
-    /// Brings ŵ_i up to date, so ẑ_i may change.
+    /// Brings ŵ of a row up to date (D_i ← D), so its ẑ may change.
     #[inline]
-    fn settle(&mut self, i: usize) {
-        let pending = self.sum - self.since[i];
-        let k = i * self.channels;
-        for c in 0..self.channels {
-            self.w[k + c] += self.z[k + c] * pending;
+    fn settle(row: &mut [f64], channels: usize, sum: f64) {
+        let pending = sum - row[2 * channels];
+        for c in 0..channels {
+            row[c] += row[channels + c] * pending;
         }
-        self.since[i] = self.sum;
+        row[2 * channels] = sum;
     }
 
     /// `z ← decay · z + ∇`, where the gradient is `coefficient[c]` on every active binary
@@ -113,18 +121,25 @@ impl TracedWeights {
         } else {
             self.scale *= decay;
         }
-        let inv_scale = 1.0 / self.scale;
+        let (inv_scale, ch, sum, kind) = (1.0 / self.scale, self.channels, self.sum, self.kind);
         for &i in active {
-            self.settle(i);
             if !self.is_live[i] {
                 self.is_live[i] = true;
                 self.live.push(i);
             }
-            let k = i * self.channels;
-            for (c, g) in coefficient.iter().enumerate() {
-                match self.kind {
-                    TraceKind::Accumulating => self.z[k + c] += g * inv_scale,
-                    TraceKind::Replacing => self.z[k + c] = g * inv_scale,
+            let row = self.row_mut(i);
+            Self::settle(row, ch, sum);
+            let z = &mut row[ch..2 * ch];
+            match kind {
+                TraceKind::Accumulating => {
+                    for (z, g) in z.iter_mut().zip(coefficient) {
+                        *z += g * inv_scale;
+                    }
+                }
+                TraceKind::Replacing => {
+                    for (z, g) in z.iter_mut().zip(coefficient) {
+                        *z = g * inv_scale;
+                    }
                 }
             }
         }
@@ -138,43 +153,41 @@ impl TracedWeights {
 
     /// Folds every pending update into ŵ, makes ẑ the true traces times `decay`, restarts
     /// the scale at 1 and drops the traces below the cutoff. Only live features are visited:
-    /// every other trace is 0, so its `since` does not matter.
+    /// every other trace is 0, so its D_i does not matter.
     fn fold(&mut self, decay: f64) {
-        let (factor, cutoff, channels) = (self.scale * decay, self.cutoff, self.channels);
-        let mut live = std::mem::take(&mut self.live);
-        live.retain(|&i| {
-            self.settle(i);
-            let z = &mut self.z[i * channels..(i + 1) * channels];
+        let (factor, cutoff, ch, sum) = (self.scale * decay, self.cutoff, self.channels, self.sum);
+        let stride = 2 * ch + 1;
+        let (rows, is_live) = (&mut self.rows, &mut self.is_live);
+        self.live.retain(|&i| {
+            let row = &mut rows[i * stride..(i + 1) * stride];
+            Self::settle(row, ch, sum);
             let mut keep = false;
-            for v in z.iter_mut() {
-                *v *= factor;
-                keep |= v.abs() > cutoff;
+            for z in &mut row[ch..2 * ch] {
+                *z *= factor;
+                keep |= z.abs() > cutoff;
             }
-            self.since[i] = 0.0;
+            row[2 * ch] = 0.0;
             if !keep {
-                z.fill(0.0);
-                self.is_live[i] = false;
+                row[ch..2 * ch].fill(0.0);
+                is_live[i] = false;
             }
             keep
         });
-        self.live = live;
         self.scale = 1.0;
         self.sum = 0.0;
     }
 
     /// Zero traces (the start of an episode); the weights keep every update so far.
     pub fn clear_traces(&mut self) {
-        let channels = self.channels;
-        for &i in &self.live {
-            let pending = self.sum - self.since[i];
-            let k = i * channels;
-            for c in 0..channels {
-                self.w[k + c] += self.z[k + c] * pending;
-                self.z[k + c] = 0.0;
-            }
-            self.since[i] = 0.0;
+        let (ch, sum) = (self.channels, self.sum);
+        let live = std::mem::take(&mut self.live);
+        for &i in &live {
+            let row = self.row_mut(i);
+            Self::settle(row, ch, sum);
+            row[ch..].fill(0.0);
             self.is_live[i] = false;
         }
+        self.live = live;
         self.live.clear();
         self.scale = 1.0;
         self.sum = 0.0;
@@ -195,7 +208,7 @@ impl TracedWeights {
         assert_eq!(weights.dim(), (self.features(), self.channels));
         self.clear_traces();
         for ((i, c), &v) in weights.indexed_iter() {
-            self.w[i * self.channels + c] = v;
+            self.row_mut(i)[c] = v;
         }
     }
 }
