@@ -82,3 +82,52 @@ pub fn evaluate_on_seeds(
         .map(|&seed| run_episode(&mut env, policy, &scenario_for_seed(params, seed)))
         .collect())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::herding::HerdingPreset;
+    use crate::streams::{derive_indexed, derive_seed};
+    use crate::strombom::StrombomDog;
+
+    #[test]
+    fn strombom_completes_100_main_env_scenarios() {
+        let env = HerdingEnvParams::preset(HerdingPreset::Main);
+        let root = derive_seed(0, "test-eval");
+        let seeds: Vec<u64> = (0..100).map(|k| derive_indexed(root, k)).collect();
+        let outcomes = evaluate_on_seeds(
+            &env,
+            &SheepParams::default(),
+            &mut StrombomDog::default(),
+            &seeds,
+        )
+        .unwrap();
+        assert_eq!(outcomes.len(), 100);
+        for o in &outcomes {
+            assert!(o.steps >= 1 && o.steps <= env.step_limit());
+            assert!(o.success || o.steps == env.step_limit());
+        }
+        // The same seeds give the same outcomes (shared, paired evaluation sets).
+        let again = evaluate_on_seeds(
+            &env,
+            &SheepParams::default(),
+            &mut StrombomDog::default(),
+            &seeds[..5],
+        )
+        .unwrap();
+        assert_eq!(&outcomes[..5], &again[..]);
+    }
+
+    #[test]
+    fn observer_sees_every_step() {
+        let env_p = HerdingEnvParams::preset(HerdingPreset::Simplified);
+        let scenario = scenario_for_seed(&env_p, 3);
+        let mut env = HerdingEnv::new(env_p, SheepParams::default(), &scenario).unwrap();
+        let mut seen = 0;
+        let out = run_episode_observed(&mut env, &mut StrombomDog::default(), &scenario, |e, _| {
+            seen += 1;
+            assert_eq!(e.steps, seen);
+        });
+        assert_eq!(out.steps, seen);
+    }
+}

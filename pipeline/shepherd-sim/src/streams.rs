@@ -41,10 +41,14 @@ mod tests {
     use super::*;
     use rand::Rng;
 
+    const PINNED_PAPER: u64 = 2_581_714_703_415_796_599;
+    const PINNED_INDEXED: u64 = 8_660_192_637_004_120_237;
+
     #[test]
     fn seeds_are_stable_and_distinct() {
         // Pinned: a change here silently changes every result of the project.
-        assert_eq!(derive_seed(0, "paper"), derive_seed(0, "paper"));
+        assert_eq!(derive_seed(0, "paper"), PINNED_PAPER);
+        assert_eq!(derive_indexed(1, 2), PINNED_INDEXED);
         assert_ne!(derive_seed(0, "paper"), derive_seed(0, "quick"));
         assert_ne!(derive_seed(1, "paper"), derive_seed(0, "paper"));
         assert_ne!(derive_indexed(7, 0), derive_indexed(7, 1));
