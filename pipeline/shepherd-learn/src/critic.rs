@@ -19,8 +19,8 @@ pub struct CriticConfig {
 impl Default for CriticConfig {
     fn default() -> Self {
         CriticConfig {
-            step_size: 0.1,
-            lambda: 0.9,
+            step_size: 0.15,
+            lambda: 0.8,
         }
     }
 }

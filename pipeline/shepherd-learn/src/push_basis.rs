@@ -1,14 +1,17 @@
-//! What the pushing actor and critic see (SPEC §4). Two bases over one [`PushView`]:
+//! What the pushing actor and critic see (SPEC §4). Three bases over one [`PushView`]:
 //!
 //! - `raw-eq3`: tile coding of the paper's state, Eq. 3, with actions in field axes;
-//! - `frame` (default): the same positions expressed in the frame of the sheep→target axis,
-//!   mirrored so the dog is always on the left of it: the dog's angle around the sheep
-//!   (0 = between sheep and target, π = straight behind), `ln(1 + ‖P_β − P_a‖)`,
-//!   `‖P_a − P_b‖ / L`, and optionally where the sheep's nearest wall lies in that frame.
-//!   The action is read in the same frame and rotated (and mirrored) back, so one learned
-//!   behaviour serves every direction. The log distance gives fine tiles near the sheep,
-//!   where the dog must be placed to about one unit, and coarse ones far away, where only
-//!   the direction matters.
+//! - `frame`: the same positions expressed in the frame of the sheep→target axis, mirrored
+//!   so the dog is always on the left of it: the dog's angle around the sheep (0 = between
+//!   sheep and target, π = straight behind), `ln(1 + ‖P_β − P_a‖)` and `‖P_a − P_b‖ / L`.
+//!   The action is read in a frame turned the same way (by default along dog→sheep) and
+//!   rotated and mirrored back, so one learned behaviour serves every direction. The log
+//!   distance gives fine tiles near the sheep, where the dog must be placed to about one
+//!   unit, and coarse ones far away, where only the direction matters;
+//! - `frame-walls` (default): `frame` plus two coders of the walls seen in that frame. A
+//!   sheep pushed onto a wall can only slide along it (the dog is always inside the field,
+//!   so the push never has a component off the wall), so nearly every failure of a
+//!   wall-blind dog starts next to a wall.
 
 use crate::tiles::{TileCoder, TileCoding, TileCodingError};
 use serde::{Deserialize, Serialize};
@@ -36,9 +39,11 @@ pub struct PushView {
 pub enum PushBasisKind {
     /// Tile coding of Eq. 3; actions in field axes (the paper-faithful ablation).
     RawEq3,
-    /// The rotation- and mirror-invariant frame of the sheep→target axis.
-    #[default]
+    /// The rotation- and mirror-invariant frame of the sheep→target axis (SPEC §4).
     Frame,
+    /// `frame` plus the `walls` and `dog_walls` coders.
+    #[default]
+    FrameWalls,
 }
 
 /// Which axis a `frame` action is read along.
@@ -68,22 +73,21 @@ pub enum WallDistance {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushBasisConfig {
-    /// `"frame"` or `"raw-eq3"`.
+    /// `"frame-walls"`, `"frame"` or `"raw-eq3"`.
     pub kind: PushBasisKind,
-    /// `frame`: the axis actions are read along, `"dog-to-sheep"` or `"sheep-to-target"`.
+    /// `frame*`: the axis actions are read along, `"dog-to-sheep"` or `"sheep-to-target"`.
     pub action_axis: ActionAxis,
-    /// `frame`: tiles over (dog angle around the sheep in [0, π], ln(1 + dog–sheep distance),
-    /// sheep–target distance / L).
+    /// `frame*`: tiles over (dog angle around the sheep in [0, π], ln(1 + dog–sheep
+    /// distance), sheep–target distance / L).
     pub frame: TileCoding,
-    /// `frame`: an additional tile coder over (dog angle, ln(1 + dog–sheep distance), the
-    /// angle of the sheep's nearest wall in the frame in [−π, π], the sheep's distance to
-    /// that wall); absent = the frame ignores walls.
-    pub walls: Option<TileCoding>,
-    /// `frame`: an additional tile coder over (dog angle, angle of the sheep's nearest wall,
-    /// the sheep's distance to it, the dog's distance to the same wall): whether the dog
-    /// is between the sheep and the wall; absent = not used.
-    pub dog_walls: Option<TileCoding>,
-    /// `frame`: the scale of the wall distances, `"log"` (`ln(1 + d)`) or `"linear"`.
+    /// `frame-walls`: tiles over (dog angle, ln(1 + dog–sheep distance), the angle of the
+    /// outward normal of the sheep's nearest wall in the frame in [−π, π], the sheep's
+    /// distance to that wall).
+    pub walls: TileCoding,
+    /// `frame-walls`: tiles over (dog angle, the same wall angle, the sheep's distance to
+    /// that wall, the dog's distance to it): whether the dog is between sheep and wall.
+    pub dog_walls: TileCoding,
+    /// `frame-walls`: the scale of the wall distances, `"log"` (`ln(1 + d)`) or `"linear"`.
     pub wall_distance: WallDistance,
     /// `raw-eq3`: tiles over the four components of Eq. 3, each in [−1, 1].
     pub raw: TileCoding,
@@ -92,19 +96,23 @@ pub struct PushBasisConfig {
 impl Default for PushBasisConfig {
     fn default() -> Self {
         PushBasisConfig {
-            kind: PushBasisKind::Frame,
+            kind: PushBasisKind::FrameWalls,
             action_axis: ActionAxis::DogToSheep,
             frame: TileCoding {
                 tilings: 8,
                 tiles: vec![12, 10, 4],
                 ranges: vec![[0.0, PI], [0.0, 4.5], [0.0, 1.0]],
             },
-            walls: Some(TileCoding {
+            walls: TileCoding {
                 tilings: 8,
                 tiles: vec![6, 5, 8, 4],
                 ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 2.2]],
-            }),
-            dog_walls: None,
+            },
+            dog_walls: TileCoding {
+                tilings: 16,
+                tiles: vec![4, 8, 3, 3],
+                ranges: vec![[0.0, PI], [-PI, PI], [0.0, 2.2], [0.0, 2.2]],
+            },
             wall_distance: WallDistance::Log,
             raw: TileCoding {
                 tilings: 8,
@@ -174,16 +182,14 @@ impl PushBasis {
                 layout.scale
             )));
         }
-        let optional = |t: &Option<TileCoding>, name| match t {
-            Some(t) => check_dims(t, 4, name).map(Some),
-            None => Ok(None),
-        };
-        let (main, walls, dog_walls) = match layout.basis.kind {
-            PushBasisKind::RawEq3 => (check_dims(&layout.basis.raw, 4, "raw")?, None, None),
-            PushBasisKind::Frame => (
-                check_dims(&layout.basis.frame, 3, "frame")?,
-                optional(&layout.basis.walls, "walls")?,
-                optional(&layout.basis.dog_walls, "dog_walls")?,
+        let b = &layout.basis;
+        let (main, walls, dog_walls) = match b.kind {
+            PushBasisKind::RawEq3 => (check_dims(&b.raw, 4, "raw")?, None, None),
+            PushBasisKind::Frame => (check_dims(&b.frame, 3, "frame")?, None, None),
+            PushBasisKind::FrameWalls => (
+                check_dims(&b.frame, 3, "frame")?,
+                Some(check_dims(&b.walls, 4, "walls")?),
+                Some(check_dims(&b.dog_walls, 4, "dog_walls")?),
             ),
         };
         Ok(PushBasis {
@@ -222,7 +228,7 @@ impl PushBasis {
                 self.main.push_active(&s, 0, &mut out.active);
                 out.frame = ActionFrame::default();
             }
-            PushBasisKind::Frame => self.observe_frame(view, out),
+            PushBasisKind::Frame | PushBasisKind::FrameWalls => self.observe_frame(view, out),
         }
     }
 
@@ -240,27 +246,19 @@ impl PushBasis {
         let log_distance = dog.x.hypot(dog.y).ln_1p();
         let x = [angle, log_distance, to_target.norm() / self.layout.scale];
         self.main.push_active(&x, 0, &mut out.active);
-        if self.walls.is_some() || self.dog_walls.is_some() {
-            let (normal, distance) = nearest_wall(view.sheep, view.side);
+        if let (Some(walls), Some(dog_walls)) = (&self.walls, &self.dog_walls) {
+            let (normal, distance, dog_distance) = wall_distances(view);
             let n = normal.to_frame(axis);
             let wall_angle = (mirror * n.y).atan2(n.x);
             let scaled = |d: f64| match self.layout.basis.wall_distance {
                 WallDistance::Linear => d,
                 WallDistance::Log => d.max(0.0).ln_1p(),
             };
-            let mut base = self.main.features();
-            if let Some(walls) = &self.walls {
-                let x = [angle, log_distance, wall_angle, scaled(distance)];
-                walls.push_active(&x, base, &mut out.active);
-                base += walls.features();
-            }
-            if let Some(dog_walls) = &self.dog_walls {
-                // The dog's distance to the sheep's nearest wall (the wall's outward normal
-                // points out of the field, so moving along it approaches the wall).
-                let dog_distance = distance - (view.dog - view.sheep).dot(normal);
-                let x = [angle, wall_angle, scaled(distance), scaled(dog_distance)];
-                dog_walls.push_active(&x, base, &mut out.active);
-            }
+            let base = self.main.features();
+            let x = [angle, log_distance, wall_angle, scaled(distance)];
+            walls.push_active(&x, base, &mut out.active);
+            let x = [angle, wall_angle, scaled(distance), scaled(dog_distance)];
+            dog_walls.push_active(&x, base + walls.features(), &mut out.active);
         }
         let action_axis = match self.layout.basis.action_axis {
             ActionAxis::SheepToTarget => axis,
@@ -288,6 +286,14 @@ fn check_dims(t: &TileCoding, dims: usize, name: &str) -> Result<TileCoder, Tile
         )));
     }
     TileCoder::new(t.clone())
+}
+
+/// The outward normal of the wall nearest to the sheep, the sheep's distance to it and the
+/// dog's distance to the same wall (moving along the outward normal approaches the wall).
+fn wall_distances(view: &PushView) -> (Vec2, f64, f64) {
+    let (normal, distance) = nearest_wall(view.sheep, view.side);
+    let dog_distance = distance - (view.dog - view.sheep).dot(normal);
+    (normal, distance, dog_distance)
 }
 
 /// The outward normal of the wall of `[0, side]²` nearest to `p`, and the distance to it.
@@ -374,13 +380,30 @@ mod tests {
     }
 
     #[test]
+    fn wall_distances_of_sheep_and_dog() {
+        let view = PushView {
+            dog: Vec2::new(4.0, 0.5),
+            sheep: Vec2::new(7.0, 1.5),
+            target: Vec2::new(30.0, 30.0),
+            side: 60.0,
+        };
+        assert_eq!(wall_distances(&view), (Vec2::new(0.0, -1.0), 1.5, 0.5));
+        let view = PushView {
+            dog: Vec2::new(50.0, 30.0),
+            sheep: Vec2::new(58.0, 20.0),
+            ..view
+        };
+        assert_eq!(wall_distances(&view), (Vec2::new(1.0, 0.0), 2.0, 10.0));
+    }
+
+    #[test]
     fn raw_and_wall_bases_activate_their_tilings() {
         let mut c = PushBasisConfig {
-            walls: Some(TileCoding {
+            walls: TileCoding {
                 tilings: 4,
                 tiles: vec![6, 4, 8, 3],
                 ranges: vec![[0.0, PI], [0.0, 4.5], [-PI, PI], [0.0, 6.0]],
-            }),
+            },
             ..PushBasisConfig::default()
         };
         let view = PushView {
@@ -392,8 +415,12 @@ mod tests {
         let mut o = PushObservation::default();
         let b = basis(c.clone());
         b.observe(&view, &mut o);
-        assert_eq!(o.active.len(), 12);
+        assert_eq!(o.active.len(), 8 + 4 + 16);
         assert!(o.active.iter().all(|&i| i < b.features()));
+        c.kind = PushBasisKind::Frame;
+        let b = basis(c.clone());
+        b.observe(&view, &mut o);
+        assert_eq!(o.active.len(), 8);
         c.kind = PushBasisKind::RawEq3;
         let b = basis(c);
         b.observe(&view, &mut o);

@@ -49,8 +49,8 @@ pub struct ActorConfig {
 impl Default for ActorConfig {
     fn default() -> Self {
         ActorConfig {
-            step_size: 0.3,
-            lambda: 0.9,
+            step_size: 0.4,
+            lambda: 0.8,
             squash: MeanSquash::Tanh,
             discount_updates: false,
             natural_gradient: true,
