@@ -6,7 +6,8 @@
 //! | what | item |
 //! |---|---|
 //! | tile coding (tabular = one tiling) | [`tiles::TileCoder`] |
-//! | push state: Eq. 3, or the sheep→target frame | [`push_basis::PushBasis`] |
+//! | push state: Eq. 3 (`raw-eq3`), the sheep→target frame (`frame`), the frame with walls (`frame-walls`, default) | [`push_basis::PushBasis`] |
+//! | eligibility traces, O(active features) per step | [`traces::TracedWeights`] |
 //! | critic `V(s) = wᵀφ(s)`, TD(λ) | [`critic::LinearCritic`] |
 //! | Gaussian actor (push) | [`gaussian::GaussianActor`] |
 //! | softmax actor (mode selection) | [`softmax::SoftmaxActor`] |

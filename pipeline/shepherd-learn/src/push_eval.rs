@@ -74,3 +74,46 @@ pub fn summarise(rows: &[PushEvalRow]) -> (f64, f64) {
     let length: f64 = rows.iter().map(|r| f64::from(r.length)).sum();
     (successes / n, length / n)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::StrombomPush;
+    use shepherd_sim::strombom::StrombomParams;
+
+    #[test]
+    fn the_strombom_reference_is_scored_on_the_shared_scenarios() {
+        let (params, sheep) = (PushEnvParams::default(), SheepParams::default());
+        let mut dog = StrombomPush::for_one_sheep(&StrombomParams::default(), &sheep);
+        // Strömbom's drive offset for one sheep: r_a · √1.
+        assert_eq!(dog.offset, 0.4);
+        let seeds = evaluation_seeds(9, 40);
+        let rows = evaluate_push(&mut dog, &params, &sheep, &seeds).unwrap();
+        assert_eq!(rows.len(), 40);
+        assert!(rows.iter().enumerate().all(|(k, r)| r.scenario == k as u32));
+        assert!(rows
+            .iter()
+            .all(|r| r.length <= params.t_max && (r.success || r.length == params.t_max)));
+        let (success, length) = summarise(&rows);
+        assert!(success > 0.6, "the reference solved only {success}");
+        assert!(length > 10.0 && length <= f64::from(params.t_max));
+        // The same seeds give the same scenarios, hence the same rows.
+        assert_eq!(
+            evaluate_push(&mut dog, &params, &sheep, &seeds).unwrap(),
+            rows
+        );
+    }
+
+    #[test]
+    fn evaluation_scenarios_are_unrestricted_draws() {
+        let params = PushEnvParams::default();
+        let seeds = evaluation_seeds(0, 300);
+        let far = seeds
+            .iter()
+            .map(|&s| evaluation_scenario(&params, s))
+            .filter(|s| s.sheep.distance(s.dog) > 46.0)
+            .count();
+        // Beyond any early curriculum bound D⁰_aβ = R_πβ + d₀.
+        assert!(far > 10, "{far}");
+    }
+}

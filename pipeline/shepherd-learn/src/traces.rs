@@ -91,12 +91,24 @@ impl TracedWeights {
     /// `Σ_{i active} w[i, c]` for every channel c, into `out`: the linear function at binary φ.
     #[inline]
     pub fn dot(&self, active: &[usize], out: &mut [f64]) {
+        // The common channel counts get loops the compiler unrolls.
+        match self.channels {
+            1 => self.dot_n::<1>(active, out),
+            2 => self.dot_n::<2>(active, out),
+            _ => self.dot_n::<0>(active, out),
+        }
+    }
+
+    /// [`TracedWeights::dot`] with `C` channels (0: any number).
+    #[inline(always)]
+    fn dot_n<const C: usize>(&self, active: &[usize], out: &mut [f64]) {
+        let ch = if C == 0 { self.channels } else { C };
+        let stride = 2 * ch + 1;
         out.fill(0.0);
-        let ch = self.channels;
         for &i in active {
-            let row = self.row(i);
+            let row = &self.rows[i * stride..(i + 1) * stride];
             let pending = self.sum - row[2 * ch];
-            for (c, o) in out.iter_mut().enumerate() {
+            for (c, o) in out.iter_mut().enumerate().take(ch) {
                 *o += row[c] + row[ch + c] * pending;
             }
         }
@@ -121,27 +133,35 @@ impl TracedWeights {
         } else {
             self.scale *= decay;
         }
-        let (inv_scale, ch, sum, kind) = (1.0 / self.scale, self.channels, self.sum, self.kind);
+        match self.channels {
+            1 => self.add_n::<1>(active, coefficient),
+            2 => self.add_n::<2>(active, coefficient),
+            _ => self.add_n::<0>(active, coefficient),
+        }
+    }
+
+    /// `z_i ← z_i + ∇_i` (or `∇_i`) on the active rows, with `C` channels (0: any number).
+    #[inline(always)]
+    fn add_n<const C: usize>(&mut self, active: &[usize], coefficient: &[f64]) {
+        let ch = if C == 0 { self.channels } else { C };
+        let stride = 2 * ch + 1;
+        let (inv_scale, sum, kind) = (1.0 / self.scale, self.sum, self.kind);
         for &i in active {
             if !self.is_live[i] {
                 self.is_live[i] = true;
                 self.live.push(i);
             }
-            let row = self.row_mut(i);
-            Self::settle(row, ch, sum);
-            let z = &mut row[ch..2 * ch];
-            match kind {
-                TraceKind::Accumulating => {
-                    for (z, g) in z.iter_mut().zip(coefficient) {
-                        *z += g * inv_scale;
-                    }
-                }
-                TraceKind::Replacing => {
-                    for (z, g) in z.iter_mut().zip(coefficient) {
-                        *z = g * inv_scale;
-                    }
-                }
+            let row = &mut self.rows[i * stride..(i + 1) * stride];
+            let pending = sum - row[2 * ch];
+            for c in 0..ch {
+                row[c] += row[ch + c] * pending;
+                let g = coefficient[c] * inv_scale;
+                row[ch + c] = match kind {
+                    TraceKind::Accumulating => row[ch + c] + g,
+                    TraceKind::Replacing => g,
+                };
             }
+            row[2 * ch] = sum;
         }
     }
 
