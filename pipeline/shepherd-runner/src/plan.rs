@@ -539,7 +539,6 @@ fn expand_stage(
         }
     }
 
-    let ctx = PlanContext { eval_sets };
     let stage_seed = derive_seed(root_seed, &stage.name);
     let mut cells: Vec<CellPlan> = Vec::new();
     let mut ids: BTreeSet<String> = BTreeSet::new();
@@ -576,6 +575,10 @@ fn expand_stage(
                 set_dotted(&mut params, &v.axis, v.value.clone())
                     .map_err(|m| source.error_at(&at.key("params").dotted(&v.axis), m))?;
             }
+            let ctx = PlanContext {
+                eval_sets,
+                condition,
+            };
             let (params, work) = kind.resolve(params, &ctx).map_err(|f| {
                 // A field set by an axis is located at that axis's value.
                 let from_axis = combo.iter().find(|v| {

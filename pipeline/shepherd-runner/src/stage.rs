@@ -47,10 +47,12 @@ pub struct CellWork {
     pub eval_sets: Vec<String>,
 }
 
-/// What a kind may look up while planning.
+/// What a kind may look up while planning a cell.
 pub struct PlanContext<'a> {
     /// The experiment's eval sets.
     pub eval_sets: &'a [EvalSet],
+    /// The cell's condition, if its stage has one (work may depend on it).
+    pub condition: Option<Condition>,
 }
 
 impl PlanContext<'_> {
