@@ -84,6 +84,49 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let (outcomes, trajectories) = runs.expect("at least one repeat");
 
+    // Where the recording's time goes, on the K recorded scenarios.
+    let timed = |f: &mut dyn FnMut() -> Result<(), Box<dyn std::error::Error>>| {
+        let start = Instant::now();
+        f().map(|()| start.elapsed().as_secs_f64())
+    };
+    let mut env2 = env.clone();
+    let plain_k = timed(&mut || {
+        for (_, scenario) in &scenarios[..k] {
+            run_episode(&mut env2, &mut StrombomDog::default(), scenario);
+        }
+        Ok(())
+    })?;
+    let captured_k = timed(&mut || {
+        for (i, (seed, scenario)) in scenarios[..k].iter().enumerate() {
+            let meta = TrajectoryMeta {
+                cell_id: String::new(),
+                config_hash: String::new(),
+                scenario_index: i as u32,
+                scenario_seed: *seed,
+                policy: String::new(),
+            };
+            record_strombom_episode(
+                &mut env2,
+                &mut StrombomDog::default(),
+                scenario,
+                "main",
+                meta,
+            );
+        }
+        Ok(())
+    })?;
+    let mcap_encode = timed(&mut || {
+        shepherd_record::mcap_writer::encode_mcap(&trajectories)?;
+        Ok(())
+    })?;
+    let rrd_encode = timed(&mut || {
+        shepherd_record::rrd_writer::encode_rrd(&trajectories)?;
+        Ok(())
+    })?;
+    println!(
+        "breakdown for the {k} recorded scenarios: episodes {plain_k:.3} s plain vs {captured_k:.3} s captured; encoding .mcap {mcap_encode:.3} s, .rrd {rrd_encode:.3} s"
+    );
+
     let start = Instant::now();
     let files = RecordingFiles {
         mcap: out.join(shepherd_record::MCAP_FILE),

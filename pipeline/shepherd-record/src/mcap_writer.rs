@@ -81,7 +81,10 @@ pub fn scenario_offsets(trajectories: &[Trajectory]) -> Vec<u64> {
 /// Encodes `trajectories` as one MCAP file in memory.
 pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
     let options = WriteOptions::new()
+        // Level 1: JSON of positions compresses about 7× even so, and the writer's cost is
+        // dominated by formatting the JSON, not by compressing it.
         .compression(Some(Compression::Zstd))
+        .compression_level(1)
         // The runner already runs cells in parallel; no compression threads of our own.
         .compression_threads(0)
         .chunk_size(Some(CHUNK_BYTES))

@@ -175,13 +175,29 @@ pub fn render_svg(t: &Trajectory, title: &str) -> String {
     let rows: [[(&str, &str, Marker); 3]; 2] = [
         [
             ("#999999", "sheep at step 0", Marker::Dot),
-            ("#1f77b4", "sheep at 1/3, 2/3 (faint) and the end, by cluster", Marker::Dot),
+            (
+                "#1f77b4",
+                "sheep at 1/3, 2/3 (faint) and the end, by cluster",
+                Marker::Dot,
+            ),
             ("#2ca02c", "flock centre, goal", Marker::Line),
         ],
         [
-            (mode_colour(Some(OptionMode::Collect)), "dog path: collect", Marker::Line),
-            (mode_colour(Some(OptionMode::Drive)), "dog path: drive", Marker::Line),
-            ("black", "dog at the start (hollow) and the end", Marker::Square),
+            (
+                mode_colour(Some(OptionMode::Collect)),
+                "dog path: collect",
+                Marker::Line,
+            ),
+            (
+                mode_colour(Some(OptionMode::Drive)),
+                "dog path: drive",
+                Marker::Line,
+            ),
+            (
+                "black",
+                "dog at the start (hollow) and the end",
+                Marker::Square,
+            ),
         ],
     ];
     for (row, items) in rows.iter().enumerate() {
