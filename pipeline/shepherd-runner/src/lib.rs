@@ -12,7 +12,7 @@
 //! | the spec's type tree | [`spec`] |
 //! | reading a spec, locating errors in it | [`source`], [`load`] |
 //! | names allowed in paths | [`names`] |
-//! | grid expansion, the stage DAG, resolved cell configs | [`plan`] |
+//! | the plan: cells, seeds, resolved configs | [`plan`], [`dag`], [`grid`] |
 //! | the stage-kind trait and the registry | [`stage`], [`stages`] |
 //! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
 //! | the artifact store, manifests, the lock | [`store`], [`manifest`], [`lock`] |
@@ -20,8 +20,10 @@
 //! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
 //! | `expand` and `verify` | [`expand`], [`verify`] |
 
+pub mod dag;
 pub mod error;
 pub mod expand;
+pub mod grid;
 pub mod hash;
 pub mod load;
 pub mod lock;
