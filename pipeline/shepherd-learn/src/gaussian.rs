@@ -75,6 +75,7 @@ impl SigmaConfig {
 pub struct GaussianActor {
     /// θ (`θ[i, c]`: feature i's weight in component c of the mean) and z_θ.
     theta: TracedWeights,
+    /// How the linear mean is kept in [−1, 1].
     pub squash: MeanSquash,
     /// σ per component.
     pub sigma: [f64; 2],
@@ -85,6 +86,7 @@ pub struct GaussianActor {
 pub struct GaussianSample {
     /// The action as sampled (before the environment clips it).
     pub action: [f64; 2],
+    /// μ(S, θ) it was drawn around.
     pub mean: [f64; 2],
 }
 

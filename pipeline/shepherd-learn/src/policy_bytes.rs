@@ -24,7 +24,9 @@ pub const FORMAT_VERSION: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArraySpec {
+    /// What the array is, e.g. `"actor"`.
     pub name: String,
+    /// Its shape; the values follow row-major.
     pub shape: Vec<usize>,
 }
 
@@ -32,10 +34,13 @@ pub struct ArraySpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PolicyHeader<M> {
+    /// [`FORMAT_VERSION`], repeated for readers of the text.
     pub format_version: u32,
     /// What the policy is, e.g. `"push-gaussian"`.
     pub kind: String,
+    /// The policy's own description (feature layout, training config hash, seed, …).
     pub metadata: M,
+    /// The stored arrays, in the order their values follow the header.
     pub arrays: Vec<ArraySpec>,
 }
 

@@ -128,6 +128,7 @@ impl Default for PushBasisConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PushFeatureLayout {
+    /// The basis and its tile codings.
     pub basis: PushBasisConfig,
     /// The L distances are normalised by: the side of the training field.
     pub scale: f64,
@@ -138,6 +139,7 @@ pub struct PushFeatureLayout {
 pub struct PushObservation {
     /// Indices of the active binary features.
     pub active: Vec<usize>,
+    /// How the action maps back to field axes.
     pub frame: ActionFrame,
 }
 

@@ -19,7 +19,9 @@ pub const PUSH_POLICY_KIND: &str = "push-gaussian";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PushPolicyMeta {
+    /// What every feature index means.
     pub layout: PushFeatureLayout,
+    /// How the actor's linear mean is kept in [−1, 1].
     pub squash: MeanSquash,
     /// σ per action component at the end of training.
     pub sigma: [f64; 2],
@@ -34,6 +36,7 @@ pub struct PushPolicyMeta {
 /// A pushing policy ready to act.
 #[derive(Debug, Clone)]
 pub struct PushPolicy {
+    /// Layout and provenance.
     pub meta: PushPolicyMeta,
     /// θ: `[features, 2]`, the mean's weights in the basis frame.
     pub actor: Array2<f64>,

@@ -64,7 +64,9 @@ impl Default for ActorConfig {
 pub struct PushLearnerConfig {
     /// γ (SPEC §4: 0.98).
     pub gamma: f64,
+    /// The critic's step size and λ.
     pub critic: CriticConfig,
+    /// The actor's step size, λ and mean squashing.
     pub actor: ActorConfig,
     /// The exploration noise σ of the Gaussian actor.
     pub sigma: SigmaConfig,
@@ -111,6 +113,7 @@ pub struct PushTrainConfig {
     pub curriculum: CurriculumParams,
     /// What the actor and critic see.
     pub basis: PushBasisConfig,
+    /// Discount, step sizes, λ, σ and traces.
     pub learner: PushLearnerConfig,
 }
 
@@ -194,7 +197,9 @@ pub struct PushEpisodeRow {
 /// What a training run returns.
 #[derive(Debug, Clone)]
 pub struct PushTrainOutput {
+    /// The trained policy (greedy when evaluated).
     pub policy: PushPolicy,
+    /// One row per training episode, in order.
     pub episodes: Vec<PushEpisodeRow>,
 }
 
