@@ -8,9 +8,9 @@ test:
 bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
-# The full reproduction of the paper (experiments/paper.toml): every stage, the report
-# stage included, then a check of every artifact's checksums. Resumable: re-running skips
-# complete cells. Stages whose kinds are not implemented yet are listed as not run.
+# Resumable: re-running skips complete cells; stages whose kinds are not implemented yet
+# are listed as not run. `verify` then re-checks every artifact's checksums.
+# The full reproduction of the paper: experiments/paper.toml, report stage included.
 reproduce-all:
     cargo run --release --locked -p shepherd-runner -- run experiments/paper.toml
     cargo run --release --locked -p shepherd-runner -- verify experiments/paper.toml
