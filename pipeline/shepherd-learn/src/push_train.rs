@@ -137,10 +137,16 @@ impl PushTrainConfig {
         fnv1a_hex(&serde_json::to_vec(self).expect("the configuration serialises"))
     }
 
-    fn validate(&self) -> Result<(), ConfigError> {
+    /// Checks every value before training (errors name the field as in the config),
+    /// including that the feature layout can be built.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         self.env.validate()?;
         self.sheep.validate()?;
         self.curriculum.validate()?;
+        PushBasis::new(PushFeatureLayout {
+            basis: self.basis.clone(),
+            scale: self.env.side,
+        })?;
         let l = &self.learner;
         let fail = |parameter: &str, rule: &str| {
             Err(ConfigError::Learner {
@@ -469,5 +475,9 @@ mod tests {
         config.learner.gamma = 1.5;
         let e = train_push(&config, 0).unwrap_err();
         assert!(e.to_string().contains("learner.gamma"), "{e}");
+        let mut config = small();
+        config.basis.dog_walls.tiles = vec![4, 8];
+        let e = config.validate().unwrap_err();
+        assert!(e.to_string().contains("dog_walls"), "{e}");
     }
 }
