@@ -470,6 +470,27 @@ mod tests {
     }
 
     #[test]
+    fn a_learned_sigma_moves_within_its_bounds() {
+        let mut config = PushTrainConfig {
+            episodes: 300,
+            ..small()
+        };
+        config.learner.sigma = SigmaConfig {
+            mode: SigmaMode::Learned,
+            start: 0.5,
+            end: 0.05,
+            step_size: 1e-3,
+            ..SigmaConfig::default()
+        };
+        let sigma = train_push(&config, 3).unwrap().policy.meta.sigma;
+        assert!(
+            sigma.iter().all(|&s| (0.05..=0.5).contains(&s)),
+            "{sigma:?}"
+        );
+        assert!(sigma.iter().any(|&s| s != 0.5), "σ never moved: {sigma:?}");
+    }
+
+    #[test]
     fn bad_learning_parameters_are_named() {
         let mut config = small();
         config.learner.gamma = 1.5;
