@@ -50,6 +50,24 @@ fn evaluate(
     Ok((outcomes, trajectories))
 }
 
+/// CPU seconds used by this process so far, all threads (ended ones included), from
+/// `/proc/self/stat` (Linux; 10 ms resolution). Wall time on a shared machine is too noisy.
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the parenthesised command name; utime and stime are the 12th and 13th.
+    let fields: Vec<&str> = stat
+        .rsplit_once(')')
+        .map_or(Vec::new(), |(_, rest)| rest.split_whitespace().collect());
+    let ticks = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(0.0)
+    };
+    // USER_HZ is 100 on every Linux this project runs on.
+    (ticks(11) + ticks(12)) / 100.0
+}
+
 fn size(p: &Path) -> u64 {
     std::fs::metadata(p).map_or(0, |m| m.len())
 }
@@ -71,14 +89,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut env = HerdingEnv::new(params, SheepParams::default(), &scenarios[0].1)?;
 
     let (mut plain_best, mut recorded_best) = (f64::INFINITY, f64::INFINITY);
+    let (mut plain_cpu, mut recorded_cpu) = (f64::INFINITY, f64::INFINITY);
     let mut runs = None;
     for _ in 0..repeats {
-        let start = Instant::now();
+        let (start, cpu) = (Instant::now(), cpu_seconds());
         let (plain, _) = evaluate(&mut env, &scenarios, 0, &out)?;
         plain_best = plain_best.min(start.elapsed().as_secs_f64());
-        let start = Instant::now();
+        plain_cpu = plain_cpu.min(cpu_seconds() - cpu);
+        let (start, cpu) = (Instant::now(), cpu_seconds());
         let (recorded, trajectories) = evaluate(&mut env, &scenarios, k, &out)?;
         recorded_best = recorded_best.min(start.elapsed().as_secs_f64());
+        recorded_cpu = recorded_cpu.min(cpu_seconds() - cpu);
         assert_eq!(plain, recorded, "recording must not change an outcome");
         runs = Some((plain, trajectories));
     }
@@ -139,11 +160,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let successes = outcomes.iter().filter(|o| o.success).count();
     let steps: u64 = outcomes.iter().map(|o| u64::from(o.steps)).sum();
     println!("main env, {n} scenarios ({successes} Strömbom successes, {steps} steps), first {k} recorded ({frames} frames); best of {repeats}");
-    println!("evaluation without recording: {plain_best:.3} s");
-    println!("evaluation with recording:    {recorded_best:.3} s");
+    println!("evaluation without recording: {plain_best:.3} s wall, {plain_cpu:.3} s CPU");
+    println!("evaluation with recording:    {recorded_best:.3} s wall, {recorded_cpu:.3} s CPU");
     println!(
-        "overhead: {:+.1}%",
-        100.0 * (recorded_best - plain_best) / plain_best
+        "overhead: {:+.1}% wall, {:+.1}% CPU",
+        100.0 * (recorded_best - plain_best) / plain_best,
+        100.0 * (recorded_cpu - plain_cpu) / plain_cpu
     );
     println!(
         "K={k} files: {} {} bytes, {} {} bytes",

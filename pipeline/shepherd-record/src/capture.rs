@@ -149,3 +149,63 @@ impl TrajectoryRecorder {
         self.trajectory
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use shepherd_sim::params::SheepParams;
+    use shepherd_sim::push::{PushEnvParams, PushScenario};
+
+    #[test]
+    fn a_push_frame_holds_the_one_sheep_and_the_push() {
+        let scenario = PushScenario {
+            sheep: Vec2::new(30.0, 30.0),
+            target: Vec2::new(40.0, 30.0),
+            dog: Vec2::new(28.0, 30.0),
+        };
+        let mut env =
+            PushEnv::new(PushEnvParams::default(), SheepParams::default(), &scenario).unwrap();
+        let action = Vec2::new(1.0, 0.0);
+        let step = env.step(action);
+        let frame = Frame::capture_push(&env, action, step.reward);
+        assert_eq!(frame.step, 1);
+        assert_eq!(frame.sheep, vec![env.sheep()]);
+        assert_eq!(frame.clusters, vec![0]);
+        assert_eq!(frame.dog, env.world.dog);
+        assert_eq!(frame.reward, step.reward);
+        let option = frame.option.unwrap();
+        assert_eq!(
+            (option.mode, option.p_b, option.tau),
+            (OptionMode::Push, env.target, 1)
+        );
+        assert_eq!(frame.sheep_in_goal, u32::from(step.reached));
+        let world = WorldInfo::push(&env);
+        assert_eq!((world.goal.centre, world.goal.radius), (env.target, 2.2));
+    }
+
+    #[test]
+    fn the_recorder_labels_clusters_like_the_flock_kernel() {
+        let params = shepherd_sim::herding::HerdingEnvParams::preset(
+            shepherd_sim::herding::HerdingPreset::Simplified,
+        );
+        let scenario = shepherd_sim::evaluate::scenario_for_seed(&params, 5);
+        let env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
+        let meta = TrajectoryMeta {
+            cell_id: String::new(),
+            config_hash: String::new(),
+            scenario_index: 0,
+            scenario_seed: 5,
+            policy: String::new(),
+        };
+        let recorder = TrajectoryRecorder::start("simplified", &env, meta);
+        let mut flock = Flock::default();
+        FlockKernel::new().analyse(&env.world.sheep, env.world.params.r_cohesion, &mut flock);
+        let frame = &recorder.frames()[0];
+        assert_eq!(frame.clusters, flock.labels);
+        assert_eq!(
+            (frame.step, frame.action, frame.reward),
+            (0, Vec2::ZERO, 0.0)
+        );
+        assert_eq!(frame.sheep_in_goal as usize, env.sheep_in_goal());
+    }
+}

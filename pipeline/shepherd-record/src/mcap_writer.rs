@@ -5,7 +5,7 @@
 //! | topic | schema | one message per |
 //! |---|---|---|
 //! | `/world` | `shepherd.World` | scenario (at its step 0): L, goal centre, R_G, env |
-//! | `/sheep` | `shepherd.Sheep` | frame: positions and cluster labels |
+//! | `/sheep` | `shepherd.Sheep` | frame: positions (`x`, `y` columns) and cluster labels |
 //! | `/dog` | `shepherd.Dog` | frame: position and action |
 //! | `/option` | `shepherd.Option` | frame with an active option: mode, P_a, P_b, τ |
 //! | `/metrics` | `shepherd.Metrics` | frame: reward, return so far, sheep in the goal |
@@ -18,10 +18,10 @@
 
 use crate::atomic::write_atomically;
 use crate::error::RecordError;
-use crate::trajectory::{Frame, Trajectory};
+use crate::trajectory::Trajectory;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
-use serde::ser::{SerializeSeq, Serializer};
+use serde::ser::Serializer;
 use serde::Serialize;
 use shepherd_sim::Vec2;
 use std::collections::BTreeMap;
@@ -146,7 +146,15 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
             let msg = SheepMsg {
                 scenario,
                 step,
-                sheep: SheepList(frame),
+                x: Column {
+                    sheep: &frame.sheep,
+                    coordinate: |p| p.x,
+                },
+                y: Column {
+                    sheep: &frame.sheep,
+                    coordinate: |p| p.y,
+                },
+                cluster: &frame.clusters,
             };
             publish(&mut writer, sheep, time, &msg)?;
             let msg = DogMsg {
@@ -269,29 +277,22 @@ struct WorldMsg<'a> {
 struct SheepMsg<'a> {
     scenario: u32,
     step: u32,
-    sheep: SheepList<'a>,
+    /// Sheep i is at `(x[i], y[i])` in cluster `cluster[i]`: columns rather than one object
+    /// per sheep, which halves the bytes to format and compress.
+    x: Column<'a>,
+    y: Column<'a>,
+    cluster: &'a [u32],
 }
 
-/// The frame's sheep as `[{"x", "y", "cluster"}, …]`, serialised without copying.
-struct SheepList<'a>(&'a Frame);
+/// One coordinate of every sheep, serialised without copying.
+struct Column<'a> {
+    sheep: &'a [Vec2],
+    coordinate: fn(&Vec2) -> f64,
+}
 
-impl Serialize for SheepList<'_> {
+impl Serialize for Column<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        #[derive(Serialize)]
-        struct One {
-            x: f64,
-            y: f64,
-            cluster: u32,
-        }
-        let mut seq = s.serialize_seq(Some(self.0.sheep.len()))?;
-        for (p, &cluster) in self.0.sheep.iter().zip(&self.0.clusters) {
-            seq.serialize_element(&One {
-                x: p.x,
-                y: p.y,
-                cluster,
-            })?;
-        }
-        seq.end()
+        s.collect_seq(self.sheep.iter().map(self.coordinate))
     }
 }
 
@@ -409,12 +410,14 @@ mod tests {
                 let (s, d) = (&sheep_msgs[i], &dog_msgs[i]);
                 assert_eq!(s["scenario"], k);
                 assert_eq!(s["step"], f.step);
-                let sheep = s["sheep"].as_array().unwrap();
-                assert_eq!(sheep.len(), f.sheep.len());
-                for ((m, p), &c) in sheep.iter().zip(&f.sheep).zip(&f.clusters) {
-                    assert_eq!(m["x"].as_f64().unwrap(), p.x);
-                    assert_eq!(m["y"].as_f64().unwrap(), p.y);
-                    assert_eq!(m["cluster"], c);
+                let (x, y) = (s["x"].as_array().unwrap(), s["y"].as_array().unwrap());
+                let cluster = s["cluster"].as_array().unwrap();
+                assert_eq!(x.len(), f.sheep.len());
+                assert_eq!((y.len(), cluster.len()), (f.sheep.len(), f.sheep.len()));
+                for (i, p) in f.sheep.iter().enumerate() {
+                    assert_eq!(x[i].as_f64().unwrap(), p.x);
+                    assert_eq!(y[i].as_f64().unwrap(), p.y);
+                    assert_eq!(cluster[i], f.clusters[i]);
                 }
                 assert_eq!(d["position"]["x"].as_f64().unwrap(), f.dog.x);
                 assert_eq!(d["position"]["y"].as_f64().unwrap(), f.dog.y);
