@@ -9,16 +9,20 @@ bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
 # Resumable: re-running skips complete cells; stages whose kinds are not implemented yet
-# are listed as not run. `verify` then re-checks every artifact's checksums.
-# The full reproduction of the paper: experiments/paper.toml, report stage included.
+# are listed as not run. `verify` then re-checks every artifact's checksums, and `report`
+# writes reports/paper/ from the artifacts (keeping a report the `report` stage already
+# wrote from the same cells, so it is made once).
+# The full reproduction of the paper: experiments/paper.toml, ending with its report.
 reproduce-all:
     cargo run --release --locked -p shepherd-runner -- run experiments/paper.toml
     cargo run --release --locked -p shepherd-runner -- verify experiments/paper.toml
+    cargo run --release --locked -p shepherd-runner -- report experiments/paper.toml
 
-# The same pipeline, small (experiments/quick.toml).
+# The same pipeline, small (experiments/quick.toml), ending with reports/quick/.
 quick:
     cargo run --release --locked -p shepherd-runner -- run experiments/quick.toml
     cargo run --release --locked -p shepherd-runner -- verify experiments/quick.toml
+    cargo run --release --locked -p shepherd-runner -- report experiments/quick.toml
 
 # Every cell of an experiment (id, config hash, axes) and the counts, without running.
 expand spec="experiments/paper.toml":

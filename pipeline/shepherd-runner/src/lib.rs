@@ -19,6 +19,7 @@
 //! | Parquet tables | [`tables`] |
 //! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
 //! | `expand` and `verify` | [`expand`], [`verify`] |
+//! | the report: gathering cells for `shepherd-report`, writing it | [`report_input`], [`report`], [`machine`] |
 
 pub mod dag;
 pub mod error;
@@ -27,11 +28,14 @@ pub mod grid;
 pub mod hash;
 pub mod load;
 pub mod lock;
+pub mod machine;
 pub mod manifest;
 pub mod names;
 pub mod plan;
 pub mod progress;
 pub mod provenance;
+pub mod report;
+pub mod report_input;
 pub mod run;
 pub mod select;
 pub mod shard;

@@ -1,14 +1,15 @@
-//! `shepherd`: the experiment runner's command line — `expand`, `run` and `verify` over
-//! an experiment spec (see the `shepherd_runner` crate docs for the format).
+//! `shepherd`: the experiment runner's command line — `expand`, `run`, `verify` and
+//! `report` over an experiment spec (see the `shepherd_runner` crate docs for the format).
 
 use clap::{Parser, Subcommand};
 use shepherd_runner::error::RunnerError;
+use shepherd_runner::lock::{self, Access};
 use shepherd_runner::plan::Plan;
 use shepherd_runner::run::{run, RunOptions};
 use shepherd_runner::shard::Shard;
 use shepherd_runner::source::SpecSource;
 use shepherd_runner::store::Store;
-use shepherd_runner::{expand, load, plan, provenance, verify};
+use shepherd_runner::{expand, load, plan, provenance, report, verify};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -57,6 +58,18 @@ enum Command {
         /// The artifacts directory.
         #[arg(long, default_value = "artifacts")]
         artifacts: PathBuf,
+    },
+    /// Write the experiment's report (report.md, report.html, tables/*.csv, figures/*)
+    /// from its complete cells, naming every missing one.
+    Report {
+        /// The experiment spec.
+        spec: PathBuf,
+        /// The artifacts directory.
+        #[arg(long, default_value = "artifacts")]
+        artifacts: PathBuf,
+        /// The directory to write the report into [default: reports/<experiment>].
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
 }
 
@@ -136,5 +149,60 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             print!("{}", verify::verify(&plan, &store)?);
             Ok(())
         }
+        Command::Report {
+            spec,
+            artifacts,
+            out,
+        } => {
+            let plan = load_plan(&spec)?;
+            let store = Store::new(&artifacts, &plan.experiment);
+            let out = out.unwrap_or_else(|| report::default_dir(&plan.experiment));
+            // Nothing run yet: no directory to lock, and every cell is missing.
+            let _lock = if store.root.is_dir() {
+                Some(lock::acquire(&store.root, Access::Read)?)
+            } else {
+                None
+            };
+            print!(
+                "{}",
+                describe_report(&report::write(&plan, &store, &out, true)?)
+            );
+            Ok(())
+        }
     }
+}
+
+/// What `report` prints: where, from how many cells, and every missing cell with why.
+fn describe_report(outcome: &report::ReportOutcome) -> String {
+    let r = &outcome.record;
+    let mut text = match &outcome.written_by_stage {
+        Some(cell) => format!(
+            "{}: report in {} is current (written by stage cell {cell}); kept\n",
+            r.experiment, r.out_dir
+        ),
+        None => format!(
+            "{}: report written to {}: {} files; {} cells used\n",
+            r.experiment,
+            r.out_dir,
+            r.files.len(),
+            outcome.cells_used
+        ),
+    };
+    if let Some(s) = outcome.summed_cell_wall_seconds {
+        text.push_str(&format!(
+            "total wall time in the report: {s:.1} s, the sum of the cells' wall times \
+             (from their manifests), not the elapsed time of a run\n"
+        ));
+    }
+    text.push_str(&format!("{} cells missing\n", r.missing.len()));
+    for m in &r.missing {
+        text.push_str(&format!("missing  {}: {}\n", m.cell, m.reason));
+    }
+    if !r.kinds_not_run.is_empty() {
+        text.push_str(&format!(
+            "kinds without cells: {}\n",
+            r.kinds_not_run.join(", ")
+        ));
+    }
+    text
 }

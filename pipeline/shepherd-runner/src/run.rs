@@ -357,6 +357,8 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
         inputs: &p.given,
         dir: &partial,
         progress: &progress,
+        plan: shared.plan,
+        store: shared.store,
     };
     let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params, &run))) {
         Ok(Ok(())) => Ok(()),

@@ -138,6 +138,11 @@ pub struct CellRun<'a> {
     pub(crate) inputs: &'a GivenInputs,
     pub(crate) dir: &'a Path,
     pub(crate) progress: &'a CellProgress,
+    /// The whole experiment and its artifact store, for a kind that reads across the
+    /// experiment rather than through its inputs (the `report` stage); other kinds read
+    /// upstream cells through [`CellRun::inputs`] only.
+    pub(crate) plan: &'a crate::plan::Plan,
+    pub(crate) store: &'a crate::store::Store,
 }
 
 impl CellRun<'_> {

@@ -3,6 +3,7 @@
 //! (replacing its `Planned` line if it has one).
 
 pub mod planned;
+pub mod report;
 pub mod strombom_eval;
 
 use crate::stage::{DynStageKind, Registered};
@@ -17,7 +18,7 @@ pub fn registry() -> &'static [&'static dyn DynStageKind] {
         &Planned::new("mode-train", 5),
         &Planned::new("mode-eval", 5),
         &Planned::new("record", 6),
-        &Planned::new("report", 7),
+        &Registered::<report::Report>::new(),
     ];
     KINDS
 }

@@ -1,0 +1,337 @@
+//! The experiment as the report sees it (issue 7): every planned cell of every stage,
+//! complete or missing by the store's own verification ([`Store::check`], plus the
+//! recorded-inputs check of `verify`), with its Parquet tables, axes, wall time, config
+//! hash and a flattened summary of its resolved params — the
+//! [`shepherd_report::ExperimentInput`] that `shepherd report` and the `report` stage hand
+//! to [`shepherd_report::write_report`].
+//!
+//! Two translations happen here and nowhere else: the runner's `push-strombom` kind (the
+//! Strömbom pushing reference) becomes a `push-eval` cell with axis `policy = strombom`, and
+//! a `strombom-eval` cell without an `env.preset` axis gets one from its resolved params,
+//! so the report can name its environment. Cells of `report` stages are left out: a report
+//! is a view over the other cells, not data for one.
+
+use crate::manifest::Manifest;
+use crate::plan::{CellPlan, Plan};
+use crate::store::{self, CellState, Store};
+use crate::tables::read_parquet;
+use anyhow::Context;
+use serde::Serialize;
+use shepherd_report::{CellInput, ExperimentInput};
+use std::collections::{BTreeMap, HashMap};
+
+/// The kind name of the report stage (its cells are not reported on).
+pub const REPORT_KIND: &str = "report";
+/// The runner's kind of the Strömbom pushing reference: reported as [`PUSH_EVAL`] with
+/// axis `policy = strombom`, as the report's table contract expects.
+const PUSH_STROMBOM: &str = "push-strombom";
+const PUSH_EVAL: &str = "push-eval";
+const STROMBOM_EVAL: &str = "strombom-eval";
+
+/// The experiment as gathered, and what the store said about each cell.
+pub struct Gathered {
+    /// What the report crate is given.
+    pub input: ExperimentInput,
+    /// Complete cells, in plan order: id and outputs digest.
+    pub complete: Vec<UsedCell>,
+    /// Cells the store does not hold complete, in plan order, with the runner's reason.
+    pub missing: Vec<MissingCell>,
+}
+
+/// A complete cell the report read.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct UsedCell {
+    /// Its id.
+    pub cell: String,
+    /// Its manifest's outputs digest when read.
+    pub outputs_digest: String,
+}
+
+/// A cell left out, and why.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
+pub struct MissingCell {
+    /// Its id.
+    pub cell: String,
+    /// Why it is not used (the store's words, or the report's).
+    pub reason: String,
+}
+
+/// Reads every cell of `plan` (but those of `report` stages) from `store`. The caller
+/// holds whatever lock the store needs; a store directory that does not exist yet gives
+/// an experiment whose every cell is missing.
+pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
+    let mut cells = Vec::new();
+    let mut complete = Vec::new();
+    let mut missing = Vec::new();
+    let mut manifests: HashMap<&str, Manifest> = HashMap::new();
+    for stage in plan.stages.iter().filter(|s| s.kind.name() != REPORT_KIND) {
+        for cell in &stage.cells {
+            let state = match store.check(cell) {
+                CellState::Complete(m) => match changed_input(&m, &manifests) {
+                    Some(input) => Err(format!("its input {input} changed since it ran")),
+                    None => Ok(m),
+                },
+                CellState::Missing => Err(match stage.kind.planned_in_issue() {
+                    Some(issue) => format!(
+                        "not run: kind {} is planned (issue {issue})",
+                        stage.kind.name()
+                    ),
+                    None => "not run".to_string(),
+                }),
+                CellState::Stale(why) => Err(format!("stale: {why}")),
+                CellState::Corrupt(why) => Err(format!("corrupt: {why}")),
+            };
+            let mut input = cell_input(cell, stage.kind.name())?;
+            match state {
+                Ok(m) => {
+                    read_complete(&mut input, store, cell, &m)?;
+                    complete.push(UsedCell {
+                        cell: cell.id.clone(),
+                        outputs_digest: m.outputs_digest.clone(),
+                    });
+                    manifests.insert(cell.id.as_str(), *m);
+                }
+                Err(reason) => missing.push(MissingCell {
+                    cell: cell.id.clone(),
+                    reason,
+                }),
+            }
+            cells.push(input);
+        }
+    }
+    let total_wall_seconds =
+        (!manifests.is_empty()).then(|| manifests.values().map(|m| m.timings.wall_s).sum::<f64>());
+    let input = ExperimentInput {
+        name: plan.experiment.clone(),
+        git_revision: git_revisions(manifests.values()),
+        machine: crate::machine::describe(),
+        total_wall_seconds,
+        cells,
+        trajectory: None,
+    };
+    Ok(Gathered {
+        input,
+        complete,
+        missing,
+    })
+}
+
+/// The first recorded input of `m` whose upstream outputs differ now (as `verify` checks).
+/// Upstream cells come first in plan order, so their manifests are in `seen` if complete.
+fn changed_input(m: &Manifest, seen: &HashMap<&str, Manifest>) -> Option<String> {
+    m.inputs
+        .iter()
+        .flat_map(|i| &i.cells)
+        .find(|r| {
+            seen.get(r.cell.as_str())
+                .is_none_or(|u| u.outputs_digest != r.outputs_digest)
+        })
+        .map(|r| r.cell.clone())
+}
+
+/// A cell as the report names it, before its tables are read: kind, axes, the planned
+/// config hash and the summary of its planned params (what a missing cell would have run).
+fn cell_input(cell: &CellPlan, kind: &str) -> anyhow::Result<CellInput> {
+    let mut axes: BTreeMap<String, String> = cell.axes.iter().cloned().collect();
+    if let Some(replicate) = cell.replicate {
+        axes.entry("seed".into())
+            .or_insert_with(|| replicate.to_string());
+    }
+    let report_kind = if kind == PUSH_STROMBOM {
+        axes.insert("policy".into(), "strombom".into());
+        PUSH_EVAL
+    } else {
+        kind
+    };
+    if kind == STROMBOM_EVAL && !axes.contains_key("env") {
+        if let Some(preset) = cell
+            .params
+            .get("env")
+            .and_then(|e| e.get("preset"))
+            .and_then(toml::Value::as_str)
+        {
+            axes.entry("env.preset".into())
+                .or_insert_with(|| preset.to_string());
+        }
+    }
+    Ok(CellInput {
+        stage: cell.stage.clone(),
+        kind: report_kind.to_string(),
+        cell_id: cell.id.clone(),
+        axes,
+        complete: false,
+        tables: BTreeMap::new(),
+        wall_seconds: None,
+        config_hash: cell.config_hash.clone(),
+        config_summary: config_summary(&cell.config_text)
+            .with_context(|| format!("while reading the planned config of {}", cell.id))?,
+    })
+}
+
+/// Fills a complete cell: its tables, its wall time and hash from the manifest, and the
+/// summary of the `config.toml` stored with it.
+fn read_complete(
+    input: &mut CellInput,
+    store: &Store,
+    cell: &CellPlan,
+    m: &Manifest,
+) -> anyhow::Result<()> {
+    let dir = store.cell_dir(cell);
+    for name in m.files.keys() {
+        if let Some(table) = name.strip_suffix(".parquet") {
+            let frame = read_parquet(&dir.join(name))
+                .with_context(|| format!("while reading cell {}", cell.id))?;
+            input.tables.insert(table.to_string(), frame);
+        }
+    }
+    let config = dir.join(store::CONFIG);
+    let text = std::fs::read_to_string(&config)
+        .with_context(|| format!("while reading {}", config.display()))?;
+    input.config_summary =
+        config_summary(&text).with_context(|| format!("while reading {}", config.display()))?;
+    input.complete = true;
+    input.wall_seconds = Some(m.timings.wall_s);
+    input.config_hash = m.config_hash.clone();
+    Ok(())
+}
+
+/// A resolved `config.toml` as dotted keys → values: every field of `params` (preset,
+/// features and basis, step sizes, retargeting rule, …) and the size of each eval set.
+pub fn config_summary(config_text: &str) -> anyhow::Result<BTreeMap<String, String>> {
+    let config: toml::Table = toml::from_str(config_text)?;
+    let mut summary = BTreeMap::new();
+    if let Some(toml::Value::Table(params)) = config.get("params") {
+        flatten("", params, &mut summary);
+    }
+    if let Some(toml::Value::Array(sets)) = config.get("eval_sets") {
+        for set in sets {
+            if let (Some(name), Some(n)) = (
+                set.get("name").and_then(toml::Value::as_str),
+                set.get("scenarios"),
+            ) {
+                summary.insert(format!("eval_sets.{name}.scenarios"), n.to_string());
+            }
+        }
+    }
+    Ok(summary)
+}
+
+fn flatten(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, String>) {
+    for (key, value) in table {
+        let path = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match value {
+            toml::Value::Table(inner) => flatten(&path, inner, out),
+            toml::Value::String(s) => {
+                out.insert(path, s.clone());
+            }
+            other => {
+                out.insert(path, other.to_string());
+            }
+        }
+    }
+}
+
+/// The git revision(s) the complete cells were computed at, with `(dirty)` where tracked
+/// files had uncommitted changes; several are listed with their cell counts.
+fn git_revisions<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> String {
+    let mut counts: BTreeMap<String, usize> = BTreeMap::new();
+    for m in manifests {
+        let p = &m.provenance;
+        let revision = match (&p.git_revision, p.git_dirty) {
+            (Some(r), Some(true)) => format!("{r} (dirty)"),
+            (Some(r), _) => r.clone(),
+            (None, _) => "unknown (not in a git repository)".to_string(),
+        };
+        *counts.entry(revision).or_default() += 1;
+    }
+    match counts.len() {
+        0 => "none (no complete cell)".to_string(),
+        1 => counts.keys().next().cloned().unwrap_or_default(),
+        _ => counts
+            .iter()
+            .map(|(r, n)| format!("{r} ({n} cells)"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stage::CellWork;
+
+    fn planned(stage: &str, axes: &[(&str, &str)], params: &str) -> CellPlan {
+        let config_text = format!("[params]\n{params}\n");
+        CellPlan {
+            id: format!("{stage}/single"),
+            stage: stage.into(),
+            rel: "single".into(),
+            seed: 1,
+            condition: None,
+            replicate: Some(4),
+            axes: axes
+                .iter()
+                .map(|(a, v)| (a.to_string(), v.to_string()))
+                .collect(),
+            each_input: None,
+            params: toml::from_str(params).unwrap(),
+            work: CellWork::default(),
+            config_text,
+            config_hash: "h".into(),
+        }
+    }
+
+    #[test]
+    fn push_strombom_is_reported_as_push_eval_by_the_strombom_policy() {
+        let cell = planned("push-ref", &[], "eval_set = \"push\"");
+        let input = cell_input(&cell, PUSH_STROMBOM).unwrap();
+        assert_eq!(input.kind, PUSH_EVAL);
+        assert_eq!(input.axes["policy"], "strombom");
+        assert_eq!(input.axes["seed"], "4");
+        assert!(!input.complete);
+        assert_eq!(input.config_summary["eval_set"], "push");
+    }
+
+    #[test]
+    fn a_strombom_cell_is_named_by_its_preset_when_not_an_axis() {
+        let fixed = planned("s", &[], "[env]\npreset = \"simplified\"");
+        let input = cell_input(&fixed, STROMBOM_EVAL).unwrap();
+        assert_eq!(input.kind, STROMBOM_EVAL);
+        assert_eq!(input.axes["env.preset"], "simplified");
+        let axis = planned("s", &[("env.preset", "main")], "[env]\npreset = \"main\"");
+        assert_eq!(
+            cell_input(&axis, STROMBOM_EVAL).unwrap().axes["env.preset"],
+            "main"
+        );
+    }
+
+    #[test]
+    fn params_flatten_to_dotted_keys_with_eval_set_sizes() {
+        let text = r#"
+experiment = "x"
+stage = "s"
+[[eval_sets]]
+name = "herding"
+scenarios = 4
+seed = "12"
+[params]
+eval_set = "herding"
+[params.env]
+preset = "main"
+n_sheep = 50
+[params.learn]
+alpha = 0.01
+"#;
+        let s = config_summary(text).unwrap();
+        assert_eq!(s["env.preset"], "main");
+        assert_eq!(s["env.n_sheep"], "50");
+        assert_eq!(s["learn.alpha"], "0.01");
+        assert_eq!(s["eval_set"], "herding");
+        assert_eq!(s["eval_sets.herding.scenarios"], "4");
+        assert!(!s.contains_key("experiment"));
+    }
+}

@@ -1,0 +1,217 @@
+//! Integration tests of `shepherd report` and the `report` stage on small experiment
+//! specs (issue 7): a Strömbom evaluation run and reported (Markdown and HTML naming the
+//! stage and its cells), missing and corrupt cells named with why, a report stage whose
+//! current report the command keeps, and an experiment with nothing run refused with exit
+//! status 2 and nothing written.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
+
+/// A temporary working directory with a spec file in it; `reports/` and `artifacts/`
+/// land beside it.
+struct Case {
+    dir: tempfile::TempDir,
+    spec: PathBuf,
+}
+
+impl Case {
+    fn new(spec_text: &str) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        let spec = dir.path().join("spec.toml");
+        fs::write(&spec, spec_text).unwrap();
+        Case { dir, spec }
+    }
+
+    fn path(&self, rel: &str) -> PathBuf {
+        self.dir.path().join(rel)
+    }
+
+    fn shepherd(&self, args: &[&str]) -> Output {
+        Command::new(BIN)
+            .arg(args[0])
+            .arg(&self.spec)
+            .args(&args[1..])
+            .current_dir(self.dir.path())
+            .stdin(Stdio::null())
+            .output()
+            .unwrap()
+    }
+
+    fn ok(&self, args: &[&str]) -> String {
+        let out = self.shepherd(args);
+        assert!(out.status.success(), "{args:?} failed: {}", text(&out));
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+fn read(path: &Path) -> String {
+    fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The Strömbom dog on 3 short simplified-env scenarios, two replicates; `extra` adds
+/// stages.
+fn spec(experiment: &str, extra: &str) -> String {
+    format!(
+        r#"experiment = "{experiment}"
+
+[eval_sets.herding]
+scenarios = 3
+
+[[stage]]
+name = "baseline"
+kind = "strombom-eval"
+grid.seeds = 2
+[stage.params]
+eval_set = "herding"
+env = {{ preset = "simplified", t_max_decisions = 20 }}
+{extra}"#
+    )
+}
+
+const REPORT_STAGE: &str =
+    "\n[[stage]]\nname = \"summary\"\nkind = \"report\"\nneeds = [\"baseline\"]\n";
+
+#[test]
+fn a_strombom_run_is_reported_in_markdown_and_html() {
+    let case = Case::new(&spec("tiny", ""));
+    case.ok(&["run"]);
+    let out = case.ok(&["report"]);
+    assert!(out.contains("report written to reports/tiny"), "{out}");
+    assert!(out.contains("2 cells used"), "{out}");
+    assert!(out.contains("sum of the cells' wall times"), "{out}");
+    assert!(out.contains("0 cells missing"), "{out}");
+
+    let dir = case.path("reports/tiny");
+    let md = read(&dir.join("report.md"));
+    let html = read(&dir.join("report.html"));
+    for doc in [&md, &html] {
+        assert!(doc.contains("tiny"), "names the experiment");
+        assert!(doc.contains("baseline/seed-00"), "names the cells");
+        assert!(doc.contains("baseline/seed-01"));
+        assert!(doc.contains("strombom-eval"), "names the stage's kind");
+        assert!(doc.contains("logical CPUs"), "states the machine");
+    }
+    // The resolved params, flattened, are the configuration shown.
+    assert!(md.contains("env.t_max_decisions"), "{md}");
+    let tables: Vec<String> = fs::read_dir(dir.join("tables"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(tables.iter().any(|t| t == "strombom.csv"), "{tables:?}");
+    assert!(read(&dir.join("tables/cells.csv")).contains("baseline/seed-01"));
+
+    // --out writes elsewhere.
+    let out = case.ok(&["report", "--out", "elsewhere"]);
+    assert!(out.contains("report written to elsewhere"), "{out}");
+    assert!(case.path("elsewhere/report.html").is_file());
+}
+
+#[test]
+fn missing_and_corrupt_cells_are_named_with_why() {
+    let case = Case::new(&spec("holes", ""));
+    case.ok(&["run"]);
+
+    // A flipped byte: the store's checksum check names it, the report leaves it out.
+    let table = case.path("artifacts/holes/baseline/seed-00/scenarios.parquet");
+    let mut bytes = fs::read(&table).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0xff;
+    fs::write(&table, bytes).unwrap();
+    let out = case.ok(&["report"]);
+    assert!(out.contains("1 cells used"), "{out}");
+    assert!(
+        out.contains("missing  baseline/seed-00: corrupt: scenarios.parquet fails its checksum"),
+        "{out}"
+    );
+    let md = read(&case.path("reports/holes/report.md"));
+    let section = md
+        .split("## Missing or incomplete cells")
+        .nth(1)
+        .expect("a missing-cells section");
+    let section = &section[..section.find("\n## ").unwrap_or(section.len())];
+    assert!(section.contains("`baseline/seed-00`"), "{md}");
+    assert!(!section.contains("`baseline/seed-01`"), "{md}");
+    assert!(read(&case.path("reports/holes/report.html")).contains("baseline/seed-00"));
+
+    // The other cell gone too: no complete cell, refused with the store's reasons.
+    fs::remove_dir_all(case.path("artifacts/holes/baseline/seed-01")).unwrap();
+    let out = case.shepherd(&["report"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no complete cell"), "{err}");
+    assert!(
+        err.contains("baseline/seed-00: corrupt: scenarios.parquet fails"),
+        "{err}"
+    );
+    assert!(err.contains("baseline/seed-01: not run"), "{err}");
+}
+
+#[test]
+fn the_report_stage_writes_the_report_and_the_command_keeps_it_while_current() {
+    let case = Case::new(&spec("staged", REPORT_STAGE));
+    let out = case.ok(&["run"]);
+    assert!(out.contains("computed 3 cells"), "{out}");
+    let record: serde_json::Value = serde_json::from_str(&read(
+        &case.path("artifacts/staged/summary/single/report.json"),
+    ))
+    .unwrap();
+    assert_eq!(record["out_dir"], "reports/staged");
+    assert_eq!(record["cells_read"].as_array().unwrap().len(), 2);
+    assert!(record["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|f| f == "report.md"));
+    let md = case.path("reports/staged/report.md");
+    assert!(read(&md).contains("baseline/seed-01"));
+
+    // Nothing changed: the command keeps the stage's report.
+    let before = fs::metadata(&md).unwrap().modified().unwrap();
+    let out = case.ok(&["report"]);
+    assert!(
+        out.contains("is current (written by stage cell summary/single); kept"),
+        "{out}"
+    );
+    assert_eq!(fs::metadata(&md).unwrap().modified().unwrap(), before);
+    assert!(case.shepherd(&["verify"]).status.success());
+
+    // A cell gone: the record is out of date, the command writes a fresh report.
+    fs::remove_dir_all(case.path("artifacts/staged/baseline/seed-00")).unwrap();
+    let out = case.ok(&["report"]);
+    assert!(out.contains("report written to reports/staged"), "{out}");
+    assert!(out.contains("missing  baseline/seed-00: not run"), "{out}");
+}
+
+#[test]
+fn nothing_run_is_refused_and_nothing_is_written() {
+    let case = Case::new(&spec("empty", REPORT_STAGE));
+    let out = case.shepherd(&["report"]);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.starts_with("error: no report written"), "{err}");
+    assert!(
+        err.contains("experiment `empty` has no complete cell to report on"),
+        "{err}"
+    );
+    assert!(err.contains("baseline/seed-00"), "{err}");
+    assert!(
+        !case.path("reports").exists(),
+        "a report directory was made"
+    );
+    assert!(
+        !case.path("artifacts").exists(),
+        "an artifacts directory was made"
+    );
+}
