@@ -24,4 +24,7 @@ pub mod train;
 pub use eval::{evaluate_mode, ModeDecisionRow, ModeEvalRow};
 pub use options::{Mode, PushNormalisation, Retarget};
 pub use policy::ModePolicy;
-pub use train::{train_mode, ModeCondition, ModeEpisodeRow, ModeTrainConfig, ModeTrainOutput};
+pub use train::{
+    train_mode, train_mode_observed, ModeCondition, ModeEpisodeRow, ModeTrainConfig,
+    ModeTrainOutput,
+};

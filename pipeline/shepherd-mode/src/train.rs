@@ -98,6 +98,17 @@ pub fn train_mode<P: PushController>(
     trained_side: f64,
     seed: u64,
 ) -> Result<ModeTrainOutput, ConfigError> {
+    train_mode_observed(config, push, trained_side, seed, |_| {})
+}
+
+/// [`train_mode`], calling `on_episode` with each episode's row as it finishes (progress).
+pub fn train_mode_observed<P: PushController>(
+    config: &ModeTrainConfig,
+    push: &mut P,
+    trained_side: f64,
+    seed: u64,
+    mut on_episode: impl FnMut(&ModeEpisodeRow),
+) -> Result<ModeTrainOutput, ConfigError> {
     config.simplified.validate()?;
     config.main.validate()?;
     config.sheep.validate()?;
@@ -147,6 +158,7 @@ pub fn train_mode<P: PushController>(
                 collect: ep.count(crate::options::Mode::Collect),
                 drive: ep.count(crate::options::Mode::Drive),
             });
+            on_episode(rows.last().expect("just pushed"));
             episode += 1;
         }
         if name == "simplified" {

@@ -2,7 +2,11 @@
 //! [`crate::stage::StageKind`], declare it below, and add its one line to [`registry`]
 //! (replacing its `Planned` line if it has one).
 
+pub mod mode_eval;
+pub mod mode_train;
 pub mod planned;
+pub mod push_eval;
+pub mod push_train;
 pub mod report;
 pub mod strombom_eval;
 
@@ -13,10 +17,11 @@ use planned::Planned;
 pub fn registry() -> &'static [&'static dyn DynStageKind] {
     static KINDS: &[&dyn DynStageKind] = &[
         &Registered::<strombom_eval::StrombomEval>::new(),
-        &Planned::new("push-train", 4),
-        &Planned::new("push-eval", 4),
-        &Planned::new("mode-train", 5),
-        &Planned::new("mode-eval", 5),
+        &Registered::<push_train::PushTrain>::new(),
+        &Registered::<push_eval::PushEval>::new(),
+        &Registered::<push_eval::PushStrombom>::new(),
+        &Registered::<mode_train::ModeTrain>::new(),
+        &Registered::<mode_eval::ModeEval>::new(),
         &Planned::new("record", 6),
         &Registered::<report::Report>::new(),
     ];

@@ -1,0 +1,160 @@
+//! `mode-train`: one mode-selection training run (SPEC §3) on top of a trained push
+//! policy: run k uses the (k mod 3)-th of its `push_policy` inputs (the three best
+//! curriculum push policies by evaluation success). Curriculum cells train 500 episodes in
+//! the simplified env, then 10,000 in the main env; non-curriculum cells only the main
+//! env. Outputs `policy.bin`, `after-simplified.bin` (curriculum cells), `push_policy.bin`
+//! (the push policy it used, so evaluation runs the same one) and `episodes.parquet`:
+//! `episode, env, reward, success, decisions, steps, collect, drive`.
+
+use crate::spec::Condition;
+use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::push_eval::read_push_policy;
+use crate::stages::push_train::config_error;
+use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
+use polars::prelude::*;
+use serde::{Deserialize, Serialize};
+use shepherd_mode::learner::ModeLearnerConfig;
+use shepherd_mode::options::OptionConfig;
+use shepherd_mode::{train_mode_observed, ModeCondition, ModeTrainConfig};
+use shepherd_sim::herding::HerdingPreset;
+use shepherd_sim::ParamError;
+use std::io::Write;
+
+/// The stage kind.
+pub struct ModeTrain;
+
+/// `[stage.params]` of a `mode-train` stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModeTrainParams {
+    /// Episodes in the simplified env (curriculum cells; SPEC §3: 500).
+    pub simplified_episodes: usize,
+    /// Episodes in the main env (SPEC §3: 10,000).
+    pub main_episodes: usize,
+    /// Table 3, simplified row (preset, fields overridable).
+    pub simplified: HerdingEnvConfig,
+    /// Table 3, main row.
+    pub main: HerdingEnvConfig,
+    /// Table 1.
+    pub sheep: SheepConfig,
+    /// Retargeting rule and push-state normalisation.
+    pub options: OptionConfig,
+    /// γ, step sizes, traces, features of Eq. 5.
+    pub learner: ModeLearnerConfig,
+}
+
+impl Default for ModeTrainParams {
+    fn default() -> Self {
+        let c = ModeTrainConfig::default();
+        ModeTrainParams {
+            simplified_episodes: c.simplified_episodes,
+            main_episodes: c.main_episodes,
+            simplified: HerdingEnvInput {
+                preset: HerdingPreset::Simplified,
+                ..HerdingEnvInput::default()
+            }
+            .into(),
+            main: HerdingEnvConfig::default(),
+            sheep: SheepConfig::default(),
+            options: c.options,
+            learner: c.learner,
+        }
+    }
+}
+
+impl ModeTrainParams {
+    /// The learner's configuration for a cell of `condition`.
+    pub fn config(&self, condition: Option<Condition>) -> ModeTrainConfig {
+        ModeTrainConfig {
+            condition: match condition {
+                Some(Condition::NonCurriculum) => ModeCondition::NonCurriculum,
+                _ => ModeCondition::Curriculum,
+            },
+            simplified_episodes: self.simplified_episodes,
+            main_episodes: self.main_episodes,
+            simplified: self.simplified.params,
+            main: self.main.params,
+            sheep: self.sheep.params,
+            options: self.options,
+            learner: self.learner.clone(),
+        }
+    }
+}
+
+impl StageKind for ModeTrain {
+    const NAME: &'static str = "mode-train";
+    const TAKES_CONDITION: bool = true;
+    const INPUTS: &'static [&'static str] = &["push_policy"];
+    type Params = ModeTrainParams;
+
+    fn plan(p: &ModeTrainParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
+        p.simplified
+            .params
+            .validate()
+            .map_err(|e| prefixed("simplified", e))?;
+        p.main.params.validate().map_err(|e| prefixed("main", e))?;
+        p.sheep.params.validate()?;
+        p.learner.validate().map_err(config_error)?;
+        let simplified = match ctx.condition {
+            Some(Condition::NonCurriculum) => 0,
+            _ => p.simplified_episodes,
+        };
+        Ok(CellWork {
+            episodes: (simplified + p.main_episodes) as u64,
+            eval_sets: Vec::new(),
+        })
+    }
+
+    fn run(p: &ModeTrainParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
+        let candidates = cell.inputs("push_policy");
+        anyhow::ensure!(
+            !candidates.is_empty(),
+            "cell {} has no push_policy input",
+            cell.id
+        );
+        // Run k uses the (k mod 3)-th best push policy (SPEC §3); replicates count from 0.
+        let k = cell.replicate.unwrap_or(0) as usize % candidates.len();
+        let evaluated = &candidates[k];
+        let trained = evaluated.inputs.first().ok_or_else(|| {
+            anyhow::anyhow!("push-eval cell {} lists no trained policy", evaluated.id)
+        })?;
+        let path = trained.file("policy.bin");
+        let mut push = read_push_policy(&path)?;
+        let side = push.meta.layout.scale;
+        let config = p.config(cell.condition);
+        let out = train_mode_observed(&config, &mut push, side, cell.seed, |_| cell.advance(1))?;
+        let push_bytes = std::fs::read(&path)?;
+        cell.write_with("push_policy.bin", |f| Ok(f.write_all(&push_bytes)?))?;
+        let bytes = out.policy.to_bytes();
+        cell.write_with("policy.bin", |f| Ok(f.write_all(&bytes)?))?;
+        if let Some(snapshot) = &out.after_simplified {
+            let bytes = snapshot.to_bytes();
+            cell.write_with("after-simplified.bin", |f| Ok(f.write_all(&bytes)?))?;
+        }
+        let rows = &out.episodes;
+        let mut table = df!(
+            "episode" => rows.iter().map(|r| r.episode).collect::<Vec<_>>(),
+            "env" => rows.iter().map(|r| r.env).collect::<Vec<_>>(),
+            "reward" => rows.iter().map(|r| r.reward).collect::<Vec<_>>(),
+            "success" => rows.iter().map(|r| r.success).collect::<Vec<_>>(),
+            "decisions" => rows.iter().map(|r| r.decisions).collect::<Vec<_>>(),
+            "steps" => rows.iter().map(|r| r.steps).collect::<Vec<_>>(),
+            "collect" => rows.iter().map(|r| r.collect).collect::<Vec<_>>(),
+            "drive" => rows.iter().map(|r| r.drive).collect::<Vec<_>>(),
+        )?;
+        cell.write_table("episodes", &mut table)
+    }
+}
+
+/// `e` with its parameter name under `prefix` (e.g. `main.env.side`).
+pub fn prefixed(prefix: &str, e: ParamError) -> ParamError {
+    let name = e
+        .parameter
+        .strip_prefix("env.")
+        .unwrap_or(&e.parameter)
+        .to_owned();
+    ParamError {
+        parameter: format!("{prefix}.{name}"),
+        ..e
+    }
+}

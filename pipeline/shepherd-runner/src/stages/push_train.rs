@@ -1,0 +1,116 @@
+//! `push-train`: one pushing training run (SPEC §2) — 10,000 episodes of the linear
+//! actor-critic of `shepherd-learn`, with Algorithm 1's curriculum or without, by the
+//! cell's condition. Outputs `policy.bin` (lossless, versioned) and `episodes.parquet`, one
+//! row per episode: `episode, reward, normalized_reward` (Eq. 6), `success, length, d_ab,
+//! d_a_dog` (initial distances), `bound_d_ab, bound_d_a_dog` (the curriculum bounds).
+
+use crate::spec::Condition;
+use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::world_config::SheepConfig;
+use polars::prelude::*;
+use serde::{Deserialize, Serialize};
+use shepherd_learn::push_basis::PushBasisConfig;
+use shepherd_learn::push_train::PushLearnerConfig;
+use shepherd_learn::{train_push, PushCondition, PushTrainConfig};
+use shepherd_sim::curriculum::CurriculumParams;
+use shepherd_sim::push::PushEnvParams;
+use shepherd_sim::ParamError;
+use std::io::Write;
+
+/// The stage kind.
+pub struct PushTrain;
+
+/// `[stage.params]` of a `push-train` stage: a `PushTrainConfig` whose condition comes from
+/// the cell's grid axis.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PushTrainParams {
+    /// Training episodes (SPEC §2: 10,000).
+    pub episodes: usize,
+    /// Table 2 and the reward.
+    pub env: PushEnvParams,
+    /// Table 1 (preset, fields overridable).
+    pub sheep: SheepConfig,
+    /// Algorithm 1's d₀, θ, ω, δ (curriculum cells).
+    pub curriculum: CurriculumParams,
+    /// What the actor and critic see (`kind = "frame"` or the paper's `"raw-eq3"`).
+    pub basis: PushBasisConfig,
+    /// Discount, step sizes, traces, exploration.
+    pub learner: PushLearnerConfig,
+}
+
+impl Default for PushTrainParams {
+    fn default() -> Self {
+        let c = PushTrainConfig::default();
+        PushTrainParams {
+            episodes: c.episodes,
+            env: c.env,
+            sheep: SheepConfig::default(),
+            curriculum: c.curriculum,
+            basis: c.basis,
+            learner: c.learner,
+        }
+    }
+}
+
+impl PushTrainParams {
+    /// The learner's configuration for a cell of `condition`.
+    pub fn config(&self, condition: Option<Condition>) -> PushTrainConfig {
+        PushTrainConfig {
+            episodes: self.episodes,
+            condition: match condition {
+                Some(Condition::NonCurriculum) => PushCondition::NonCurriculum,
+                _ => PushCondition::Curriculum,
+            },
+            env: self.env,
+            sheep: self.sheep.params,
+            curriculum: self.curriculum,
+            basis: self.basis.clone(),
+            learner: self.learner,
+        }
+    }
+}
+
+impl StageKind for PushTrain {
+    const NAME: &'static str = "push-train";
+    const TAKES_CONDITION: bool = true;
+    type Params = PushTrainParams;
+
+    fn plan(p: &PushTrainParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
+        p.config(ctx.condition).validate().map_err(config_error)?;
+        Ok(CellWork {
+            episodes: p.episodes as u64,
+            eval_sets: Vec::new(),
+        })
+    }
+
+    fn run(p: &PushTrainParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
+        let out = train_push(&p.config(cell.condition), cell.seed)?;
+        cell.advance(p.episodes as u64);
+        let bytes = out.policy.to_bytes();
+        cell.write_with("policy.bin", |f| Ok(f.write_all(&bytes)?))?;
+        let rows = &out.episodes;
+        let mut table = df!(
+            "episode" => rows.iter().map(|r| r.episode).collect::<Vec<_>>(),
+            "reward" => rows.iter().map(|r| r.reward).collect::<Vec<_>>(),
+            "normalized_reward" => rows.iter().map(|r| r.normalized_reward).collect::<Vec<_>>(),
+            "success" => rows.iter().map(|r| r.success).collect::<Vec<_>>(),
+            "length" => rows.iter().map(|r| r.length).collect::<Vec<_>>(),
+            "d_ab" => rows.iter().map(|r| r.d_ab).collect::<Vec<_>>(),
+            "d_a_dog" => rows.iter().map(|r| r.d_a_dog).collect::<Vec<_>>(),
+            "bound_d_ab" => rows.iter().map(|r| r.bound_d_ab).collect::<Vec<_>>(),
+            "bound_d_a_dog" => rows.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
+        )?;
+        cell.write_table("episodes", &mut table)
+    }
+}
+
+/// A learner's configuration error as the runner reports parameter errors.
+pub fn config_error(e: shepherd_learn::ConfigError) -> ParamError {
+    use shepherd_learn::ConfigError;
+    match e {
+        ConfigError::World(e) => e,
+        ConfigError::Features(e) => ParamError::new("basis", "(the tile layout)", e.0),
+        ConfigError::Learner { parameter, rule } => ParamError::new(parameter, "(as given)", rule),
+    }
+}
