@@ -163,7 +163,7 @@ params.env = { preset = "simplified", t_max_decisions = 30 }
 # stages exist.
 [[stage]]
 name = "best"
-kind = "report"
+kind = "record"
 [[stage.inputs]]
 name = "fastest"
 from = "baseline"
@@ -173,7 +173,7 @@ top = 2
 
 [[stage]]
 name = "per-cell"
-kind = "report"
+kind = "record"
 [[stage.inputs]]
 name = "one"
 from = "baseline"
