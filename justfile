@@ -32,3 +32,13 @@ expand spec="experiments/paper.toml":
 lint:
     cargo fmt --all -- --check
     cargo clippy --workspace --all-targets --locked -- -D warnings
+
+# Check trajectory recordings (trajectories.mcap) with the Python `mcap` reader, installed into .venv/.
+check-mcap PATH="artifacts":
+    test -x .venv/bin/python || python3 -m venv .venv
+    .venv/bin/python -m pip install --quiet --disable-pip-version-check mcap==1.6.0
+    .venv/bin/python tools/check_mcap.py {{PATH}}
+
+# Open a record cell's trajectories in the Rerun viewer (or print how to install it).
+view TARGET:
+    cargo run --release --locked -p shepherd-runner -- view {{TARGET}}

@@ -678,12 +678,19 @@ fn expand_lists_cells_and_counts_without_running() {
         .output()
         .unwrap();
     let s = String::from_utf8_lossy(&paper.stdout);
-    for count in [
-        "push-train     30",
-        "push-eval      30",
-        "mode-train     30",
-        "mode-eval      30",
+    for (stage, count) in [
+        ("push-train", "30"),
+        ("push-eval", "30"),
+        ("push-strombom", "1"),
+        ("mode-train", "30"),
+        ("mode-eval", "30"),
+        ("record-mode", "30"),
+        ("record-strombom", "2"),
     ] {
-        assert!(s.contains(count), "{count}: {s}");
+        let listed = s.lines().any(|l| {
+            let mut words = l.split_whitespace();
+            words.next() == Some(stage) && words.next() == Some(count)
+        });
+        assert!(listed, "{stage} {count}: {s}");
     }
 }

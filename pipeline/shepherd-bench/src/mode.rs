@@ -150,7 +150,7 @@ fn uniform<P: PushController>(
                 pusher,
                 Chooser::Uniform(&features, &mut rng),
                 &mut runner,
-                |_, _, _, _, _| {},
+                |_, _, _, _, _, _| {},
             );
             (ep.success, ep.steps)
         })

@@ -60,15 +60,15 @@ pub struct Pusher<'a, P: PushController> {
     pub options: OptionConfig,
 }
 
-/// Runs one episode from `scenario`. `observe(env, action, mode, P_a, P_b)` sees every
-/// low-level step (for trajectory logs).
+/// Runs one episode from `scenario`. `observe(env, action, mode, P_a, P_b, τ so far)` sees
+/// every low-level step (for trajectory logs).
 pub fn run_mode_episode<P: PushController>(
     env: &mut HerdingEnv,
     scenario: &HerdingScenario,
     pusher: &mut Pusher<'_, P>,
     mut chooser: Chooser<'_>,
     runner: &mut OptionRunner,
-    mut observe: impl FnMut(&HerdingEnv, Vec2, Mode, Vec2, Vec2),
+    mut observe: impl FnMut(&HerdingEnv, Vec2, Mode, Vec2, Vec2, u32),
 ) -> ModeEpisode {
     env.reset(scenario);
     if let Chooser::Learn(learner, _) = &mut chooser {
@@ -117,7 +117,7 @@ pub fn run_mode_episode<P: PushController>(
             &pusher.options,
             pusher.trained_side,
             tau_max,
-            |e, a, pa, pb| observe(e, a, mode, pa, pb),
+            |e, a, pa, pb, tau| observe(e, a, mode, pa, pb, tau),
         );
         let reward = option_reward(out.success, out.tau);
         episode.reward += reward;
@@ -182,7 +182,7 @@ mod tests {
                 &mut pusher,
                 Chooser::Uniform(&features, &mut rng),
                 &mut runner,
-                |_, _, _, _, _| observed += 1,
+                |_, _, _, _, _, _| observed += 1,
             );
             let taus: u32 = ep.options.iter().map(|o| o.tau).sum();
             assert_eq!(taus, ep.steps);

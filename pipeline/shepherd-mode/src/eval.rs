@@ -60,7 +60,7 @@ pub fn evaluate_mode<P: PushController>(
             pusher,
             Chooser::Greedy(policy),
             &mut runner,
-            |_, _, _, _, _| {},
+            |_, _, _, _, _, _| {},
         );
         rows.push(ModeEvalRow {
             scenario: k as u32,

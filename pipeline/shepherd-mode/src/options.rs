@@ -159,7 +159,7 @@ impl OptionRunner {
     /// Runs `mode` from the current state (whose flock must be in [`Self::flock`], fresh),
     /// for at most `tau_max` steps and never past `env.params.step_limit()`. `push_scale`
     /// is the policy's training L (for [`PushNormalisation::EnvL`]). `observe` sees every
-    /// step: the env after it, the action, and the option's P_a, P_b.
+    /// step: the env after it, the action, the option's P_a, P_b and its steps so far.
     #[allow(clippy::too_many_arguments)]
     pub fn run_option(
         &mut self,
@@ -169,7 +169,7 @@ impl OptionRunner {
         config: &OptionConfig,
         push_scale: f64,
         tau_max: u32,
-        mut observe: impl FnMut(&HerdingEnv, Vec2, Vec2, Vec2),
+        mut observe: impl FnMut(&HerdingEnv, Vec2, Vec2, Vec2, u32),
     ) -> OptionOutcome {
         let targets = OptionTargets::at_start(mode, &self.flock);
         let start_step = env.steps;
@@ -206,7 +206,7 @@ impl OptionRunner {
                     points_now(mode, &self.flock, &env.world.sheep, goal)
                 }
             };
-            observe(env, action, a, b);
+            observe(env, action, a, b, tau);
             reached = push_reached(a, b, env.params.goal_radius);
             if success || reached {
                 break;
@@ -272,7 +272,7 @@ mod tests {
             &OptionConfig::default(),
             60.0,
             3,
-            |_, _, _, _| steps += 1,
+            |_, _, _, _, _| steps += 1,
         );
         assert_eq!(
             (out.tau, out.reached, out.success, steps),
@@ -302,7 +302,7 @@ mod tests {
             &OptionConfig::default(),
             60.0,
             10,
-            |_, _, _, _| {},
+            |_, _, _, _, _| {},
         );
         assert!(out.reached && !out.success);
         assert!(out.tau < 10, "took {} steps", out.tau);

@@ -146,7 +146,7 @@ pub fn train_mode_observed<P: PushController>(
                 &mut pusher,
                 Chooser::Learn(&mut learner, &mut rng),
                 &mut runner,
-                |_, _, _, _, _| {},
+                |_, _, _, _, _, _| {},
             );
             rows.push(ModeEpisodeRow {
                 episode: episode as u32,
@@ -240,7 +240,7 @@ mod tests {
                     &mut pusher,
                     Chooser::Uniform(&features, &mut rng),
                     &mut runner,
-                    |_, _, _, _, _| {},
+                    |_, _, _, _, _, _| {},
                 )
                 .success
             })

@@ -71,6 +71,13 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Open a recording in the Rerun viewer: a record cell's directory, its
+    /// trajectories.rrd, or the .rrd beside a trajectories.mcap. Without `rerun` on the
+    /// PATH, prints the command that installs the matching viewer.
+    View {
+        /// A cell directory, a .rrd or a .mcap file.
+        target: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -91,6 +98,19 @@ fn load_plan(spec: &Path) -> Result<Plan, RunnerError> {
 
 fn execute(command: Command) -> Result<(), RunnerError> {
     match command {
+        Command::View { target } => match shepherd_record::view::view(&target) {
+            Ok(viewer @ shepherd_record::view::Viewer::Missing { .. }) => {
+                Err(RunnerError::BadInput(viewer.to_string()))
+            }
+            Ok(shepherd_record::view::Viewer::Started { rrd, mut child }) => {
+                println!("opened {} in the Rerun viewer", rrd.display());
+                child
+                    .wait()
+                    .map_err(|e| RunnerError::io("wait for the viewer of", &rrd, e))?;
+                Ok(())
+            }
+            Err(e) => Err(RunnerError::BadInput(e.to_string())),
+        },
         Command::Expand { spec, configs } => {
             print!("{}", expand::render(&load_plan(&spec)?, configs));
             Ok(())

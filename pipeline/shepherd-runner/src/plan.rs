@@ -159,6 +159,7 @@ grid = { seeds = 12, conditions = ["curriculum", "non-curriculum"] }
 [[stage]]
 name = "eval"
 kind = "push-eval"
+params.eval_set = "herding"
 [[stage.inputs]]
 name = "policy"
 from = "push"

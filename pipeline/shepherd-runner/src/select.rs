@@ -159,13 +159,15 @@ grid.params."strombom.collect_offset" = [0.5, 1.0, 4.0, 10.0]
 params.eval_set = "herding"
 params.env = { preset = "simplified", t_max_decisions = 30 }
 
-# A planned kind reads any inputs: enough to exercise the rules before the learning
-# stages exist.
+"#;
+
+    /// The consumers of the baseline, planned (not run) over the baseline's stored cells.
+    const CONSUMERS: &str = r#"
 [[stage]]
 name = "best"
-kind = "record"
+kind = "mode-train"
 [[stage.inputs]]
-name = "fastest"
+name = "push_policy"
 from = "baseline"
 rank_by = "scenarios.steps"
 order = "lowest"
@@ -175,7 +177,7 @@ top = 2
 name = "per-cell"
 kind = "record"
 [[stage.inputs]]
-name = "one"
+name = "evaluated"
 from = "baseline"
 each = true
 "#;
@@ -187,21 +189,27 @@ each = true
             file: "select.toml".into(),
             text: SPEC.into(),
         };
-        let plan = crate::plan::plan(&source, &crate::load::load(&source).unwrap()).unwrap();
-        let store = Store::new(dir.path(), &plan.experiment);
+        let baseline_plan =
+            crate::plan::plan(&source, &crate::load::load(&source).unwrap()).unwrap();
+        let store = Store::new(dir.path(), &baseline_plan.experiment);
         let options = RunOptions {
             jobs: 2,
             force: false,
             shard: None,
         };
         let summary = run(
-            &plan,
+            &baseline_plan,
             &store,
             &options,
             &crate::provenance::current(dir.path()),
         )
         .unwrap();
         assert_eq!(summary.computed, 4);
+        let source = SpecSource {
+            file: "select.toml".into(),
+            text: format!("{SPEC}{CONSUMERS}"),
+        };
+        let plan = crate::plan::plan(&source, &crate::load::load(&source).unwrap()).unwrap();
 
         // The same evaluation, straight from the simulator.
         let mut env = HerdingEnvParams::preset(HerdingPreset::Simplified);
@@ -240,7 +248,7 @@ each = true
 
         // What a cell is given and what its manifest records.
         let (given, recorded) = cell_inputs(&plan, &store, &choices, &best.cells[0]).unwrap();
-        assert_eq!(given[0].0, "fastest");
+        assert_eq!(given[0].0, "push_policy");
         assert_eq!(given[0].1[0].id, expected[0].0);
         assert!(given[0].1[0].file("scenarios.parquet").exists());
         let upstream = baseline.iter().find(|c| c.id == expected[0].0).unwrap();

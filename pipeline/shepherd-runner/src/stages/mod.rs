@@ -7,11 +7,11 @@ pub mod mode_train;
 pub mod planned;
 pub mod push_eval;
 pub mod push_train;
+pub mod record;
 pub mod report;
 pub mod strombom_eval;
 
 use crate::stage::{DynStageKind, Registered};
-use planned::Planned;
 
 /// Every stage kind the runner knows, by name.
 pub fn registry() -> &'static [&'static dyn DynStageKind] {
@@ -22,7 +22,7 @@ pub fn registry() -> &'static [&'static dyn DynStageKind] {
         &Registered::<push_eval::PushStrombom>::new(),
         &Registered::<mode_train::ModeTrain>::new(),
         &Registered::<mode_eval::ModeEval>::new(),
-        &Planned::new("record", 6),
+        &Registered::<record::Record>::new(),
         &Registered::<report::Report>::new(),
     ];
     KINDS
