@@ -50,7 +50,7 @@ fn simplified_env() -> HerdingEnvConfig {
 }
 
 /// Reads a mode policy file, naming it in any error.
-fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
+pub fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
     let bytes = std::fs::read(path).with_context(|| format!("while reading {}", path.display()))?;
     ModePolicy::from_bytes(&bytes).with_context(|| format!("while reading {}", path.display()))
 }
@@ -97,33 +97,24 @@ impl StageKind for ModeEval {
         };
         let (mut rows, mut decisions): (Vec<ModeEvalRow>, Vec<ModeDecisionRow>) =
             (Vec::new(), Vec::new());
-        let after = trained.file("after-simplified.bin");
-        if after.exists() {
-            let policy = read_mode_policy(&after)?;
-            let (r, d) = evaluate_mode(
-                &policy,
-                &mut pusher,
-                &p.simplified.params,
-                "simplified",
-                &p.sheep.params,
-                &seeds,
-            )?;
+        // The policy after the simplified episodes (curriculum cells) in the simplified env,
+        // then the final policy in the main env.
+        let runs = [
+            ("after-simplified.bin", &p.simplified.params, "simplified"),
+            ("policy.bin", &p.main.params, "main"),
+        ];
+        for (file, env, env_name) in runs {
+            let path = trained.file(file);
+            if file != "policy.bin" && !path.exists() {
+                continue;
+            }
+            let policy = read_mode_policy(&path)?;
+            let (r, d) =
+                evaluate_mode(&policy, &mut pusher, env, env_name, &p.sheep.params, &seeds)?;
             rows.extend(r);
             decisions.extend(d);
             cell.advance(seeds.len() as u64);
         }
-        let policy = read_mode_policy(&trained.file("policy.bin"))?;
-        let (r, d) = evaluate_mode(
-            &policy,
-            &mut pusher,
-            &p.main.params,
-            "main",
-            &p.sheep.params,
-            &seeds,
-        )?;
-        rows.extend(r);
-        decisions.extend(d);
-        cell.advance(seeds.len() as u64);
         let mut evaluation = df!(
             "scenario" => rows.iter().map(|r| r.scenario).collect::<Vec<_>>(),
             "scenario_seed" => rows.iter().map(|r| seeds[r.scenario as usize]).collect::<Vec<_>>(),

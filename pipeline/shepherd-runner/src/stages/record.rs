@@ -7,7 +7,7 @@
 //! `shepherd-record`. A separate stage so evaluation cells stay fast and byte-stable.
 
 use crate::stage::{CellRun, CellWork, InputCell, PlanContext, StageKind};
-use crate::stages::mode_eval::ModeEvalParams;
+use crate::stages::mode_eval::{read_mode_policy, ModeEvalParams};
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::strombom_eval::StrombomEvalParams;
 use crate::tables::read_parquet;
@@ -15,7 +15,6 @@ use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::{run_mode_episode, Chooser, Pusher};
 use shepherd_mode::options::{Mode, OptionRunner};
-use shepherd_mode::ModePolicy;
 use shepherd_record::mcap_writer::encode_mcap;
 use shepherd_record::rrd_writer::encode_rrd;
 use shepherd_record::{
@@ -191,9 +190,7 @@ fn record_mode(
     let trained = evaluated.inputs.first().ok_or_else(|| {
         anyhow::anyhow!("mode-eval cell {} lists no mode-train input", evaluated.id)
     })?;
-    let bytes = std::fs::read(trained.file("policy.bin"))?;
-    let policy = ModePolicy::from_bytes(&bytes)
-        .with_context(|| format!("while reading {}", trained.file("policy.bin").display()))?;
+    let policy = read_mode_policy(&trained.file("policy.bin"))?;
     let mut push = read_push_policy(&trained.file("push_policy.bin"))?;
     let side = push.meta.layout.scale;
     let mut pusher = Pusher {
