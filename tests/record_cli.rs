@@ -54,6 +54,13 @@ fn record_writes_mcap_and_rrd_for_the_first_k_scenarios() {
     let mcap = std::fs::read(cell.join("trajectories.mcap")).unwrap();
     assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "MCAP magic");
     let rrd = std::fs::metadata(cell.join("trajectories.rrd")).unwrap();
+    let top: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(cell.join("top_view.json")).unwrap()).unwrap();
+    assert_eq!(
+        top["sheep"].as_array().unwrap().len(),
+        15,
+        "one track per sheep"
+    );
     assert!(rrd.len() > 0);
     // Both are listed, with checksums, in the cell's manifest; verify re-checks them.
     let manifest = std::fs::read_to_string(cell.join("manifest.json")).unwrap();

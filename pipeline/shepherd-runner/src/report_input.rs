@@ -101,13 +101,14 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
     }
     let total_wall_seconds =
         (!manifests.is_empty()).then(|| manifests.values().map(|m| m.timings.wall_s).sum::<f64>());
+    let trajectory = top_view(plan, store, &manifests)?;
     let input = ExperimentInput {
         name: plan.experiment.clone(),
         git_revision: git_revisions(manifests.values()),
         machine: crate::machine::describe(),
         total_wall_seconds,
         cells,
-        trajectory: None,
+        trajectory,
     };
     Ok(Gathered {
         input,
@@ -257,6 +258,49 @@ fn git_revisions<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> String {
             .collect::<Vec<_>>()
             .join(", "),
     }
+}
+
+/// The top view of the first complete `record` cell's first trajectory (mode selection
+/// before the Strömbom dog), if any was recorded.
+fn top_view(
+    plan: &Plan,
+    store: &Store,
+    complete: &HashMap<&str, Manifest>,
+) -> anyhow::Result<Option<shepherd_report::TrajectoryInput>> {
+    let mut records: Vec<_> = plan
+        .stages
+        .iter()
+        .filter(|s| s.kind.name() == "record")
+        .flat_map(|s| s.cells.iter())
+        .filter(|c| complete.contains_key(c.id.as_str()))
+        .collect();
+    records.sort_by_key(|c| !c.id.starts_with("record-mode"));
+    let Some(cell) = records.first() else {
+        return Ok(None);
+    };
+    let path = store
+        .cell_dir(cell)
+        .join(crate::stages::record::TOP_VIEW_FILE);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path)?)
+        .with_context(|| format!("while reading {}", path.display()))?;
+    let pair = |p: &serde_json::Value| (p[0].as_f64().unwrap_or(0.0), p[1].as_f64().unwrap_or(0.0));
+    let list = |p: &serde_json::Value| {
+        p.as_array()
+            .map_or(Vec::new(), |a| a.iter().map(pair).collect())
+    };
+    Ok(Some(shepherd_report::TrajectoryInput {
+        title: v["title"].as_str().unwrap_or_default().to_owned(),
+        field_size: v["field_size"].as_f64().unwrap_or(0.0),
+        goal: pair(&v["goal"]),
+        goal_radius: v["goal_radius"].as_f64().unwrap_or(0.0),
+        dog: list(&v["dog"]),
+        sheep: v["sheep"]
+            .as_array()
+            .map_or(Vec::new(), |s| s.iter().map(list).collect()),
+    }))
 }
 
 #[cfg(test)]

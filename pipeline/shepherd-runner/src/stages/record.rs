@@ -31,6 +31,31 @@ use std::io::Write;
 /// The stage kind.
 pub struct Record;
 
+/// The first recorded trajectory as plain positions, for the report's top view (Fig 7):
+/// `{title, field_size, goal: [x, y], goal_radius, dog: [[x, y]…], sheep: [[[x, y]…]…]}`
+/// with `sheep[i][t]`.
+pub const TOP_VIEW_FILE: &str = "top_view.json";
+
+fn top_view_json(t: &Trajectory) -> serde_json::Value {
+    let n = t.frames.first().map_or(0, |f| f.sheep.len());
+    let sheep: Vec<Vec<[f64; 2]>> = (0..n)
+        .map(|i| {
+            t.frames
+                .iter()
+                .map(|f| [f.sheep[i].x, f.sheep[i].y])
+                .collect()
+        })
+        .collect();
+    serde_json::json!({
+        "title": format!("{}, {} env, scenario {}", t.meta.cell_id, t.world.env, t.meta.scenario_index),
+        "field_size": t.world.side,
+        "goal": [t.world.goal.centre.x, t.world.goal.centre.y],
+        "goal_radius": t.world.goal.radius,
+        "dog": t.frames.iter().map(|f| [f.dog.x, f.dog.y]).collect::<Vec<_>>(),
+        "sheep": sheep,
+    })
+}
+
 /// `[stage.params]` of a `record` stage.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -93,7 +118,9 @@ impl StageKind for Record {
         let mcap = encode_mcap(&trajectories)?;
         cell.write_with(MCAP_FILE, |f| Ok(f.write_all(&mcap)?))?;
         let rrd = encode_rrd(&trajectories)?;
-        cell.write_with(RRD_FILE, |f| Ok(f.write_all(&rrd)?))
+        cell.write_with(RRD_FILE, |f| Ok(f.write_all(&rrd)?))?;
+        let first = top_view_json(&trajectories[0]);
+        cell.write_with(TOP_VIEW_FILE, |f| Ok(serde_json::to_writer(f, &first)?))
     }
 }
 
