@@ -104,7 +104,7 @@ pub struct SheepConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SheepInput {
-    /// `"paper"` (default) or `"paper-literal"` (SPEC §1).
+    /// `"paper"` (default), `"paper-literal"` or `"paper-4-55"` (SPEC §1; see `SheepPreset`).
     #[serde(default)]
     pub preset: SheepPreset,
     /// R_ππ: separation radius.

@@ -13,6 +13,13 @@ pub enum SheepPreset {
     Paper,
     /// Table 1 as the text extraction reads it: the dog (1.0) slower than the sheep (1.5).
     PaperLiteral,
+    /// `paper` with the extraction's digits `0.4 45 5` split the other way, `0.4 4 55`:
+    /// the dog is felt within R_πβ = 4 and sheep attract within R_Λ = 55. This reading fits
+    /// two of the paper's findings that the `paper` reading contradicts: Algorithm 1 starts
+    /// the dog just outside the sheep's R_πβ (`D⁰_aβ = R_πβ + d₀` is 5 in a 60-wide field,
+    /// not 46), and the main env is solved in about the paper's 1,710 steps.
+    #[serde(rename = "paper-4-55")]
+    Paper4_55,
 }
 
 /// Sheep (Eq. 2) and dog parameters of Table 1.
@@ -49,6 +56,11 @@ impl SheepParams {
                 w_cohesion: 1.05,
                 v_sheep: 1.0,
                 v_dog: 1.5,
+            },
+            SheepPreset::Paper4_55 => SheepParams {
+                r_dog: 4.0,
+                r_cohesion: 55.0,
+                ..SheepParams::preset(SheepPreset::Paper)
             },
             SheepPreset::PaperLiteral => SheepParams {
                 r_separation: 0.4,
@@ -96,6 +108,10 @@ mod tests {
         assert!(p.v_dog > p.v_sheep);
         assert!(l.v_dog < l.v_sheep);
         assert!(p.w_separation > p.w_cohesion);
+        let alt = SheepParams::preset(SheepPreset::Paper4_55);
+        alt.validate().unwrap();
+        assert_eq!((alt.r_dog, alt.r_cohesion), (4.0, 55.0));
+        assert_eq!(SheepParams { r_dog: 45.0, r_cohesion: 5.0, ..alt }, p);
     }
 
     #[test]
