@@ -1,5 +1,6 @@
 //! Mode-selection training and evaluation on one seed, to measure speed and quality while
-//! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]`. Without a
+//! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]
+//! [--drive-offset X] [--sheep PRESET]`. Without a
 //! push policy file the Strömbom pushing behaviour executes the options. Prints the greedy
 //! policy's and a uniformly random mode choice's results on 100 scenarios of each env.
 
@@ -11,8 +12,19 @@ use shepherd_mode::options::{OptionConfig, OptionRunner};
 use shepherd_mode::{evaluate_mode, train_mode, ModeCondition, ModeTrainConfig};
 use shepherd_sim::evaluate::scenario_for_seed;
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
+use shepherd_sim::params::{SheepParams, SheepPreset};
 use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
 use std::process::ExitCode;
+
+fn bad_argument(a: &str, value: Option<&String>) -> ExitCode {
+    eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE, --drive-offset X, --sheep paper|paper-literal|paper-4-55)");
+    ExitCode::from(2)
+}
+
+/// A sheep preset by its configuration name (`paper`, `paper-literal`, `paper-4-55`).
+fn sheep_preset(name: Option<&String>) -> Option<SheepPreset> {
+    name.and_then(|n| serde_json::from_value(serde_json::Value::String(n.clone())).ok())
+}
 
 pub fn run(args: &[String]) -> ExitCode {
     let mut config = ModeTrainConfig::default();
@@ -20,16 +32,21 @@ pub fn run(args: &[String]) -> ExitCode {
     let mut it = args.iter();
     while let Some(a) = it.next() {
         let value = it.next();
-        let parsed = value.and_then(|v| v.parse::<usize>().ok());
-        match (a.as_str(), parsed) {
+        let count = value.and_then(|v| v.parse::<usize>().ok());
+        match (a.as_str(), count) {
             ("--simplified", Some(k)) => config.simplified_episodes = k,
             ("--main", Some(k)) => config.main_episodes = k,
             ("--seed", Some(k)) => seed = k as u64,
             ("--push-policy", _) if value.is_some() => push_file = value.cloned(),
-            _ => {
-                eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE)");
-                return ExitCode::from(2);
-            }
+            ("--drive-offset", _) => match value.and_then(|v| v.parse::<f64>().ok()) {
+                Some(x) => config.options.drive_offset = x,
+                None => return bad_argument(a, value),
+            },
+            ("--sheep", _) => match sheep_preset(value) {
+                Some(p) => config.sheep = SheepParams::preset(p),
+                None => return bad_argument(a, value),
+            },
+            _ => return bad_argument(a, value),
         }
     }
     if config.simplified_episodes == 0 {

@@ -46,6 +46,7 @@ pub fn evaluate_mode<P: PushController>(
     sheep: &SheepParams,
     seeds: &[u64],
 ) -> Result<(Vec<ModeEvalRow>, Vec<ModeDecisionRow>), ParamError> {
+    pusher.options.validate()?;
     let (mut rows, mut decisions) = (Vec::new(), Vec::new());
     let Some(&first) = seeds.first() else {
         return Ok((rows, decisions));

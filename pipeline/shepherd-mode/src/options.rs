@@ -7,9 +7,10 @@
 use serde::{Deserialize, Serialize};
 use shepherd_learn::{PushController, PushView};
 use shepherd_sim::clusters::{centroid, Flock, FlockKernel};
+use shepherd_sim::error::non_negative;
 use shepherd_sim::herding::HerdingEnv;
 use shepherd_sim::push::push_reached;
-use shepherd_sim::Vec2;
+use shepherd_sim::{ParamError, Vec2};
 
 /// A high-level action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -109,6 +110,12 @@ pub struct OptionConfig {
     pub retarget: Retarget,
     /// `"trained-l"` (default) or `"env-l"`.
     pub push_normalisation: PushNormalisation,
+    /// Not in the paper: `k > 0` shows the drive option's pushing policy "the sheep" at
+    /// `k·√n` behind the LCCM (away from the goal, n = the tracked cluster's size) instead
+    /// of at the LCCM, so a policy trained to stand about one unit behind one sheep stands
+    /// behind the flock rather than inside it, as the Strömbom dog drives from `r_a·√N`
+    /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: SPEC §3.
+    pub drive_offset: f64,
 }
 
 impl Default for OptionConfig {
@@ -116,6 +123,25 @@ impl Default for OptionConfig {
         OptionConfig {
             retarget: Retarget::OptionStart,
             push_normalisation: PushNormalisation::TrainedL,
+            drive_offset: 0.0,
+        }
+    }
+}
+
+impl OptionConfig {
+    /// Rejects a negative or non-finite `drive_offset`, naming it.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        non_negative("options.drive_offset", self.drive_offset)
+    }
+
+    /// Where the pushing policy is shown the pushed point `a` (target `b`) of `mode`, with
+    /// `cluster_size` sheep in the driven cluster: see [`Self::drive_offset`].
+    pub fn shown_point(&self, mode: Mode, a: Vec2, b: Vec2, cluster_size: usize) -> Vec2 {
+        match mode {
+            Mode::Drive if self.drive_offset > 0.0 => {
+                a + (a - b).unit_or_zero() * (self.drive_offset * (cluster_size as f64).sqrt())
+            }
+            _ => a,
         }
     }
 }
@@ -190,6 +216,13 @@ impl OptionRunner {
                     points_now(mode, &self.flock, &env.world.sheep, goal)
                 }
             };
+            let cluster_size = match config.retarget {
+                Retarget::OptionStart => targets.members.len(),
+                Retarget::EveryStep => {
+                    self.flock.cluster_sizes[self.flock.largest as usize] as usize
+                }
+            };
+            let a = config.shown_point(mode, a, b, cluster_size);
             let view = PushView {
                 dog: b + (env.world.dog - b) * scale,
                 sheep: b + (a - b) * scale,
@@ -333,5 +366,31 @@ mod tests {
         let (a, b) = t.points(&moved, Vec2::ZERO);
         assert_eq!(a, Vec2::new(40.0, 40.0));
         assert!((b - Vec2::new(12.0, 11.0)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn drive_offset_shows_a_point_behind_the_flock_and_only_for_drive() {
+        let (lccm, goal) = (Vec2::new(10.0, 0.0), Vec2::new(30.0, 0.0));
+        let spec = OptionConfig::default();
+        assert_eq!(spec.shown_point(Mode::Drive, lccm, goal, 16), lccm);
+        let offset = OptionConfig {
+            drive_offset: 0.5,
+            ..spec
+        };
+        // 0.5·√16 = 2 units behind the LCCM, away from the goal.
+        assert_eq!(
+            offset.shown_point(Mode::Drive, lccm, goal, 16),
+            Vec2::new(8.0, 0.0)
+        );
+        assert_eq!(offset.shown_point(Mode::Collect, lccm, goal, 16), lccm);
+        offset.validate().unwrap();
+        let bad = OptionConfig {
+            drive_offset: -1.0,
+            ..spec
+        };
+        assert_eq!(
+            bad.validate().unwrap_err().parameter,
+            "options.drive_offset"
+        );
     }
 }

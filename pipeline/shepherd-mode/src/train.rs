@@ -112,6 +112,7 @@ pub fn train_mode_observed<P: PushController>(
     config.simplified.validate()?;
     config.main.validate()?;
     config.sheep.validate()?;
+    config.options.validate()?;
     let mut learner = ModeLearner::new(config.learner.clone())?;
     let hash = config.hash();
     let run = derive_seed(seed, "mode-train");

@@ -50,7 +50,7 @@ pub(crate) fn positive(name: &str, value: f64) -> Result<(), ParamError> {
 }
 
 /// Checks `value >= 0` and finite.
-pub(crate) fn non_negative(name: &str, value: f64) -> Result<(), ParamError> {
+pub fn non_negative(name: &str, value: f64) -> Result<(), ParamError> {
     if value.is_finite() && value >= 0.0 {
         Ok(())
     } else {
