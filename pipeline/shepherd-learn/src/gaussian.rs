@@ -4,9 +4,12 @@
 //! of the unclipped sample.
 
 use crate::traces::{TraceKind, TracedWeights};
-use ndarray::Array2;
+use ndarray::{Array1, Array2};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
+
+/// The channel of the critic in an actor built [`GaussianActor::with_critic`].
+const CRITIC: usize = 2;
 
 /// How the linear mean is mapped into [−1, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -70,10 +73,14 @@ impl SigmaConfig {
     }
 }
 
-/// A linear-mean Gaussian policy over `[−1, 1]²` with its eligibility traces.
+/// A linear-mean Gaussian policy over `[−1, 1]²` with its eligibility traces; built
+/// [`GaussianActor::with_critic`], it also holds a critic `V(s) = wᵀφ(s)` over the same
+/// features, with its own trace decay and step size, as a third channel of the same table,
+/// so one pass over the active features reads or updates both.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GaussianActor {
-    /// θ (`θ[i, c]`: feature i's weight in component c of the mean) and z_θ.
+    /// θ (`θ[i, c]`: feature i's weight in component c of the mean) and z_θ; with a critic,
+    /// w and z_w as channel [`CRITIC`].
     theta: TracedWeights,
     /// How the linear mean is kept in [−1, 1].
     pub squash: MeanSquash,
@@ -98,8 +105,30 @@ impl GaussianActor {
         kind: TraceKind,
         cutoff: f64,
     ) -> Self {
+        Self::with_channels(2, features, squash, sigma, kind, cutoff)
+    }
+
+    /// An actor with a critic beside it (see the type's docs).
+    pub fn with_critic(
+        features: usize,
+        squash: MeanSquash,
+        sigma: f64,
+        kind: TraceKind,
+        cutoff: f64,
+    ) -> Self {
+        Self::with_channels(3, features, squash, sigma, kind, cutoff)
+    }
+
+    fn with_channels(
+        channels: usize,
+        features: usize,
+        squash: MeanSquash,
+        sigma: f64,
+        kind: TraceKind,
+        cutoff: f64,
+    ) -> Self {
         GaussianActor {
-            theta: TracedWeights::new(features, 2, kind, cutoff),
+            theta: TracedWeights::new(features, channels, kind, cutoff),
             squash,
             sigma: [sigma; 2],
         }
@@ -107,7 +136,20 @@ impl GaussianActor {
 
     /// θ as a `[features, 2]` array, up to date.
     pub fn theta(&self) -> Array2<f64> {
-        self.theta.to_array()
+        self.theta.channels_to_array(0..2)
+    }
+
+    /// w, up to date (built [`GaussianActor::with_critic`]).
+    pub fn critic_weights(&self) -> Array1<f64> {
+        self.theta
+            .channels_to_array(CRITIC..CRITIC + 1)
+            .column(0)
+            .to_owned()
+    }
+
+    /// `v̂(s, w) = wᵀφ(s)` (built [`GaussianActor::with_critic`]).
+    pub fn value(&self, active: &[usize]) -> f64 {
+        self.theta.dot_channel(active, CRITIC)
     }
 
     /// Replaces θ (traces cleared), e.g. with a saved policy's weights.
@@ -118,7 +160,11 @@ impl GaussianActor {
     /// `μ(s, θ)`: the (squashed) mean for binary φ.
     pub fn mean(&self, active: &[usize]) -> [f64; 2] {
         let mut m = [0.0; 2];
-        self.theta.dot(active, &mut m);
+        self.theta.dot_first(active, &mut m);
+        self.squashed(m)
+    }
+
+    fn squashed(&self, m: [f64; 2]) -> [f64; 2] {
         match self.squash {
             MeanSquash::Clip => m,
             MeanSquash::Tanh => [m[0].tanh(), m[1].tanh()],
@@ -132,7 +178,19 @@ impl GaussianActor {
 
     /// `A ~ π(·|S, θ) = N(μ, diag σ²)`.
     pub fn sample<R: Rng>(&self, active: &[usize], rng: &mut R) -> GaussianSample {
-        let mean = self.mean(active);
+        self.sample_around(self.mean(active), rng)
+    }
+
+    /// `A ~ π(·|S, θ)` and `v̂(S, w)` from one pass over the active features (built
+    /// [`GaussianActor::with_critic`]).
+    pub fn sample_and_value<R: Rng>(&self, active: &[usize], rng: &mut R) -> (GaussianSample, f64) {
+        let mut out = [0.0; 3];
+        self.theta.dot_first(active, &mut out);
+        let mean = self.squashed([out[0], out[1]]);
+        (self.sample_around(mean, rng), out[CRITIC])
+    }
+
+    fn sample_around<R: Rng>(&self, mean: [f64; 2], rng: &mut R) -> GaussianSample {
         let (n0, n1) = standard_normal_pair(rng);
         GaussianSample {
             action: [mean[0] + self.sigma[0] * n0, mean[1] + self.sigma[1] * n1],
@@ -154,22 +212,51 @@ impl GaussianActor {
         importance: f64,
         natural: bool,
     ) {
+        let g = self.trace_gradient(sample, importance, natural);
+        self.theta.decay_and_add(gamma_lambda, active, &g);
+    }
+
+    /// `z_θ ← γλ_θ z_θ + I ∇ln π(A|S, θ)` as [`GaussianActor::update_traces`], and
+    /// `z_w ← γλ_w z_w + ∇v̂(S, w)` (∇v̂ = φ(S)) in the same pass (built
+    /// [`GaussianActor::with_critic`]).
+    pub fn update_traces_with_critic(
+        &mut self,
+        gamma_lambda: f64,
+        critic_gamma_lambda: f64,
+        active: &[usize],
+        sample: &GaussianSample,
+        importance: f64,
+        natural: bool,
+    ) {
+        let [g0, g1] = self.trace_gradient(sample, importance, natural);
+        self.theta.decay_and_add_each(
+            &[gamma_lambda, gamma_lambda, critic_gamma_lambda],
+            active,
+            &[g0, g1, 1.0],
+        );
+    }
+
+    /// `I ∇ln π(A|S, θ)` per mean component; with `natural`, times σ_c².
+    fn trace_gradient(&self, sample: &GaussianSample, importance: f64, natural: bool) -> [f64; 2] {
         let mut g = mean_score(self.squash, sample.mean, sample.action, self.sigma);
         if natural {
             for (g, s) in g.iter_mut().zip(self.sigma) {
                 *g *= s * s;
             }
         }
-        self.theta.decay_and_add(
-            gamma_lambda,
-            active,
-            &[importance * g[0], importance * g[1]],
-        );
+        g.map(|g| importance * g)
     }
 
     /// `θ ← θ + α_θ δ z_θ`.
     pub fn learn(&mut self, step_size: f64, delta: f64) {
         self.theta.apply(step_size * delta);
+    }
+
+    /// `θ ← θ + α_θ δ z_θ;  w ← w + α_w δ z_w` (built [`GaussianActor::with_critic`]).
+    pub fn learn_with_critic(&mut self, step_size: f64, critic_step_size: f64, delta: f64) {
+        let actor = step_size * delta;
+        self.theta
+            .apply_each(&[actor, actor, critic_step_size * delta]);
     }
 
     /// `log σ ← log σ + α_σ δ ∂ln π/∂log σ`, kept in `[low, high]` (learned σ, without traces).
@@ -243,6 +330,35 @@ mod tests {
     /// `ln π(a|φ, θ, σ)` as a function of θ, for the finite differences.
     fn log_likelihood(actor: &GaussianActor, active: &[usize], action: [f64; 2]) -> f64 {
         log_prob(actor.mean(active), action, actor.sigma)
+    }
+
+    #[test]
+    fn the_shared_critic_learns_as_a_separate_one() {
+        use crate::critic::LinearCritic;
+        let mut rng = stream(12);
+        let kind = TraceKind::Accumulating;
+        let mut fused = GaussianActor::with_critic(8, MeanSquash::Tanh, 0.3, kind, 0.0);
+        let mut actor = GaussianActor::new(8, MeanSquash::Tanh, 0.3, kind, 0.0);
+        let mut critic = LinearCritic::new(8, kind, 0.0);
+        for t in 0..300 {
+            let a = rng.random_range(0..6);
+            let active = [a, a + 2];
+            let (s, v) = fused.sample_and_value(&active, &mut stream(t));
+            let separate = actor.sample(&active, &mut stream(t));
+            assert!((0..2).all(|c| (s.mean[c] - separate.mean[c]).abs() < 1e-12));
+            assert!((v - critic.value(&active)).abs() < 1e-9);
+            let delta = rng.random_range(-1.0..1.0);
+            fused.update_traces_with_critic(0.7, 0.4, &active, &s, 1.0, true);
+            fused.learn_with_critic(0.05, 0.1, delta);
+            actor.update_traces(0.7, &active, &s, 1.0, true);
+            actor.learn(0.05, delta);
+            critic.update_traces(0.4, &active);
+            critic.learn(0.1, delta);
+        }
+        let (theta, w) = (fused.theta(), fused.critic_weights());
+        assert!((&theta - &actor.theta()).iter().all(|d| d.abs() < 1e-9));
+        assert!((&w - &critic.weights()).iter().all(|d| d.abs() < 1e-9));
+        assert!((fused.value(&[1, 3]) - critic.value(&[1, 3])).abs() < 1e-9);
     }
 
     #[test]

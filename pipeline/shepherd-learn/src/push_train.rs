@@ -3,7 +3,7 @@
 //! configuration and the seed: episode k draws its scenario and every action from the
 //! stream `derive_indexed(derive_seed(seed, "push-train"), k)`.
 
-use crate::critic::{CriticConfig, LinearCritic};
+use crate::critic::CriticConfig;
 use crate::error::ConfigError;
 use crate::gaussian::{GaussianActor, MeanSquash, SigmaConfig, SigmaMode};
 use crate::policy_bytes::fnv1a_hex;
@@ -220,8 +220,8 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
     let basis = PushBasis::new(layout.clone())?;
     let l = &config.learner;
     let (features, active_count) = (basis.features(), basis.active_per_observation() as f64);
-    let mut critic = LinearCritic::new(features, l.traces, l.trace_cutoff);
-    let mut actor = GaussianActor::new(
+    // The critic shares the actor's table: one pass over the active features serves both.
+    let mut actor = GaussianActor::with_critic(
         features,
         l.actor.squash,
         l.sigma.start,
@@ -261,7 +261,6 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         if l.sigma.mode == SigmaMode::Scheduled {
             actor.sigma = [l.sigma.scheduled(episode); 2];
         }
-        critic.begin_episode();
         actor.begin_episode();
         basis.observe(&view(&env), &mut s);
         let anneal = if config.episodes > 1 {
@@ -273,8 +272,8 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         let mut importance = 1.0;
         let mut episode_return = 0.0;
         let reached = loop {
-            // A ~ π(·|S, θ); take A, observe R, S′.
-            let a = actor.sample(&s.active, &mut rng);
+            // A ~ π(·|S, θ) and v̂(S, w); take A, observe R, S′.
+            let (a, v) = actor.sample_and_value(&s.active, &mut rng);
             let step = env.step(s.frame.to_field(Vec2::new(a.action[0], a.action[1])));
             episode_return += step.reward;
             basis.observe(&view(&env), &mut s_next);
@@ -283,21 +282,20 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
             let v_next = if step.reached {
                 0.0
             } else {
-                critic.value(&s_next.active)
+                actor.value(&s_next.active)
             };
-            let delta = step.reward + l.gamma * v_next - critic.value(&s.active);
-            // z_w ← γλ_w z_w + ∇v̂(S, w);  z_θ ← γλ_θ z_θ + I ∇ln π(A|S, θ)
-            critic.update_traces(l.gamma * l.critic.lambda, &s.active);
-            actor.update_traces(
+            let delta = step.reward + l.gamma * v_next - v;
+            // z_θ ← γλ_θ z_θ + I ∇ln π(A|S, θ);  z_w ← γλ_w z_w + ∇v̂(S, w)
+            actor.update_traces_with_critic(
                 l.gamma * l.actor.lambda,
+                l.gamma * l.critic.lambda,
                 &s.active,
                 &a,
                 importance,
                 l.actor.natural_gradient,
             );
-            // w ← w + α_w δ z_w;  θ ← θ + α_θ δ z_θ
-            critic.learn(alpha_w, delta);
-            actor.learn(alpha_theta, delta);
+            // θ ← θ + α_θ δ z_θ;  w ← w + α_w δ z_w
+            actor.learn_with_critic(alpha_theta, alpha_w, delta);
             if l.sigma.mode == SigmaMode::Learned {
                 actor.learn_sigma(l.sigma.step_size, delta, &a, l.sigma.end, l.sigma.start);
             }
@@ -344,7 +342,7 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         episodes: config.episodes,
     };
     let theta = average.unwrap_or_else(|| actor.theta());
-    let policy = PushPolicy::new(meta, theta, critic.weights())
+    let policy = PushPolicy::new(meta, theta, actor.critic_weights())
         .expect("the trained weights fit their own layout");
     Ok(PushTrainOutput {
         policy,

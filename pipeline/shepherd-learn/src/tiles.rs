@@ -99,9 +99,12 @@ pub struct TileCoder {
     layout: TileCoding,
     /// Per dimension: low end, 1 / tile width, number of cells, stride.
     dims: Vec<Dim>,
-    /// `offsets[k * dims + j]`: tiling k's shift along dimension j, in tiles.
-    offsets: Vec<f64>,
+    /// `offsets[k * dims + j]`: tiling k's shift along dimension j, in 1/tilings of a tile.
+    offsets: Vec<usize>,
     per_tiling: usize,
+    /// log₂ tilings when it is a power of two (the usual case): the division by `tilings`
+    /// of [`TileCoder::push_active`] is then a shift.
+    tilings_log2: Option<u32>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -132,10 +135,11 @@ impl TileCoder {
         }
         let t = layout.tilings;
         let offsets = (0..t)
-            .flat_map(|k| (0..n).map(move |j| ((k * (2 * j + 1)) % t) as f64 / t as f64))
+            .flat_map(|k| (0..n).map(move |j| (k * (2 * j + 1)) % t))
             .collect();
         Ok(TileCoder {
             per_tiling: layout.features_per_tiling(),
+            tilings_log2: t.is_power_of_two().then(|| t.trailing_zeros()),
             layout,
             dims,
             offsets,
@@ -156,25 +160,51 @@ impl TileCoder {
 
     /// Appends the `tilings` active feature indices of `x` (clipped into the ranges) to
     /// `active`, each shifted by `base` so several coders can share one feature vector.
+    ///
+    /// Tiling k's cell along dimension j is `⌊u + m/t⌋` for the input `u` in tile widths, t
+    /// tilings and the shift m = k(2j + 1) mod t; it is computed as `(⌊u·t⌋ + m) div t`, the
+    /// same integer, with one float-to-integer conversion per dimension instead of one per
+    /// tiling (and exact: u·t is a power-of-two scaling). `reference_active` in the tests
+    /// is the formula as written.
+    #[inline]
     pub fn push_active(&self, x: &[f64], base: usize, active: &mut Vec<usize>) {
+        match self.tilings_log2 {
+            Some(shift) => self.push_active_with(x, base, active, |q| q >> shift),
+            None => {
+                let t = self.layout.tilings;
+                self.push_active_with(x, base, active, |q| q / t)
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn push_active_with(
+        &self,
+        x: &[f64],
+        base: usize,
+        active: &mut Vec<usize>,
+        div_tilings: impl Fn(usize) -> usize,
+    ) {
         debug_assert_eq!(x.len(), self.dims.len());
         debug_assert!(self.dims.len() <= MAX_DIMS);
         let n = self.dims.len();
-        // Each input in tile widths from the low end, clipped; NaN clips to the low end,
-        // so a broken input still gets a valid feature.
-        let mut u = [0.0; MAX_DIMS];
+        let t = self.layout.tilings as f64;
+        // Each input in 1/t tile widths from the low end, clipped; NaN clips to the low
+        // end, so a broken input still gets a valid feature.
+        let mut q = [0usize; MAX_DIMS];
         for (j, dim) in self.dims.iter().enumerate() {
             let v = if x[j] >= dim.low {
                 x[j].min(dim.high)
             } else {
                 dim.low
             };
-            u[j] = (v - dim.low) * dim.inv_width;
+            q[j] = ((v - dim.low) * dim.inv_width * t) as usize;
         }
+        active.reserve(self.layout.tilings);
         for (k, offsets) in self.offsets.chunks_exact(n).enumerate() {
             let mut index = base + k * self.per_tiling;
             for (j, dim) in self.dims.iter().enumerate() {
-                let cell = (u[j] + offsets[j]) as usize;
+                let cell = div_tilings(q[j] + offsets[j]);
                 index += cell.min(dim.last_cell) * dim.stride;
             }
             active.push(index);
@@ -213,6 +243,46 @@ mod tests {
                     assert!(i < c.features());
                     assert_eq!(i / per, k, "feature {i} outside tiling {k}");
                 }
+            }
+        }
+    }
+
+    /// Tile coding as the module docs describe it, one tiling at a time.
+    fn reference_active(layout: &TileCoding, x: &[f64]) -> Vec<usize> {
+        let t = layout.tilings;
+        let cells: Vec<usize> = (0..x.len()).map(|j| layout.cells(j)).collect();
+        (0..t)
+            .map(|k| {
+                let (mut index, mut stride) = (k * layout.features_per_tiling(), 1);
+                for (j, &v) in x.iter().enumerate() {
+                    let [lo, hi] = layout.ranges[j];
+                    let v = if v >= lo { v.min(hi) } else { lo };
+                    let u = (v - lo) / (hi - lo) * layout.tiles[j] as f64;
+                    let shift = ((k * (2 * j + 1)) % t) as f64 / t as f64;
+                    let cell = ((u + shift).floor() as usize).min(cells[j] - 1);
+                    index += cell * stride;
+                    stride *= cells[j];
+                }
+                index
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_coder_matches_the_reference_formula() {
+        let mut rng = stream(3);
+        // Powers of two (the shift) and not (the division).
+        for tilings in [1, 2, 3, 6, 8, 16] {
+            let c = coder(tilings);
+            for _ in 0..5000 {
+                let x: Vec<f64> = (0..3).map(|_| rng.random_range(-3.0..4.0)).collect();
+                let mut active = Vec::new();
+                c.push_active(&x, 0, &mut active);
+                assert_eq!(
+                    active,
+                    reference_active(c.layout(), &x),
+                    "{tilings} at {x:?}"
+                );
             }
         }
     }

@@ -9,6 +9,10 @@
 //! step touches only the active features; when `s` grows small the pending updates of every
 //! touched feature are folded in and the scale restarts at 1, so no value ever becomes
 //! tiny or huge. Accumulating and replacing traces (Singh & Sutton 1996) are both exact.
+//!
+//! Each channel keeps its own scale and sum, so one table can hold functions with different
+//! decays and step sizes over the same features (push training keeps the critic and the
+//! actor's mean side by side: one pass over the active features updates both).
 
 use ndarray::Array2;
 use serde::{Deserialize, Serialize};
@@ -35,13 +39,15 @@ pub struct TracedWeights {
     /// Traces whose every channel is below this after a fold are dropped (0 keeps all).
     cutoff: f64,
     channels: usize,
-    /// Per feature i, side by side so a step touches one cache line per feature:
-    /// `[ŵ_i0 … ŵ_i(C−1), ẑ_i0 … ẑ_i(C−1), D_i]`, where ŵ are the weights as of D_i (the
-    /// value of `sum` when they were last brought up to date) and ẑ the traces over `scale`.
+    /// Per feature i, side by side so a step touches one or two cache lines per feature:
+    /// `[ŵ_i0 … ŵ_i(C−1), ẑ_i0 … ẑ_i(C−1), D_i0 … D_i(C−1)]`, where ŵ_ic is the weight as of
+    /// D_ic (the value of `sum[c]` when it was last brought up to date) and ẑ_ic the trace
+    /// over `scale[c]`.
     rows: Vec<f64>,
-    scale: f64,
-    /// D = Σ step · scale, since the last fold.
-    sum: f64,
+    /// Per channel: the product of its decays since the last fold.
+    scale: Vec<f64>,
+    /// Per channel: D = Σ step · scale, since the last fold.
+    sum: Vec<f64>,
     live: Vec<usize>,
     is_live: Vec<bool>,
 }
@@ -53,9 +59,9 @@ impl TracedWeights {
             kind,
             cutoff,
             channels,
-            rows: vec![0.0; features * (2 * channels + 1)],
-            scale: 1.0,
-            sum: 0.0,
+            rows: vec![0.0; features * 3 * channels],
+            scale: vec![1.0; channels],
+            sum: vec![0.0; channels],
             live: Vec::new(),
             is_live: vec![false; features],
         }
@@ -71,71 +77,93 @@ impl TracedWeights {
 
     #[inline]
     fn row(&self, i: usize) -> &[f64] {
-        let stride = 2 * self.channels + 1;
+        let stride = 3 * self.channels;
         &self.rows[i * stride..(i + 1) * stride]
-    }
-
-    #[inline]
-    fn row_mut(&mut self, i: usize) -> &mut [f64] {
-        let stride = 2 * self.channels + 1;
-        &mut self.rows[i * stride..(i + 1) * stride]
     }
 
     /// `w[i, c]`, up to date.
     #[inline]
     pub fn weight(&self, i: usize, c: usize) -> f64 {
         let (ch, row) = (self.channels, self.row(i));
-        row[c] + row[ch + c] * (self.sum - row[2 * ch])
+        row[c] + row[ch + c] * (self.sum[c] - row[2 * ch + c])
     }
 
     /// `Σ_{i active} w[i, c]` for every channel c, into `out`: the linear function at binary φ.
     #[inline]
     pub fn dot(&self, active: &[usize], out: &mut [f64]) {
+        self.dot_first(active, out);
+    }
+
+    /// [`TracedWeights::dot`] of the first `out.len()` channels only.
+    #[inline]
+    pub fn dot_first(&self, active: &[usize], out: &mut [f64]) {
+        debug_assert!(out.len() <= self.channels);
         // The common channel counts get loops the compiler unrolls.
-        match self.channels {
-            1 => self.dot_n::<1>(active, out),
-            2 => self.dot_n::<2>(active, out),
-            _ => self.dot_n::<0>(active, out),
+        match (self.channels, out.len()) {
+            (1, 1) => self.dot_n::<1, 1>(active, out),
+            (2, 2) => self.dot_n::<2, 2>(active, out),
+            (3, 2) => self.dot_n::<3, 2>(active, out),
+            (3, 3) => self.dot_n::<3, 3>(active, out),
+            _ => self.dot_n::<0, 0>(active, out),
         }
     }
 
-    /// [`TracedWeights::dot`] with `C` channels (0: any number).
+    /// `Σ_{i active} w[i, c]` of channel c alone.
+    #[inline]
+    pub fn dot_channel(&self, active: &[usize], c: usize) -> f64 {
+        let (ch, sum) = (self.channels, self.sum[c]);
+        let stride = 3 * ch;
+        let mut out = 0.0;
+        for &i in active {
+            let row = &self.rows[i * stride..(i + 1) * stride];
+            out += row[c] + row[ch + c] * (sum - row[2 * ch + c]);
+        }
+        out
+    }
+
+    /// The first `K` of `C` channels (0: any number).
     #[inline(always)]
-    fn dot_n<const C: usize>(&self, active: &[usize], out: &mut [f64]) {
+    fn dot_n<const C: usize, const K: usize>(&self, active: &[usize], out: &mut [f64]) {
         let ch = if C == 0 { self.channels } else { C };
-        let stride = 2 * ch + 1;
+        let k = if K == 0 { out.len() } else { K };
+        let stride = 3 * ch;
+        let sum = &self.sum[..k];
         out.fill(0.0);
         for &i in active {
             let row = &self.rows[i * stride..(i + 1) * stride];
-            let pending = self.sum - row[2 * ch];
-            for (c, o) in out.iter_mut().enumerate().take(ch) {
-                *o += row[c] + row[ch + c] * pending;
+            for c in 0..k {
+                out[c] += row[c] + row[ch + c] * (sum[c] - row[2 * ch + c]);
             }
         }
-    }
-
-    /// Brings ŵ of a row up to date (D_i ← D), so its ẑ may change.
-    #[inline]
-    fn settle(row: &mut [f64], channels: usize, sum: f64) {
-        let pending = sum - row[2 * channels];
-        for c in 0..channels {
-            row[c] += row[channels + c] * pending;
-        }
-        row[2 * channels] = sum;
     }
 
     /// `z ← decay · z + ∇`, where the gradient is `coefficient[c]` on every active binary
     /// feature and 0 elsewhere (the gradient of a linear function of binary features).
     pub fn decay_and_add(&mut self, decay: f64, active: &[usize], coefficient: &[f64]) {
+        if self.channels <= MAX_SAME_DECAY {
+            let decays = [decay; MAX_SAME_DECAY];
+            self.decay_and_add_each(&decays[..self.channels], active, coefficient);
+        } else {
+            let decays = vec![decay; self.channels];
+            self.decay_and_add_each(&decays, active, coefficient);
+        }
+    }
+
+    /// `z_c ← decay[c] · z_c + ∇_c` per channel c, as [`TracedWeights::decay_and_add`].
+    pub fn decay_and_add_each(&mut self, decay: &[f64], active: &[usize], coefficient: &[f64]) {
         debug_assert_eq!(coefficient.len(), self.channels);
-        if self.scale * decay < FOLD_SCALE {
+        debug_assert_eq!(decay.len(), self.channels);
+        if (0..self.channels).any(|c| self.scale[c] * decay[c] < FOLD_SCALE) {
             self.fold(decay);
         } else {
-            self.scale *= decay;
+            for (s, d) in self.scale.iter_mut().zip(decay) {
+                *s *= d;
+            }
         }
         match self.channels {
             1 => self.add_n::<1>(active, coefficient),
             2 => self.add_n::<2>(active, coefficient),
+            3 => self.add_n::<3>(active, coefficient),
             _ => self.add_n::<0>(active, coefficient),
         }
     }
@@ -144,73 +172,105 @@ impl TracedWeights {
     #[inline(always)]
     fn add_n<const C: usize>(&mut self, active: &[usize], coefficient: &[f64]) {
         let ch = if C == 0 { self.channels } else { C };
-        let stride = 2 * ch + 1;
-        let (inv_scale, sum, kind) = (1.0 / self.scale, self.sum, self.kind);
+        let stride = 3 * ch;
+        let kind = self.kind;
+        let mut g = [0.0; MAX_SAME_DECAY];
+        let mut sum = [0.0; MAX_SAME_DECAY];
+        let wide = ch > MAX_SAME_DECAY;
+        if !wide {
+            for c in 0..ch {
+                g[c] = coefficient[c] * (1.0 / self.scale[c]);
+                sum[c] = self.sum[c];
+            }
+        }
         for &i in active {
             if !self.is_live[i] {
                 self.is_live[i] = true;
                 self.live.push(i);
             }
             let row = &mut self.rows[i * stride..(i + 1) * stride];
-            let pending = sum - row[2 * ch];
             for c in 0..ch {
-                row[c] += row[ch + c] * pending;
-                let g = coefficient[c] * inv_scale;
+                let (g, sum) = if wide {
+                    (coefficient[c] * (1.0 / self.scale[c]), self.sum[c])
+                } else {
+                    (g[c], sum[c])
+                };
+                row[c] += row[ch + c] * (sum - row[2 * ch + c]);
                 row[ch + c] = match kind {
                     TraceKind::Accumulating => row[ch + c] + g,
                     TraceKind::Replacing => g,
                 };
+                row[2 * ch + c] = sum;
             }
-            row[2 * ch] = sum;
         }
     }
 
     /// `w ← w + step · z`.
     #[inline]
     pub fn apply(&mut self, step: f64) {
-        self.sum += step * self.scale;
+        for (sum, scale) in self.sum.iter_mut().zip(&self.scale) {
+            *sum += step * scale;
+        }
+    }
+
+    /// `w_c ← w_c + step[c] · z_c` per channel c.
+    #[inline]
+    pub fn apply_each(&mut self, step: &[f64]) {
+        debug_assert_eq!(step.len(), self.channels);
+        for ((sum, scale), step) in self.sum.iter_mut().zip(&self.scale).zip(step) {
+            *sum += step * scale;
+        }
+    }
+
+    /// Brings ŵ of a row up to date (D_ic ← D_c), so its ẑ may change.
+    #[inline]
+    fn settle(row: &mut [f64], sum: &[f64]) {
+        let ch = sum.len();
+        for c in 0..ch {
+            row[c] += row[ch + c] * (sum[c] - row[2 * ch + c]);
+            row[2 * ch + c] = sum[c];
+        }
     }
 
     /// Folds every pending update into ŵ, makes ẑ the true traces times `decay`, restarts
-    /// the scale at 1 and drops the traces below the cutoff. Only live features are visited:
-    /// every other trace is 0, so its D_i does not matter.
-    fn fold(&mut self, decay: f64) {
-        let (factor, cutoff, ch, sum) = (self.scale * decay, self.cutoff, self.channels, self.sum);
-        let stride = 2 * ch + 1;
-        let (rows, is_live) = (&mut self.rows, &mut self.is_live);
+    /// the scales at 1 and drops the traces below the cutoff. Only live features are
+    /// visited: every other trace is 0, so its D_i does not matter.
+    fn fold(&mut self, decay: &[f64]) {
+        let (cutoff, ch) = (self.cutoff, self.channels);
+        let factor: Vec<f64> = self.scale.iter().zip(decay).map(|(s, d)| s * d).collect();
+        let stride = 3 * ch;
+        let (rows, is_live, sum) = (&mut self.rows, &mut self.is_live, &self.sum);
         self.live.retain(|&i| {
             let row = &mut rows[i * stride..(i + 1) * stride];
-            Self::settle(row, ch, sum);
+            Self::settle(row, sum);
             let mut keep = false;
-            for z in &mut row[ch..2 * ch] {
-                *z *= factor;
+            for (z, f) in row[ch..2 * ch].iter_mut().zip(&factor) {
+                *z *= f;
                 keep |= z.abs() > cutoff;
             }
-            row[2 * ch] = 0.0;
+            row[2 * ch..].fill(0.0);
             if !keep {
                 row[ch..2 * ch].fill(0.0);
                 is_live[i] = false;
             }
             keep
         });
-        self.scale = 1.0;
-        self.sum = 0.0;
+        self.scale.fill(1.0);
+        self.sum.fill(0.0);
     }
 
     /// Zero traces (the start of an episode); the weights keep every update so far.
     pub fn clear_traces(&mut self) {
-        let (ch, sum) = (self.channels, self.sum);
-        let live = std::mem::take(&mut self.live);
-        for &i in &live {
-            let row = self.row_mut(i);
-            Self::settle(row, ch, sum);
-            row[ch..].fill(0.0);
+        let stride = 3 * self.channels;
+        for &i in &self.live {
+            let row = &mut self.rows[i * stride..(i + 1) * stride];
+            Self::settle(row, &self.sum);
+            row[self.channels..].fill(0.0);
             self.is_live[i] = false;
         }
-        self.live = live;
         self.live.clear();
-        self.scale = 1.0;
-        self.sum = 0.0;
+        self.scale.fill(1.0);
+        self.sum.fill(0.0);
     }
 
     /// Number of features with a live trace (for tests and benchmarks).
@@ -223,15 +283,26 @@ impl TracedWeights {
         Array2::from_shape_fn((self.features(), self.channels), |(i, c)| self.weight(i, c))
     }
 
+    /// The up-to-date weights of channels `range` as a `[features, range.len()]` array.
+    pub fn channels_to_array(&self, range: std::ops::Range<usize>) -> Array2<f64> {
+        Array2::from_shape_fn((self.features(), range.len()), |(i, c)| {
+            self.weight(i, range.start + c)
+        })
+    }
+
     /// Replaces the weights (traces cleared), e.g. to continue from a saved policy.
     pub fn set_weights(&mut self, weights: &Array2<f64>) {
         assert_eq!(weights.dim(), (self.features(), self.channels));
         self.clear_traces();
+        let stride = 3 * self.channels;
         for ((i, c), &v) in weights.indexed_iter() {
-            self.row_mut(i)[c] = v;
+            self.rows[i * stride + c] = v;
         }
     }
 }
+
+/// Channel counts up to this take the unrolled paths with a stack copy of the decays.
+const MAX_SAME_DECAY: usize = 4;
 
 #[cfg(test)]
 mod tests {
@@ -300,6 +371,46 @@ mod tests {
                         }
                     }
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn channels_with_their_own_decays_and_steps_equal_separate_dense_updates() {
+        let mut rng = stream(10);
+        let (n, decays) = (10, [0.9, 0.9, 0.5]);
+        let mut lazy = TracedWeights::new(n, 3, TraceKind::Accumulating, 0.0);
+        let mut dense: Vec<Dense> = (0..3)
+            .map(|_| Dense {
+                w: vec![0.0; n],
+                z: vec![0.0; n],
+                kind: TraceKind::Accumulating,
+            })
+            .collect();
+        for t in 0..500 {
+            let a = rng.random_range(0..n - 2);
+            let active = [a, a + 2];
+            let g = [
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                1.0,
+            ];
+            let steps = [0.05, 0.05, rng.random_range(-0.1..0.1)];
+            lazy.decay_and_add_each(&decays, &active, &g);
+            lazy.apply_each(&steps);
+            for c in 0..3 {
+                dense[c].step(decays[c], &active, &[g[c]], steps[c]);
+            }
+            let mut sums = [0.0; 3];
+            lazy.dot(&active, &mut sums);
+            for c in 0..3 {
+                for i in 0..n {
+                    let (x, y) = (lazy.weight(i, c), dense[c].w[i]);
+                    assert!((x - y).abs() < 1e-9 * (1.0 + y.abs()), "t {t} w[{i},{c}]");
+                }
+                let expected: f64 = active.iter().map(|&i| dense[c].w[i]).sum();
+                assert!((sums[c] - expected).abs() < 1e-9 * (1.0 + expected.abs()));
+                assert!((lazy.dot_channel(&active, c) - sums[c]).abs() < 1e-12);
             }
         }
     }
