@@ -5,6 +5,7 @@
 //! policy's and a uniformly random mode choice's results on 100 scenarios of each env.
 
 use crate::clock::cpu_seconds_of;
+use crate::sheep_preset;
 use shepherd_learn::{PushController, PushPolicy, StrombomPush};
 use shepherd_mode::episode::{run_mode_episode, Chooser, Pusher};
 use shepherd_mode::features::ModeFeatures;
@@ -12,18 +13,13 @@ use shepherd_mode::options::{OptionConfig, OptionRunner};
 use shepherd_mode::{evaluate_mode, train_mode, ModeCondition, ModeTrainConfig};
 use shepherd_sim::evaluate::scenario_for_seed;
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
-use shepherd_sim::params::{SheepParams, SheepPreset};
+use shepherd_sim::params::SheepParams;
 use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
 use std::process::ExitCode;
 
 fn bad_argument(a: &str, value: Option<&String>) -> ExitCode {
     eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE, --drive-offset X, --sheep paper|paper-literal|paper-4-55)");
     ExitCode::from(2)
-}
-
-/// A sheep preset by its configuration name (`paper`, `paper-literal`, `paper-4-55`).
-fn sheep_preset(name: Option<&String>) -> Option<SheepPreset> {
-    name.and_then(|n| serde_json::from_value(serde_json::Value::String(n.clone())).ok())
 }
 
 pub fn run(args: &[String]) -> ExitCode {

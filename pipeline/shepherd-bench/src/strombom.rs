@@ -1,6 +1,6 @@
 //! The Strömbom dog on the first K scenarios of an evaluation set (default: 100 main-env
 //! scenarios, seeds `derive_indexed(derive_seed(0, "bench-eval"), k)`): success rate and
-//! mean task time. `--decisions K` changes T_max (the step budget is T_max·τ_max). `--grid` sweeps r_a (hence f(N)) and the rule's offsets, to show their effect.
+//! mean task time. `--decisions K` changes T_max (the step budget is T_max·τ_max); `--sheep PRESET` the reading of Table 1. `--grid` sweeps r_a (hence f(N)) and the rule's offsets, to show their effect.
 
 use crate::clock::cpu_seconds_of;
 use shepherd_sim::evaluate::evaluate_on_seeds;
@@ -15,6 +15,7 @@ pub fn run(args: &[String]) -> ExitCode {
     let mut scenarios = 100u64;
     let mut grid = false;
     let mut decisions = None;
+    let mut sheep = SheepParams::default();
     let mut it = args.iter();
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -34,8 +35,17 @@ pub fn run(args: &[String]) -> ExitCode {
                     return ExitCode::from(2);
                 }
             },
+            "--sheep" => {
+                match crate::sheep_preset(it.next()) {
+                    Some(p) => sheep = SheepParams::preset(p),
+                    None => {
+                        eprintln!("shepherd-bench strombom: --sheep takes paper, paper-literal or paper-4-55");
+                        return ExitCode::from(2);
+                    }
+                }
+            }
             other => {
-                eprintln!("shepherd-bench strombom: unknown argument {other:?} (known: --simplified, --grid, --scenarios K, --decisions K)");
+                eprintln!("shepherd-bench strombom: unknown argument {other:?} (known: --simplified, --grid, --scenarios K, --decisions K, --sheep PRESET)");
                 return ExitCode::from(2);
             }
         }
@@ -76,8 +86,7 @@ pub fn run(args: &[String]) -> ExitCode {
         let mut dog = StrombomDog::new(params).expect("grid parameters are valid");
         let mut outcomes = Vec::new();
         let secs = cpu_seconds_of(|| {
-            outcomes = evaluate_on_seeds(&env, &SheepParams::default(), &mut dog, &seeds)
-                .expect("preset is valid");
+            outcomes = evaluate_on_seeds(&env, &sheep, &mut dog, &seeds).expect("preset is valid");
         });
         let ok: Vec<f64> = outcomes
             .iter()
