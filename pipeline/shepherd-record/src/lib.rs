@@ -15,6 +15,7 @@
 pub mod atomic;
 pub mod capture;
 pub mod error;
+pub mod json;
 pub mod mcap_writer;
 pub mod rrd_writer;
 pub mod strombom_episode;

@@ -18,12 +18,10 @@
 
 use crate::atomic::write_atomically;
 use crate::error::RecordError;
+use crate::json::JsonObject;
 use crate::trajectory::Trajectory;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
-use serde::ser::Serializer;
-use serde::Serialize;
-use shepherd_sim::Vec2;
 use std::collections::BTreeMap;
 use std::io::Cursor;
 use std::path::Path;
@@ -81,8 +79,8 @@ pub fn scenario_offsets(trajectories: &[Trajectory]) -> Vec<u64> {
 /// Encodes `trajectories` as one MCAP file in memory.
 pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
     let options = WriteOptions::new()
-        // Level 1: JSON of positions compresses about 7× even so, and the writer's cost is
-        // dominated by formatting the JSON, not by compressing it.
+        // Level 1, the fastest: the JSON of positions still compresses about 6×. LZ4 measured no
+        // faster here (the digits do not repeat) and made files 1.9× larger.
         .compression(Some(Compression::Zstd))
         .compression_level(1)
         // The runner already runs cells in parallel; no compression threads of our own.
@@ -105,14 +103,12 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
     let (world, sheep, dog, option, metrics) = (0, 1, 2, 3, 4);
 
     let mut sequences = [0u32; TOPICS.len()];
-    let mut buffer = Vec::with_capacity(4096);
+    let mut json = JsonObject::default();
     let mut publish = |writer: &mut Writer<Cursor<Vec<u8>>>,
                        topic: usize,
                        time: u64,
-                       message: &dyn erased::Json|
+                       message: &[u8]|
      -> Result<(), RecordError> {
-        buffer.clear();
-        message.write_json(&mut buffer)?;
         sequences[topic] += 1;
         let header = MessageHeader {
             channel_id: channels[topic],
@@ -120,7 +116,7 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
             log_time: time,
             publish_time: time,
         };
-        writer.write_to_known_channel(&header, &buffer)?;
+        writer.write_to_known_channel(&header, message)?;
         Ok(())
     };
 
@@ -132,59 +128,60 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
             let time = (offset + u64::from(frame.step)) * STEP_NANOS;
             let step = frame.step;
             if i == 0 {
-                let msg = WorldMsg {
-                    scenario,
-                    env: &w.env,
-                    side: w.side,
-                    goal_centre: w.goal.centre.into(),
-                    goal_radius: w.goal.radius,
-                    n_sheep: w.n_sheep,
-                    v_dog: w.v_dog,
-                };
-                publish(&mut writer, world, time, &msg)?;
+                let msg = json
+                    .begin()
+                    .uint("scenario", scenario)
+                    .str("env", &w.env)
+                    .f64("side", w.side)
+                    .point("goal_centre", w.goal.centre.x, w.goal.centre.y)
+                    .f64("goal_radius", w.goal.radius)
+                    .uint("n_sheep", w.n_sheep)
+                    .f64("v_dog", w.v_dog)
+                    .end();
+                publish(&mut writer, world, time, msg)?;
             }
-            let msg = SheepMsg {
-                scenario,
-                step,
-                x: Column {
-                    sheep: &frame.sheep,
-                    coordinate: |p| p.x,
-                },
-                y: Column {
-                    sheep: &frame.sheep,
-                    coordinate: |p| p.y,
-                },
-                cluster: &frame.clusters,
-            };
-            publish(&mut writer, sheep, time, &msg)?;
-            let msg = DogMsg {
-                scenario,
-                step,
-                position: frame.dog.into(),
-                action: frame.action.into(),
-            };
-            publish(&mut writer, dog, time, &msg)?;
+            // Sheep i is at `(x[i], y[i])` in cluster `cluster[i]`: columns rather than one
+            // object per sheep, which halves the bytes to format and compress.
+            let msg = json
+                .begin()
+                .uint("scenario", scenario)
+                .uint("step", step)
+                .f64_array("x", frame.sheep.iter().map(|p| p.x))
+                .f64_array("y", frame.sheep.iter().map(|p| p.y))
+                .uint_array("cluster", &frame.clusters)
+                .end();
+            publish(&mut writer, sheep, time, msg)?;
+            let msg = json
+                .begin()
+                .uint("scenario", scenario)
+                .uint("step", step)
+                .point("position", frame.dog.x, frame.dog.y)
+                .point("action", frame.action.x, frame.action.y)
+                .end();
+            publish(&mut writer, dog, time, msg)?;
             if let Some(o) = frame.option {
-                let msg = OptionMsg {
-                    scenario,
-                    step,
-                    mode: o.mode.name(),
-                    p_a: o.p_a.into(),
-                    p_b: o.p_b.into(),
-                    tau: o.tau,
-                };
-                publish(&mut writer, option, time, &msg)?;
+                let msg = json
+                    .begin()
+                    .uint("scenario", scenario)
+                    .uint("step", step)
+                    .str("mode", o.mode.name())
+                    .point("p_a", o.p_a.x, o.p_a.y)
+                    .point("p_b", o.p_b.x, o.p_b.y)
+                    .uint("tau", o.tau)
+                    .end();
+                publish(&mut writer, option, time, msg)?;
             }
             episode_return += frame.reward;
-            let msg = MetricsMsg {
-                scenario,
-                step,
-                reward: frame.reward,
-                episode_return,
-                sheep_in_goal: frame.sheep_in_goal,
-                n_sheep: w.n_sheep,
-            };
-            publish(&mut writer, metrics, time, &msg)?;
+            let msg = json
+                .begin()
+                .uint("scenario", scenario)
+                .uint("step", step)
+                .f64("reward", frame.reward)
+                .f64("return", episode_return)
+                .uint("sheep_in_goal", frame.sheep_in_goal)
+                .uint("n_sheep", w.n_sheep)
+                .end();
+            publish(&mut writer, metrics, time, msg)?;
         }
     }
     writer.finish()?;
@@ -247,95 +244,6 @@ fn write_metadata(
         })?;
     }
     Ok(())
-}
-
-/// A point as the schemas spell it: `{"x": …, "y": …}`.
-#[derive(Serialize)]
-struct Point {
-    x: f64,
-    y: f64,
-}
-
-impl From<Vec2> for Point {
-    fn from(p: Vec2) -> Self {
-        Point { x: p.x, y: p.y }
-    }
-}
-
-#[derive(Serialize)]
-struct WorldMsg<'a> {
-    scenario: u32,
-    env: &'a str,
-    side: f64,
-    goal_centre: Point,
-    goal_radius: f64,
-    n_sheep: usize,
-    v_dog: f64,
-}
-
-#[derive(Serialize)]
-struct SheepMsg<'a> {
-    scenario: u32,
-    step: u32,
-    /// Sheep i is at `(x[i], y[i])` in cluster `cluster[i]`: columns rather than one object
-    /// per sheep, which halves the bytes to format and compress.
-    x: Column<'a>,
-    y: Column<'a>,
-    cluster: &'a [u32],
-}
-
-/// One coordinate of every sheep, serialised without copying.
-struct Column<'a> {
-    sheep: &'a [Vec2],
-    coordinate: fn(&Vec2) -> f64,
-}
-
-impl Serialize for Column<'_> {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_seq(self.sheep.iter().map(self.coordinate))
-    }
-}
-
-#[derive(Serialize)]
-struct DogMsg {
-    scenario: u32,
-    step: u32,
-    position: Point,
-    action: Point,
-}
-
-#[derive(Serialize)]
-struct OptionMsg {
-    scenario: u32,
-    step: u32,
-    mode: &'static str,
-    p_a: Point,
-    p_b: Point,
-    tau: u32,
-}
-
-#[derive(Serialize)]
-struct MetricsMsg {
-    scenario: u32,
-    step: u32,
-    reward: f64,
-    #[serde(rename = "return")]
-    episode_return: f64,
-    sheep_in_goal: u32,
-    n_sheep: usize,
-}
-
-/// Object-safe JSON encoding, so one `publish` closure takes every message type.
-mod erased {
-    pub trait Json {
-        fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()>;
-    }
-
-    impl<T: serde::Serialize> Json for T {
-        fn write_json(&self, out: &mut Vec<u8>) -> serde_json::Result<()> {
-            serde_json::to_writer(out, self)
-        }
-    }
 }
 
 #[cfg(test)]
