@@ -664,7 +664,13 @@ fn expand_lists_cells_and_counts_without_running() {
     assert!(s.contains("strombom     12"), "{s}");
     assert!(!case.artifacts().exists());
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments");
-    for spec in ["paper.toml", "quick.toml"] {
+    for spec in [
+        "paper.toml",
+        "quick.toml",
+        "push-ablations.toml",
+        "paper-4-55.toml",
+        "paper-4-55-drive-offset.toml",
+    ] {
         let out = Command::new(BIN)
             .arg("expand")
             .arg(root.join(spec))
