@@ -18,7 +18,9 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHPOLICY";
-pub const FORMAT_VERSION: u32 = 1;
+/// 2: push features from the crate's own `atan2` and `ln_1p` (a version-1 policy's
+/// features would be recomputed slightly differently, so it is refused, not reread).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// One stored array.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -197,12 +199,12 @@ mod tests {
     #[test]
     fn other_versions_kinds_and_extra_bytes_are_refused() {
         let mut bytes = sample();
-        bytes[8] = 2;
+        bytes[8] = 1;
         assert_eq!(
             decode::<String>(&bytes, "test").unwrap_err(),
             PolicyFileError::UnsupportedVersion {
-                found: 2,
-                supported: 1
+                found: 1,
+                supported: FORMAT_VERSION
             }
         );
         assert!(matches!(
