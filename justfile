@@ -8,21 +8,26 @@ test:
 bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
-# Resumable: re-running skips complete cells; stages whose kinds are not implemented yet
-# are listed as not run. `verify` then re-checks every artifact's checksums, and `report`
-# writes reports/paper/ from the artifacts (keeping a report the `report` stage already
-# wrote from the same cells, so it is made once).
-# The full reproduction of the paper: experiments/paper.toml, ending with its report.
+# experiments/paper.toml is the paper's protocol under SPEC §1's reading of Table 1;
+# paper-4-55 (with and without the drive offset) the same under the other reading.
+# The full reproduction: paper.toml, the push ablations, paper-4-55*, each with its report.
 reproduce-all:
-    cargo run --release --locked -p shepherd-runner -- run experiments/paper.toml
-    cargo run --release --locked -p shepherd-runner -- verify experiments/paper.toml
-    cargo run --release --locked -p shepherd-runner -- report experiments/paper.toml
+    just experiment experiments/paper.toml
+    just experiment experiments/push-ablations.toml
+    just experiment experiments/paper-4-55.toml
+    just experiment experiments/paper-4-55-drive-offset.toml
+
+# Resumable (complete cells are skipped); the report is kept if the spec's `report` stage
+# already wrote it from the same cells.
+# One experiment: run its cells, re-check every artifact's checksums, write reports/<experiment>/.
+experiment spec:
+    cargo run --release --locked -p shepherd-runner -- run {{spec}}
+    cargo run --release --locked -p shepherd-runner -- verify {{spec}}
+    cargo run --release --locked -p shepherd-runner -- report {{spec}}
 
 # The same pipeline, small (experiments/quick.toml), ending with reports/quick/.
 quick:
-    cargo run --release --locked -p shepherd-runner -- run experiments/quick.toml
-    cargo run --release --locked -p shepherd-runner -- verify experiments/quick.toml
-    cargo run --release --locked -p shepherd-runner -- report experiments/quick.toml
+    just experiment experiments/quick.toml
 
 # Every cell of an experiment (id, config hash, axes) and the counts, without running.
 expand spec="experiments/paper.toml":
