@@ -111,7 +111,14 @@ mod tests {
         let alt = SheepParams::preset(SheepPreset::Paper4_55);
         alt.validate().unwrap();
         assert_eq!((alt.r_dog, alt.r_cohesion), (4.0, 55.0));
-        assert_eq!(SheepParams { r_dog: 45.0, r_cohesion: 5.0, ..alt }, p);
+        assert_eq!(
+            SheepParams {
+                r_dog: 45.0,
+                r_cohesion: 5.0,
+                ..alt
+            },
+            p
+        );
     }
 
     #[test]
