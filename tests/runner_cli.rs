@@ -368,6 +368,53 @@ fn bad_arguments_exit_with_status_2() {
     assert!(!case.artifacts().exists());
 }
 
+#[test]
+fn evaluation_in_other_physics_than_training_fails_naming_both() {
+    let spec = |eval_sheep: &str| {
+        format!(
+            r#"experiment = "world"
+[eval_sets.push]
+scenarios = 2
+
+[[stage]]
+name = "push-train"
+kind = "push-train"
+grid = {{ seeds = 1, conditions = ["curriculum"] }}
+params = {{ episodes = 3, sheep = {{ preset = "paper-4-55" }} }}
+
+[[stage]]
+name = "push-eval"
+kind = "push-eval"
+params = {{ eval_set = "push"{eval_sheep} }}
+[[stage.inputs]]
+name = "policy"
+from = "push-train"
+each = true
+"#
+        )
+    };
+    let case = Case::new(&spec(""));
+    let out = case.shepherd(&["run"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    for needle in [
+        "push-eval/curriculum/seed-00",
+        "params.sheep",
+        "push-train/curriculum/seed-00",
+        "config.toml",
+        "r_dog = 45.0",
+        "r_dog = 4.0",
+    ] {
+        assert!(err.contains(needle), "expected {needle:?} in: {err}");
+    }
+    assert!(!case
+        .artifacts()
+        .join("world/push-eval/curriculum/seed-00/manifest.json")
+        .exists());
+    fs::write(&case.spec, spec(", sheep = { preset = \"paper-4-55\" }")).unwrap();
+    case.run(&[]);
+}
+
 // ---- the artifact store ----
 
 #[test]

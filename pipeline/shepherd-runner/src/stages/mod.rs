@@ -10,6 +10,7 @@ pub mod push_train;
 pub mod record;
 pub mod report;
 pub mod strombom_eval;
+pub mod trained_world;
 
 use crate::stage::{DynStageKind, Registered};
 

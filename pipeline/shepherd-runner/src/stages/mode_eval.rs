@@ -8,6 +8,7 @@
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_train::prefixed;
 use crate::stages::push_eval::read_push_policy;
+use crate::stages::trained_world;
 use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
 use anyhow::Context;
 use polars::prelude::*;
@@ -87,6 +88,14 @@ impl StageKind for ModeEval {
                 cell.id
             );
         };
+        trained_world::check(
+            cell.id,
+            trained,
+            &[
+                ("sheep", trained_world::value(&p.sheep)?),
+                ("options", trained_world::value(&p.options)?),
+            ],
+        )?;
         let seeds = cell.eval_set(&p.eval_set)?.scenario_seeds();
         let mut push = read_push_policy(&trained.file("push_policy.bin"))?;
         let side = push.meta.layout.scale;

@@ -5,6 +5,7 @@
 //! success` (Eq. 4 within T_max), `length`.
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::trained_world;
 use crate::world_config::SheepConfig;
 use anyhow::Context;
 use polars::prelude::*;
@@ -106,6 +107,11 @@ impl StageKind for PushEval {
                 cell.id
             );
         };
+        trained_world::check(
+            cell.id,
+            trained,
+            &[("sheep", trained_world::value(&p.sheep)?)],
+        )?;
         let mut policy = read_push_policy(&trained.file("policy.bin"))?;
         run_eval(&mut policy, &p.eval_set, &p.env, &p.sheep, cell)
     }
