@@ -6,7 +6,8 @@
 //! | what | item |
 //! |---|---|
 //! | tile coding (tabular = one tiling) | [`tiles::TileCoder`] |
-//! | push state: Eq. 3 (`raw-eq3`), the sheep→target frame (`frame`), the frame with walls (`frame-walls`, default) | [`push_basis::PushBasis`] |
+//! | push state: Eq. 3 (`raw-eq3`), the sheep→target frame (`frame`), the frame with walls (`frame-walls`) and with the wall's normal (`frame-walls-normal`, default) | [`push_basis::PushBasis`] |
+//! | `atan2`, `ln_1p`, `tanh` on the per-step path, tested against libm | [`approx`] |
 //! | eligibility traces, O(active features) per step | [`traces::TracedWeights`] |
 //! | critic `V(s) = wᵀφ(s)`, TD(λ) | [`critic::LinearCritic`] |
 //! | Gaussian actor (push) | [`gaussian::GaussianActor`] |
@@ -16,6 +17,7 @@
 //! | Strömbom reference | [`controller::StrombomPush`] |
 //! | policy format | [`policy_bytes`], [`push_policy::PushPolicy::to_bytes`] |
 
+pub mod approx;
 pub mod controller;
 pub mod critic;
 pub mod error;

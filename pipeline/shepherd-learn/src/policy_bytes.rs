@@ -18,9 +18,10 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHPOLICY";
-/// 2: push features from the crate's own `atan2` and `ln_1p` (a version-1 policy's
-/// features would be recomputed slightly differently, so it is refused, not reread).
-pub const FORMAT_VERSION: u32 = 2;
+/// 2: push features from the crate's own `atan2` and `ln_1p`; 3: `ln_1p` from a table,
+/// the mean squashed by the crate's own `tanh`. An older policy's features and actions
+/// would be recomputed slightly differently, so it is refused, not reread.
+pub const FORMAT_VERSION: u32 = 3;
 
 /// One stored array.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

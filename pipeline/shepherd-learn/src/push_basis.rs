@@ -18,6 +18,7 @@
 //!   On the bench's 1000 scenarios over 30 curriculum seeds it lifted success from
 //!   93.4% to 94.2–94.9% (four measurements of variants 94.2–94.6%).
 
+use crate::approx::{atan2, ln_1p};
 use crate::tiles::{TileCoder, TileCoding, TileCodingError};
 use serde::{Deserialize, Serialize};
 use shepherd_sim::push::push_state;
@@ -269,18 +270,21 @@ impl PushBasis {
     }
 
     fn observe_frame(&self, view: &PushView, out: &mut PushObservation) {
+        // Each length once: its square root serves both the unit vector and the distance.
         let to_target = view.target - view.sheep;
-        let axis = to_target.unit_or_zero();
-        let axis = if axis == Vec2::ZERO {
-            Vec2::new(1.0, 0.0)
+        let target_distance = to_target.norm();
+        let axis = if target_distance > 0.0 {
+            to_target * (1.0 / target_distance)
         } else {
-            axis
+            Vec2::new(1.0, 0.0)
         };
-        let dog = (view.dog - view.sheep).to_frame(axis);
+        let from_sheep = view.dog - view.sheep;
+        let dog_sheep_distance = from_sheep.norm();
+        let dog = from_sheep.to_frame(axis);
         let mirror = if dog.y < 0.0 { -1.0 } else { 1.0 };
         let angle = atan2(dog.y.abs(), dog.x);
-        let log_distance = ln_1p((dog.x * dog.x + dog.y * dog.y).sqrt());
-        let x = [angle, log_distance, to_target.norm() / self.layout.scale];
+        let log_distance = ln_1p(dog_sheep_distance);
+        let x = [angle, log_distance, target_distance / self.layout.scale];
         self.main.push_active(&x, 0, &mut out.active);
         if let (Some(walls), Some(dog_walls)) = (&self.walls, &self.dog_walls) {
             let (normal, distance, dog_distance) = wall_distances(view);
@@ -290,28 +294,25 @@ impl PushBasis {
                 WallDistance::Linear => d,
                 WallDistance::Log => ln_1p(d.max(0.0)),
             };
+            let wall = scaled(distance);
             let base = self.main.features();
-            let x = [angle, log_distance, wall_angle, scaled(distance)];
+            let x = [angle, log_distance, wall_angle, wall];
             walls.push_active(&x, base, &mut out.active);
-            let x = [angle, wall_angle, scaled(distance), scaled(dog_distance)];
+            let x = [angle, wall_angle, wall, scaled(dog_distance)];
             let base = base + walls.features();
             dog_walls.push_active(&x, base, &mut out.active);
             if let Some(wall_frame) = &self.wall_frame {
                 let relative = wall_bearing(angle, wall_angle);
-                let x = [relative, log_distance, scaled(distance)];
+                let x = [relative, log_distance, wall];
                 wall_frame.push_active(&x, base + dog_walls.features(), &mut out.active);
             }
         }
         let action_axis = match self.layout.basis.action_axis {
             ActionAxis::SheepToTarget => axis,
-            ActionAxis::DogToSheep => {
-                let radial = (view.sheep - view.dog).unit_or_zero();
-                if radial == Vec2::ZERO {
-                    axis
-                } else {
-                    radial
-                }
+            ActionAxis::DogToSheep if dog_sheep_distance > 0.0 => {
+                from_sheep * (-1.0 / dog_sheep_distance)
             }
+            ActionAxis::DogToSheep => axis,
         };
         out.frame = ActionFrame {
             axis: action_axis,
@@ -332,55 +333,6 @@ fn wall_bearing(angle: f64, wall_angle: f64) -> f64 {
     } else {
         a
     }
-}
-
-/// `atan2(y, x)` in [−π, π] to within 2e-5 rad, from a polynomial (deterministic on every
-/// platform, and a fraction of the cost of libm's in the per-step observation); 0 at the
-/// origin.
-pub fn atan2(y: f64, x: f64) -> f64 {
-    let (ax, ay) = (x.abs(), y.abs());
-    let (lo, hi) = (ax.min(ay), ax.max(ay));
-    if hi == 0.0 {
-        return 0.0;
-    }
-    let t = lo / hi;
-    let s = t * t;
-    // Minimax atan on [0, 1] (Abramowitz & Stegun 4.4.49 form).
-    let mut r = t
-        * (0.999_866_0
-            + s * (-0.330_299_5 + s * (0.180_141_0 + s * (-0.085_133_0 + s * 0.020_835_1))));
-    if ay > ax {
-        r = std::f64::consts::FRAC_PI_2 - r;
-    }
-    if x < 0.0 {
-        r = PI - r;
-    }
-    if y < 0.0 {
-        -r
-    } else {
-        r
-    }
-}
-
-/// `ln(1 + d)` for `d ≥ 0` to within 1e-7, like [`atan2`] a deterministic fraction of
-/// libm's cost: the exponent of `1 + d` from its bits, and the mantissa `m ∈ [√½, √2)`
-/// through `ln m = 2 atanh((m − 1)/(m + 1))`, a short odd series.
-pub fn ln_1p(d: f64) -> f64 {
-    let x = 1.0 + d;
-    if !(x.is_finite() && x > 0.0) {
-        return d.ln_1p();
-    }
-    let bits = x.to_bits();
-    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023;
-    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    if m > std::f64::consts::SQRT_2 {
-        m *= 0.5;
-        e += 1;
-    }
-    let z = (m - 1.0) / (m + 1.0);
-    let z2 = z * z;
-    let series = z * (2.0 + z2 * (2.0 / 3.0 + z2 * (0.4 + z2 * (2.0 / 7.0 + z2 * (2.0 / 9.0)))));
-    e as f64 * std::f64::consts::LN_2 + series
 }
 
 fn check_dims(t: &TileCoding, dims: usize, name: &str) -> Result<TileCoder, TileCodingError> {
@@ -482,30 +434,6 @@ mod tests {
         // Frame +y points towards the dog's side: here south.
         let towards_dog_side = o.frame.to_field(Vec2::new(0.0, 1.0));
         assert!((towards_dog_side - Vec2::new(0.0, -1.0)).norm() < 1e-12);
-    }
-
-    #[test]
-    fn the_fast_atan2_and_ln_1p_are_close_to_libm() {
-        let mut worst = 0.0f64;
-        for i in 0..2000 {
-            let a = i as f64 * 0.003_141_7 - PI;
-            for r in [1e-3, 1.0, 37.0] {
-                let (y, x) = (r * a.sin(), r * a.cos());
-                worst = worst.max((atan2(y, x) - y.atan2(x)).abs());
-            }
-        }
-        assert!(worst < 2e-5, "{worst}");
-        assert_eq!(atan2(0.0, 0.0), 0.0);
-        let worst = (0..5000)
-            .map(|i| {
-                let d = (i as f64 * 0.002).exp_m1();
-                (ln_1p(d) - d.ln_1p()).abs()
-            })
-            .fold(0.0, f64::max);
-        assert!(worst < 1e-7, "ln_1p off by {worst}");
-        assert_eq!(ln_1p(0.0), 0.0);
-        assert_eq!(atan2(0.0, -1.0), PI);
-        assert!((atan2(-1.0, 0.0) + std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! action) as a [`PushController`], and saves to and loads from bytes (see
 //! [`crate::policy_bytes`]).
 
+use crate::approx::tanh;
 use crate::controller::PushController;
 use crate::error::PolicyFileError;
 use crate::gaussian::MeanSquash;
@@ -82,7 +83,7 @@ impl PushPolicy {
             m[1] += self.actor[[i, 1]];
         }
         if self.meta.squash == MeanSquash::Tanh {
-            m = m.map(f64::tanh);
+            m = m.map(tanh);
         }
         let m = m.map(|v| v.clamp(-1.0, 1.0));
         self.observation.frame.to_field(Vec2::new(m[0], m[1]))
