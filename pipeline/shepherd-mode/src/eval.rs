@@ -1,16 +1,17 @@
 //! Mode-selection evaluation (SPEC §3): a frozen policy, greedy, on the shared seeded
 //! scenarios of an env (the same ones the Strömbom dog is scored on); one row per scenario
-//! and one per decision, for the action-mode histogram of Fig 4.
+//! and one per decision, for the action-mode histogram of Fig 4. An [`EvalObserver`] may watch
+//! the episodes step by step (the runner records trajectories so); it cannot change them.
 
 use crate::episode::{run_mode_episode, Chooser, Pusher};
-use crate::options::OptionRunner;
+use crate::options::{Mode, OptionRunner};
 use crate::policy::ModePolicy;
 use serde::Serialize;
 use shepherd_learn::PushController;
 use shepherd_sim::evaluate::scenario_for_seed;
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
 use shepherd_sim::params::SheepParams;
-use shepherd_sim::ParamError;
+use shepherd_sim::{ParamError, Vec2};
 
 /// One evaluation scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -37,6 +38,32 @@ pub struct ModeDecisionRow {
     pub tau: u32,
 }
 
+/// One low-level step of an option, as an [`EvalObserver`] sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OptionStep {
+    /// The action the push policy took.
+    pub action: Vec2,
+    pub mode: Mode,
+    /// P_a and P_b after the step.
+    pub p_a: Vec2,
+    pub p_b: Vec2,
+    /// τ: steps spent in the option so far, this one included.
+    pub tau: u32,
+}
+
+/// Watches an evaluation's episodes; every method does nothing unless overridden.
+pub trait EvalObserver {
+    /// Scenario `k` (its index in the seeds) is set up, before its first step.
+    fn begin(&mut self, _k: u32, _env: &HerdingEnv) {}
+    /// After each low-level step of scenario `k`.
+    fn step(&mut self, _k: u32, _env: &HerdingEnv, _step: &OptionStep) {}
+    /// Scenario `k`'s episode is over; `env` holds its last state.
+    fn end(&mut self, _k: u32, _env: &HerdingEnv) {}
+}
+
+/// No observer.
+impl EvalObserver for () {}
+
 /// Runs `policy` greedily on the scenario of each seed.
 pub fn evaluate_mode<P: PushController>(
     policy: &ModePolicy,
@@ -45,6 +72,19 @@ pub fn evaluate_mode<P: PushController>(
     env_name: &str,
     sheep: &SheepParams,
     seeds: &[u64],
+) -> Result<(Vec<ModeEvalRow>, Vec<ModeDecisionRow>), ParamError> {
+    evaluate_mode_observed(policy, pusher, env_params, env_name, sheep, seeds, &mut ())
+}
+
+/// [`evaluate_mode`], with `observer` watching every episode.
+pub fn evaluate_mode_observed<P: PushController>(
+    policy: &ModePolicy,
+    pusher: &mut Pusher<'_, P>,
+    env_params: &HerdingEnvParams,
+    env_name: &str,
+    sheep: &SheepParams,
+    seeds: &[u64],
+    observer: &mut dyn EvalObserver,
 ) -> Result<(Vec<ModeEvalRow>, Vec<ModeDecisionRow>), ParamError> {
     pusher.options.validate()?;
     let (mut rows, mut decisions) = (Vec::new(), Vec::new());
@@ -55,14 +95,28 @@ pub fn evaluate_mode<P: PushController>(
     let mut runner = OptionRunner::default();
     for (k, &seed) in seeds.iter().enumerate() {
         let scenario = scenario_for_seed(env_params, seed);
+        let k32 = k as u32;
+        // `run_mode_episode` resets again; a reset is a pure function of the scenario.
+        env.reset(&scenario);
+        observer.begin(k32, &env);
         let ep = run_mode_episode(
             &mut env,
             &scenario,
             pusher,
             Chooser::Greedy(policy),
             &mut runner,
-            |_, _, _, _, _, _| {},
+            |e, action, mode, p_a, p_b, tau| {
+                let step = OptionStep {
+                    action,
+                    mode,
+                    p_a,
+                    p_b,
+                    tau,
+                };
+                observer.step(k32, e, &step);
+            },
         );
+        observer.end(k32, &env);
         rows.push(ModeEvalRow {
             scenario: k as u32,
             env: env_name.to_owned(),

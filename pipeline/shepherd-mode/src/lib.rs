@@ -21,7 +21,9 @@ pub mod options;
 pub mod policy;
 pub mod train;
 
-pub use eval::{evaluate_mode, ModeDecisionRow, ModeEvalRow};
+pub use eval::{
+    evaluate_mode, evaluate_mode_observed, EvalObserver, ModeDecisionRow, ModeEvalRow, OptionStep,
+};
 pub use options::{Mode, PushNormalisation, Retarget};
 pub use policy::ModePolicy;
 pub use train::{
