@@ -44,6 +44,7 @@ check-mcap PATH="artifacts":
     .venv/bin/python -m pip install --quiet --disable-pip-version-check mcap==1.6.0
     .venv/bin/python tools/check_mcap.py {{PATH}}
 
-# Open a record cell's trajectories in the Rerun viewer (or print how to install it).
+# Open an evaluation cell's trajectories in the Rerun viewer (or print how to install it),
+# e.g. `just view artifacts/paper/mode-eval/curriculum/seed-00`.
 view TARGET:
     cargo run --release --locked -p shepherd-runner -- view {{TARGET}}

@@ -1,71 +1,143 @@
-//! The `record` stage over the real binary: trajectory logs of the first K scenarios of
-//! each evaluation cell, as MCAP and Rerun files in the record cell, checksummed like any
-//! output; and a cell of a kind `record` cannot read is refused with a clear error.
+//! Trajectory recordings over the real binary: `mode-eval` and `strombom-eval` cells record
+//! their first K scenarios while evaluating them, as MCAP, Rerun and top-view files beside
+//! their tables, checksummed like any output; the tables are byte-identical with recording on
+//! and off; `record = 0` writes no recording; a bad stride is refused before anything runs.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
 
+const RECORDING_FILES: [&str; 3] = ["trajectories.mcap", "trajectories.rrd", "top_view.json"];
+
+/// Push training and evaluation, mode training and evaluation (curriculum: both envs), and
+/// the Strömbom dog, all tiny; `RECORD` is replaced by the evaluations' recording params.
 const SPEC: &str = r#"
 experiment = "rec"
+[eval_sets.push]
+scenarios = 2
 [eval_sets.herding]
 scenarios = 3
 
 [[stage]]
-name = "strombom"
-kind = "strombom-eval"
-params.eval_set = "herding"
-params.env = { preset = "simplified", t_max_decisions = 12 }
+name = "push-train"
+kind = "push-train"
+grid = { seeds = 1, conditions = ["curriculum"] }
+params = { episodes = 3 }
 
 [[stage]]
-name = "record"
-kind = "record"
-params = { scenarios = 2 }
+name = "push-eval"
+kind = "push-eval"
+params = { eval_set = "push" }
 [[stage.inputs]]
-name = "evaluated"
-from = "strombom"
+name = "policy"
+from = "push-train"
 each = true
+
+[[stage]]
+name = "mode-train"
+kind = "mode-train"
+grid = { seeds = 1, conditions = ["curriculum"] }
+params.simplified_episodes = 2
+params.main_episodes = 2
+params.simplified = { preset = "simplified", t_max_decisions = 4 }
+params.main = { t_max_decisions = 4 }
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+rank_by = "scenarios.success"
+top = 1
+
+[[stage]]
+name = "mode-eval"
+kind = "mode-eval"
+params = { eval_set = "herding", simplified = { preset = "simplified", t_max_decisions = 6 }, main = { t_max_decisions = 6 }, RECORD }
+[[stage.inputs]]
+name = "policy"
+from = "mode-train"
+each = true
+
+[[stage]]
+name = "strombom"
+kind = "strombom-eval"
+params = { eval_set = "herding", env = { preset = "simplified", t_max_decisions = 20 }, RECORD }
 "#;
 
-fn shepherd(dir: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(BIN)
-        .args(args)
-        .arg(dir.join("rec.toml"))
-        .arg("--artifacts")
-        .arg(dir.join("artifacts"))
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap()
+struct Case {
+    dir: tempfile::TempDir,
+}
+
+impl Case {
+    fn new(record: &str) -> Self {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("rec.toml"), SPEC.replace("RECORD", record)).unwrap();
+        Case { dir }
+    }
+
+    fn shepherd(&self, command: &str) -> std::process::Output {
+        Command::new(BIN)
+            .arg(command)
+            .arg(self.dir.path().join("rec.toml"))
+            .arg("--artifacts")
+            .arg(self.dir.path().join("artifacts"))
+            .current_dir(self.dir.path())
+            .stdin(Stdio::null())
+            .output()
+            .unwrap()
+    }
+
+    fn run(&self) {
+        let out = self.shepherd("run");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+
+    fn cell(&self, id: &str) -> PathBuf {
+        self.dir.path().join("artifacts/rec").join(id)
+    }
+}
+
+const MODE_CELL: &str = "mode-eval/curriculum/seed-00";
+const STROMBOM_CELL: &str = "strombom/single";
+
+fn read_json(path: &Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
 
 #[test]
-fn record_writes_mcap_and_rrd_for_the_first_k_scenarios() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(dir.path().join("rec.toml"), SPEC).unwrap();
-    let out = shepherd(dir.path(), &["run"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let cell = dir.path().join("artifacts/rec/record/single");
-    let mcap = std::fs::read(cell.join("trajectories.mcap")).unwrap();
-    assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "MCAP magic");
-    let rrd = std::fs::metadata(cell.join("trajectories.rrd")).unwrap();
-    let top: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(cell.join("top_view.json")).unwrap()).unwrap();
-    assert_eq!(
-        top["sheep"].as_array().unwrap().len(),
-        15,
-        "one track per sheep"
-    );
-    assert!(rrd.len() > 0);
-    // Both are listed, with checksums, in the cell's manifest; verify re-checks them.
-    let manifest = std::fs::read_to_string(cell.join("manifest.json")).unwrap();
-    assert!(manifest.contains("trajectories.mcap") && manifest.contains("trajectories.rrd"));
-    let verify = shepherd(dir.path(), &["verify"]);
+fn evaluations_record_their_first_k_scenarios_beside_their_tables() {
+    let case = Case::new("record = 2, record_every = 1");
+    case.run();
+    for (cell, sheep) in [(MODE_CELL, 50), (STROMBOM_CELL, 15)] {
+        let dir = case.cell(cell);
+        let mcap = std::fs::read(dir.join("trajectories.mcap")).unwrap();
+        assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "{cell}: MCAP magic");
+        assert!(
+            std::fs::metadata(dir.join("trajectories.rrd"))
+                .unwrap()
+                .len()
+                > 0
+        );
+        let top = read_json(&dir.join("top_view.json"));
+        let tracks = top["sheep"].as_array().unwrap();
+        assert_eq!(tracks.len(), sheep, "{cell}: one track per sheep");
+        // Every step recorded: frames 0, 1, …, the last (at most 200 steps, so the top view
+        // keeps them all).
+        let steps = top["steps"].as_array().unwrap();
+        assert!(steps.iter().enumerate().all(|(i, s)| s == i), "{cell}");
+        // Listed with checksums in the manifest; verify re-checks them.
+        let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+        for file in RECORDING_FILES {
+            assert!(manifest.contains(file), "{cell}: {file} in the manifest");
+        }
+    }
+    // The mode cell records the main env (50 sheep), not the simplified one.
+    let top = read_json(&case.cell(MODE_CELL).join("top_view.json"));
+    assert!(top["title"].as_str().unwrap().contains("main env"), "{top}");
+    let verify = case.shepherd("verify");
     assert!(
         verify.status.success(),
         "{}",
@@ -74,19 +146,48 @@ fn record_writes_mcap_and_rrd_for_the_first_k_scenarios() {
 }
 
 #[test]
-fn record_refuses_zero_scenarios_before_running() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("rec.toml"),
-        SPEC.replace("scenarios = 2", "scenarios = 0"),
-    )
-    .unwrap();
-    let out = shepherd(dir.path(), &["run"]);
+fn recording_changes_no_table_and_record_0_writes_no_recording() {
+    let (on, off) = (
+        Case::new("record = 3, record_every = 4"),
+        Case::new("record = 0"),
+    );
+    on.run();
+    off.run();
+    for (cell, tables) in [
+        (MODE_CELL, &["evaluation.parquet", "decisions.parquet"][..]),
+        (STROMBOM_CELL, &["scenarios.parquet"][..]),
+    ] {
+        for table in tables {
+            let read = |case: &Case| std::fs::read(case.cell(cell).join(table)).unwrap();
+            assert!(read(&on) == read(&off), "{cell}/{table} differs");
+        }
+        for file in RECORDING_FILES {
+            assert!(on.cell(cell).join(file).exists(), "{cell}/{file}");
+            assert!(!off.cell(cell).join(file).exists(), "{cell}/{file}");
+        }
+        // Every 4th step and the last.
+        let steps = read_json(&on.cell(cell).join("top_view.json"))["steps"].clone();
+        let steps: Vec<u64> = steps
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_u64().unwrap())
+            .collect();
+        let (last, inner) = steps.split_last().unwrap();
+        assert!(inner.iter().enumerate().all(|(i, &s)| s == 4 * i as u64));
+        assert!(*last > *inner.last().unwrap() && *last <= inner.last().unwrap() + 4);
+    }
+}
+
+#[test]
+fn a_zero_stride_is_refused_before_running() {
+    let case = Case::new("record_every = 0");
+    let out = case.shepherd("run");
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("scenarios") && err.contains("at least 1"),
+        err.contains("record_every") && err.contains("at least 1"),
         "{err}"
     );
-    assert!(!dir.path().join("artifacts").exists());
+    assert!(!case.dir.path().join("artifacts").exists());
 }

@@ -99,11 +99,15 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     out
 }
 
-/// The outputs of a run: every file but manifests (which hold timings) and locks.
+/// The outputs of a run: every file but manifests (which hold timings), locks and Rerun
+/// recordings (the SDK stamps random ids and wall-clock time into them; `record_cli` and
+/// shepherd-record check their contents).
 fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     files(dir)
         .into_iter()
-        .filter(|(name, _)| !name.ends_with("manifest.json") && !name.contains(".lock"))
+        .filter(|(name, _)| {
+            !name.ends_with("manifest.json") && !name.contains(".lock") && !name.ends_with(".rrd")
+        })
         .collect()
 }
 
@@ -509,11 +513,24 @@ fn cells_hold_config_tables_and_a_verified_manifest() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["config.toml", "manifest.json", "scenarios.parquet"]);
+    // The evaluation's table, and the recordings of its first 3 scenarios (the default K).
+    assert_eq!(
+        names,
+        [
+            "config.toml",
+            "manifest.json",
+            "scenarios.parquet",
+            "top_view.json",
+            "trajectories.mcap",
+            "trajectories.rrd"
+        ]
+    );
     let config = fs::read_to_string(cell.join("config.toml")).unwrap();
     for resolved in [
         "n_sheep = 15",
         "t_max_decisions = 20",
+        "record = 3",
+        "record_every = 10",
         "v_dog = 1.5",
         "[[eval_sets]]",
     ] {
@@ -737,8 +754,7 @@ fn expand_lists_cells_and_counts_without_running() {
         ("push-strombom", "1"),
         ("mode-train", "30"),
         ("mode-eval", "30"),
-        ("record-mode", "30"),
-        ("record-strombom", "2"),
+        ("strombom", "2"),
     ] {
         let listed = s.lines().any(|l| {
             let mut words = l.split_whitespace();
@@ -746,4 +762,8 @@ fn expand_lists_cells_and_counts_without_running() {
         });
         assert!(listed, "{stage} {count}: {s}");
     }
+    assert!(
+        !s.contains("record-"),
+        "recordings are made by the evaluations: {s}"
+    );
 }

@@ -5,7 +5,7 @@
 //! Also writes the first scenario alone, for the size of one main-env scenario's files.
 //!
 //! ```sh
-//! cargo run --release -p shepherd-record --example measure_recording -- [SCENARIOS] [K] [REPEATS] [OUT_DIR]
+//! cargo run --release -p shepherd-record --example measure_recording -- [SCENARIOS] [K] [REPEATS] [EVERY] [OUT_DIR]
 //! ```
 
 use shepherd_record::{
@@ -23,6 +23,7 @@ fn evaluate(
     env: &mut HerdingEnv,
     scenarios: &[(u64, HerdingScenario)],
     k: usize,
+    every: u32,
     out: &Path,
 ) -> Result<(Vec<EpisodeOutcome>, Vec<Trajectory>), Box<dyn std::error::Error>> {
     let mut outcomes = Vec::with_capacity(scenarios.len());
@@ -36,6 +37,7 @@ fn evaluate(
                 scenario_index: i as u32,
                 scenario_seed: *seed,
                 policy: "strombom".into(),
+                record_every: every,
             };
             let (outcome, t) = record_strombom_episode(env, &mut dog, scenario, "main", meta);
             outcomes.push(outcome);
@@ -77,6 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: u64 = args.next().map_or(Ok(100), |s| s.parse())?;
     let k: usize = args.next().map_or(Ok(3), |s| s.parse())?;
     let repeats: usize = args.next().map_or(Ok(3), |s| s.parse())?;
+    let every: u32 = args.next().map_or(Ok(1), |s| s.parse())?;
     let out = args.next().map_or_else(
         || std::env::temp_dir().join("shepherd-record-measure"),
         PathBuf::from,
@@ -93,11 +96,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut runs = None;
     for _ in 0..repeats {
         let (start, cpu) = (Instant::now(), cpu_seconds());
-        let (plain, _) = evaluate(&mut env, &scenarios, 0, &out)?;
+        let (plain, _) = evaluate(&mut env, &scenarios, 0, every, &out)?;
         plain_best = plain_best.min(start.elapsed().as_secs_f64());
         plain_cpu = plain_cpu.min(cpu_seconds() - cpu);
         let (start, cpu) = (Instant::now(), cpu_seconds());
-        let (recorded, trajectories) = evaluate(&mut env, &scenarios, k, &out)?;
+        let (recorded, trajectories) = evaluate(&mut env, &scenarios, k, every, &out)?;
         recorded_best = recorded_best.min(start.elapsed().as_secs_f64());
         recorded_cpu = recorded_cpu.min(cpu_seconds() - cpu);
         assert_eq!(plain, recorded, "recording must not change an outcome");
@@ -106,9 +109,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (outcomes, trajectories) = runs.expect("at least one repeat");
 
     // Where the recording's time goes, on the K recorded scenarios.
+    // Best of 5: the first call of each also pays for fresh pages and cold caches.
     let timed = |f: &mut dyn FnMut() -> Result<(), Box<dyn std::error::Error>>| {
-        let start = Instant::now();
-        f().map(|()| start.elapsed().as_secs_f64())
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let start = Instant::now();
+            f()?;
+            best = best.min(start.elapsed().as_secs_f64());
+        }
+        Ok::<f64, Box<dyn std::error::Error>>(best)
     };
     let mut env2 = env.clone();
     let plain_k = timed(&mut || {
@@ -125,6 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 scenario_index: i as u32,
                 scenario_seed: *seed,
                 policy: String::new(),
+                record_every: every,
             };
             record_strombom_episode(
                 &mut env2,
@@ -136,14 +146,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         Ok(())
     })?;
-    let mcap_encode = timed(&mut || {
-        shepherd_record::mcap_writer::encode_mcap(&trajectories)?;
+    let encoding = |trajectories: &[Trajectory]| {
+        let mcap = timed(&mut || {
+            shepherd_record::mcap_writer::encode_mcap(trajectories)?;
+            Ok(())
+        })?;
+        let rrd = timed(&mut || {
+            shepherd_record::rrd_writer::encode_rrd(trajectories)?;
+            Ok(())
+        })?;
+        Ok::<(f64, f64), Box<dyn std::error::Error>>((mcap, rrd))
+    };
+    let (mcap_encode, rrd_encode) = encoding(&trajectories)?;
+    // What does not scale with the frames: encoding and writing one-frame trajectories.
+    let stubs: Vec<Trajectory> = trajectories
+        .iter()
+        .map(|t| Trajectory {
+            frames: t.frames[..1].to_vec(),
+            ..t.clone()
+        })
+        .collect();
+    let (fixed_mcap, fixed_rrd) = encoding(&stubs)?;
+    let fixed_write = timed(&mut || {
+        write_cell_recordings(&out.join("single"), &stubs)?;
         Ok(())
     })?;
-    let rrd_encode = timed(&mut || {
-        shepherd_record::rrd_writer::encode_rrd(&trajectories)?;
-        Ok(())
-    })?;
+    println!(
+        "fixed costs ({k} one-frame trajectories): .mcap {:.2} ms, .rrd {:.2} ms, encoding and writing all three files {:.2} ms",
+        fixed_mcap * 1e3,
+        fixed_rrd * 1e3,
+        fixed_write * 1e3
+    );
     println!(
         "breakdown for the {k} recorded scenarios: episodes {plain_k:.3} s plain vs {captured_k:.3} s captured; encoding .mcap {mcap_encode:.3} s, .rrd {rrd_encode:.3} s"
     );
@@ -152,6 +185,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let files = RecordingFiles {
         mcap: out.join(shepherd_record::MCAP_FILE),
         rrd: out.join(shepherd_record::RRD_FILE),
+        top_view: None,
     };
     let single = write_cell_recordings(&out.join("single"), &trajectories[..1])?;
     let single_write = start.elapsed().as_secs_f64();
@@ -159,7 +193,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let frames: usize = trajectories.iter().map(|t| t.frames.len()).sum();
     let successes = outcomes.iter().filter(|o| o.success).count();
     let steps: u64 = outcomes.iter().map(|o| u64::from(o.steps)).sum();
-    println!("main env, {n} scenarios ({successes} Strömbom successes, {steps} steps), first {k} recorded ({frames} frames); best of {repeats}");
+    println!("main env, {n} scenarios ({successes} Strömbom successes, {steps} steps), first {k} recorded every {every} steps ({frames} frames); best of {repeats}");
     println!("evaluation without recording: {plain_best:.3} s wall, {plain_cpu:.3} s CPU");
     println!("evaluation with recording:    {recorded_best:.3} s wall, {recorded_cpu:.3} s CPU");
     println!(

@@ -33,6 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scenario_index: 0,
         scenario_seed: seed,
         policy: "Strömbom dog".into(),
+        record_every: 1,
     };
     let (outcome, trajectory) = record_strombom_episode(
         &mut env,

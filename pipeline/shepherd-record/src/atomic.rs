@@ -1,23 +1,24 @@
-//! Atomic file writes: the bytes go to a temporary file beside the target, are synced, and the
+//! Atomic file writes: the bytes go to a temporary file beside the target in one write, and the
 //! temporary file is renamed over the target. A reader sees the old file or the whole new one,
 //! never a half-written file under the final name; on any failure the temporary file is removed.
+//!
+//! No `fsync`: the rename is what keeps a half-written file from the final name, and against a
+//! power cut the runner's manifest checksums every output (a re-run recomputes a cell whose
+//! files do not match). Syncing a recording's megabytes cost more than encoding them.
 
 use crate::error::RecordError;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` atomically (same-directory temp file, `fsync`, rename).
+/// Writes `bytes` to `path` atomically (same-directory temp file, one write, rename).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     let temp = temp_path(path);
     let fail = |source| RecordError::Write {
         path: path.to_owned(),
         source,
     };
-    let written = File::create(&temp).and_then(|mut file| {
-        file.write_all(bytes)?;
-        file.sync_all()
-    });
+    let written = File::create(&temp).and_then(|mut file| file.write_all(bytes));
     let renamed = written.and_then(|()| std::fs::rename(&temp, path));
     if let Err(e) = renamed {
         // The temp file may not exist (create failed); either way nothing of ours stays.

@@ -2,8 +2,8 @@
 //! from a `run_episode_observed` callback), [`Frame::capture_push`] for the push env, and a
 //! [`TrajectoryRecorder`] that owns the cluster analysis for callers without a `Flock` at hand.
 //!
-//! Capture copies positions and labels and nothing else: the recording's cost is paid when the
-//! writers encode it, after the episode.
+//! Capture copies positions and labels and nothing else: the rest of the recording's cost is
+//! paid when the writers encode it, after the episode.
 
 use crate::trajectory::{ActiveOption, Frame, OptionMode, Trajectory, TrajectoryMeta, WorldInfo};
 use shepherd_sim::clusters::{Flock, FlockKernel};
@@ -85,31 +85,48 @@ impl WorldInfo {
 }
 
 /// Builds one [`Trajectory`] frame by frame, running the cluster analysis (`distance < R_Λ`)
-/// itself with reused buffers.
+/// itself with reused buffers. Every step is offered to [`TrajectoryRecorder::observe`]; a
+/// frame is captured (positions copied, clusters labelled) only at steps that are multiples
+/// of `meta.record_every` and at the last step ([`TrajectoryRecorder::finish`]); in between
+/// it only adds up the reward and remembers the action and option.
 #[derive(Debug)]
 pub struct TrajectoryRecorder {
     kernel: FlockKernel,
     flock: Flock,
     trajectory: Trajectory,
+    every: u32,
+    /// Since the last captured frame: the rewards' sum, the last action and option.
+    reward: f64,
+    action: Vec2,
+    option: Option<ActiveOption>,
 }
 
 impl TrajectoryRecorder {
     /// A recorder whose first frame is `env`'s current state (call it right after the reset).
-    pub fn start(env_name: &str, env: &HerdingEnv, meta: TrajectoryMeta) -> Self {
+    /// `meta.record_every` of 0 counts as 1.
+    pub fn start(env_name: &str, env: &HerdingEnv, mut meta: TrajectoryMeta) -> Self {
+        meta.record_every = meta.record_every.max(1);
+        let every = meta.record_every;
+        let frames = env.params.step_limit() / every + 2;
         let mut recorder = TrajectoryRecorder {
             kernel: FlockKernel::new(),
             flock: Flock::default(),
             trajectory: Trajectory {
                 world: WorldInfo::herding(env_name, env),
                 meta,
-                frames: Vec::with_capacity(env.params.step_limit() as usize + 1),
+                frames: Vec::with_capacity(frames as usize),
             },
+            every,
+            reward: 0.0,
+            action: Vec2::ZERO,
+            option: None,
         };
-        recorder.observe(env, Vec2::ZERO, None, 0.0);
+        recorder.capture(env);
         recorder
     }
 
-    /// Appends the frame of `env` after a step (see [`Frame::capture`]).
+    /// Sees `env` after a step that took `action` under `option` and earned `reward`;
+    /// captures a frame if the step is one to record.
     pub fn observe(
         &mut self,
         env: &HerdingEnv,
@@ -117,35 +134,35 @@ impl TrajectoryRecorder {
         option: Option<ActiveOption>,
         reward: f64,
     ) {
+        self.reward += reward;
+        self.action = action;
+        self.option = option;
+        if env.steps.is_multiple_of(self.every) {
+            self.capture(env);
+        }
+    }
+
+    fn capture(&mut self, env: &HerdingEnv) {
         self.kernel.analyse(
             &env.world.sheep,
             env.world.params.r_cohesion,
             &mut self.flock,
         );
-        self.trajectory
-            .frames
-            .push(Frame::capture(env, action, &self.flock, option, reward));
-    }
-
-    /// Appends a frame whose cluster analysis the caller already has.
-    pub fn observe_with_flock(
-        &mut self,
-        env: &HerdingEnv,
-        action: Vec2,
-        flock: &Flock,
-        option: Option<ActiveOption>,
-        reward: f64,
-    ) {
-        self.trajectory
-            .frames
-            .push(Frame::capture(env, action, flock, option, reward));
+        let frame = Frame::capture(env, self.action, &self.flock, self.option, self.reward);
+        self.trajectory.frames.push(frame);
+        self.reward = 0.0;
     }
 
     pub fn frames(&self) -> &[Frame] {
         &self.trajectory.frames
     }
 
-    pub fn finish(self) -> Trajectory {
+    /// The trajectory, ending with `env`'s state (the episode's last step) if that step was
+    /// not captured yet.
+    pub fn finish(mut self, env: &HerdingEnv) -> Trajectory {
+        if self.trajectory.last_step() != env.steps {
+            self.capture(env);
+        }
         self.trajectory
     }
 }
@@ -196,6 +213,7 @@ mod tests {
             scenario_index: 0,
             scenario_seed: 5,
             policy: String::new(),
+            record_every: 1,
         };
         let recorder = TrajectoryRecorder::start("simplified", &env, meta);
         let mut flock = Flock::default();

@@ -5,7 +5,32 @@
 //! per number and a buffer per message, which showed as most of the MCAP writer's time. The
 //! numbers are formatted as `serde_json` formats them (`zmij`, the shortest text that reads
 //! back to the same `f64`; non-finite numbers as `null`), so the messages parse to the same
-//! values; the tests check it against `serde_json`.
+//! values; the tests check it against `serde_json`. Positions can be written as `f32`
+//! (`number_array`, `point` of `f32`): the shortest text that reads back to the same `f32`, about half
+//! the digits of an `f64`, so half the bytes to format, compress and hash.
+
+/// A number as `serde_json` writes it: the shortest text that reads back to the same value
+/// of its type (`zmij`), `null` if it is not finite.
+pub trait JsonNumber: Copy {
+    fn write(self, out: &mut Vec<u8>);
+}
+
+macro_rules! json_number {
+    ($t:ty) => {
+        impl JsonNumber for $t {
+            fn write(self, out: &mut Vec<u8>) {
+                if self.is_finite() {
+                    let mut text = zmij::Buffer::new();
+                    out.extend_from_slice(text.format_finite(self).as_bytes());
+                } else {
+                    out.extend_from_slice(b"null");
+                }
+            }
+        }
+    };
+}
+json_number!(f64);
+json_number!(f32);
 
 /// One JSON object being written: `begin`, then `key` + a value per field, then `end`.
 #[derive(Debug, Default)]
@@ -40,23 +65,14 @@ impl JsonObject {
         self
     }
 
-    fn number(&mut self, value: f64) {
-        if value.is_finite() {
-            let mut text = zmij::Buffer::new();
-            self.bytes
-                .extend_from_slice(text.format_finite(value).as_bytes());
-        } else {
-            self.bytes.extend_from_slice(b"null");
-        }
-    }
-
     fn integer(&mut self, value: impl itoa::Integer) {
         let mut text = itoa::Buffer::new();
         self.bytes.extend_from_slice(text.format(value).as_bytes());
     }
 
     pub fn f64(&mut self, name: &str, value: f64) -> &mut Self {
-        self.key(name).number(value);
+        self.key(name);
+        value.write(&mut self.bytes);
         self
     }
 
@@ -73,18 +89,22 @@ impl JsonObject {
     }
 
     /// A point as the schemas spell it: `{"x":…,"y":…}`.
-    pub fn point(&mut self, name: &str, x: f64, y: f64) -> &mut Self {
+    pub fn point<N: JsonNumber>(&mut self, name: &str, x: N, y: N) -> &mut Self {
         self.key(name);
         self.bytes.extend_from_slice(b"{\"x\":");
-        self.number(x);
+        x.write(&mut self.bytes);
         self.bytes.extend_from_slice(b",\"y\":");
-        self.number(y);
+        y.write(&mut self.bytes);
         self.bytes.push(b'}');
         self
     }
 
-    pub fn f64_array(&mut self, name: &str, values: impl Iterator<Item = f64>) -> &mut Self {
-        self.key(name).array(values, Self::number);
+    pub fn number_array<N: JsonNumber>(
+        &mut self,
+        name: &str,
+        values: impl Iterator<Item = N>,
+    ) -> &mut Self {
+        self.key(name).array(values, |o, v| v.write(&mut o.bytes));
         self
     }
 
@@ -137,7 +157,7 @@ mod tests {
             .uint("n_sheep", 50usize)
             .str("env", "main \"quoted\" \\ é")
             .point("position", NUMBERS[0], NUMBERS[3])
-            .f64_array("x", NUMBERS.iter().copied())
+            .number_array("x", NUMBERS.iter().copied())
             .uint_array("cluster", &[0, 1, 1, u32::MAX])
             .f64("reward", -0.005)
             .end()
@@ -169,10 +189,39 @@ mod tests {
         let text = o
             .begin()
             .f64("nan", f64::NAN)
-            .f64_array("inf", [f64::INFINITY, 1.0].into_iter())
+            .number_array("inf", [f64::INFINITY, 1.0].into_iter())
             .end()
             .to_vec();
         assert_eq!(parse(&text), json!({"nan": null, "inf": [null, 1.0]}));
+    }
+
+    #[test]
+    fn f32_numbers_read_back_to_the_same_f32() {
+        let values: Vec<f32> = NUMBERS
+            .iter()
+            .map(|&v| v as f32)
+            .filter(|v| v.is_finite())
+            .chain([37.212_345, 1e-40, -0.0, 99.999_99])
+            .collect();
+        let mut o = JsonObject::default();
+        let text = o
+            .begin()
+            .number_array("x", values.iter().copied())
+            .point("p", values[0], f32::NAN)
+            .end()
+            .to_vec();
+        let v = parse(&text);
+        for (read, &written) in v["x"].as_array().unwrap().iter().zip(&values) {
+            assert_eq!((read.as_f64().unwrap() as f32).to_bits(), written.to_bits());
+        }
+        assert_eq!(v["p"]["y"], Value::Null);
+        // The text is the shortest: 0.1 as f32 is written "0.1", not "0.10000000149011612".
+        let short = o
+            .begin()
+            .number_array("x", [0.1f32].into_iter())
+            .end()
+            .to_vec();
+        assert_eq!(short, b"{\"x\":[0.1]}");
     }
 
     #[test]
@@ -181,7 +230,7 @@ mod tests {
         assert_eq!(o.begin().end(), b"{}");
         let text = o
             .begin()
-            .f64_array("x", std::iter::empty())
+            .number_array("x", std::iter::empty::<f64>())
             .uint_array("c", &[])
             .end()
             .to_vec();

@@ -10,6 +10,12 @@
 //! | `/option` | `shepherd.Option` | frame with an active option: mode, P_a, P_b, τ |
 //! | `/metrics` | `shepherd.Metrics` | frame: reward, return so far, sheep in the goal |
 //!
+//! Frames are the trajectory's: every step, or every `record_every`-th and the last (the
+//! scenario's metadata says which). Positions, the action and P_a, P_b are written as the
+//! shortest text that reads back to the simulation's value rounded to `f32` (7 significant
+//! digits, well below a millimetre on a 200-wide field): half the digits of an `f64`, so half
+//! the bytes to format, compress and checksum. Rewards and the world stay `f64`.
+//!
 //! **Clock.** Log and publish times are simulation time, not wall time: one low-level step is
 //! [`STEP_NANOS`] = 100 ms, so a player at 1× shows 10 steps per second. Scenarios are laid end
 //! to end in index order: scenario k's step s is at `(offset_k + s) · 100 ms`, where scenario 0
@@ -79,8 +85,10 @@ pub fn scenario_offsets(trajectories: &[Trajectory]) -> Vec<u64> {
 /// Encodes `trajectories` as one MCAP file in memory.
 pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
     let options = WriteOptions::new()
-        // Level 1, the fastest: the JSON of positions still compresses about 6×. LZ4 measured no
-        // faster here (the digits do not repeat) and made files 1.9× larger.
+        // Level 1, the fastest: the JSON of f32 positions still compresses about 5×. Measured on
+        // three main-env Strömbom episodes (10,503 frames, `examples/measure_recording.rs`):
+        // encoding without compression 3.1 µs a frame, 5.9 MB a scenario; zstd 1 adds 2.7 µs
+        // for 1.1 MB; LZ4 (mcap's, liblz4) was no faster and 1.8 MB.
         .compression(Some(Compression::Zstd))
         .compression_level(1)
         // The runner already runs cells in parallel; no compression threads of our own.
@@ -146,8 +154,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
                 .begin()
                 .uint("scenario", scenario)
                 .uint("step", step)
-                .f64_array("x", frame.sheep.iter().map(|p| p.x))
-                .f64_array("y", frame.sheep.iter().map(|p| p.y))
+                .number_array("x", frame.sheep.iter().map(|p| p.x as f32))
+                .number_array("y", frame.sheep.iter().map(|p| p.y as f32))
                 .uint_array("cluster", &frame.clusters)
                 .end();
             publish(&mut writer, sheep, time, msg)?;
@@ -155,8 +163,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
                 .begin()
                 .uint("scenario", scenario)
                 .uint("step", step)
-                .point("position", frame.dog.x, frame.dog.y)
-                .point("action", frame.action.x, frame.action.y)
+                .point("position", frame.dog.x as f32, frame.dog.y as f32)
+                .point("action", frame.action.x as f32, frame.action.y as f32)
                 .end();
             publish(&mut writer, dog, time, msg)?;
             if let Some(o) = frame.option {
@@ -165,8 +173,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
                     .uint("scenario", scenario)
                     .uint("step", step)
                     .str("mode", o.mode.name())
-                    .point("p_a", o.p_a.x, o.p_a.y)
-                    .point("p_b", o.p_b.x, o.p_b.y)
+                    .point("p_a", o.p_a.x as f32, o.p_a.y as f32)
+                    .point("p_b", o.p_b.x as f32, o.p_b.y as f32)
                     .uint("tau", o.tau)
                     .end();
                 publish(&mut writer, option, time, msg)?;
@@ -227,6 +235,7 @@ fn write_metadata(
             ),
             ("scenario_seed".to_owned(), t.meta.scenario_seed.to_string()),
             ("policy".to_owned(), t.meta.policy.clone()),
+            ("record_every".to_owned(), t.meta.record_every.to_string()),
             ("env".to_owned(), t.world.env.clone()),
             ("frames".to_owned(), t.frames.len().to_string()),
             (
@@ -309,7 +318,7 @@ mod tests {
         assert_eq!(counts["/option"], options);
         assert_eq!(stats.message_count as usize, counts.values().sum::<usize>());
 
-        // Positions are the simulation's, to the bit.
+        // Positions are the simulation's.
         let sheep_msgs = &by_topic["/sheep"];
         let dog_msgs = &by_topic["/dog"];
         let mut i = 0;
@@ -322,14 +331,16 @@ mod tests {
                 let cluster = s["cluster"].as_array().unwrap();
                 assert_eq!(x.len(), f.sheep.len());
                 assert_eq!((y.len(), cluster.len()), (f.sheep.len(), f.sheep.len()));
+                // As f32, to the bit.
+                let f32_of = |v: &Value| v.as_f64().unwrap() as f32;
                 for (i, p) in f.sheep.iter().enumerate() {
-                    assert_eq!(x[i].as_f64().unwrap(), p.x);
-                    assert_eq!(y[i].as_f64().unwrap(), p.y);
+                    assert_eq!(f32_of(&x[i]).to_bits(), (p.x as f32).to_bits());
+                    assert_eq!(f32_of(&y[i]).to_bits(), (p.y as f32).to_bits());
                     assert_eq!(cluster[i], f.clusters[i]);
                 }
-                assert_eq!(d["position"]["x"].as_f64().unwrap(), f.dog.x);
-                assert_eq!(d["position"]["y"].as_f64().unwrap(), f.dog.y);
-                assert_eq!(d["action"]["x"].as_f64().unwrap(), f.action.x);
+                assert_eq!(f32_of(&d["position"]["x"]), f.dog.x as f32);
+                assert_eq!(f32_of(&d["position"]["y"]), f.dog.y as f32);
+                assert_eq!(f32_of(&d["action"]["x"]), f.action.x as f32);
                 i += 1;
             }
         }
@@ -419,7 +430,10 @@ mod tests {
             .find(|m| m.channel.topic == "/dog" && m.log_time == target)
             .unwrap();
         let value: Value = serde_json::from_slice(&found.data).unwrap();
-        assert_eq!(value["position"]["x"].as_f64().unwrap(), expected.dog.x);
+        assert_eq!(
+            value["position"]["x"].as_f64().unwrap() as f32,
+            expected.dog.x as f32
+        );
     }
 
     #[test]

@@ -44,8 +44,8 @@ impl DogPolicy for ObservedStrombom<'_> {
     }
 }
 
-/// Runs `dog` on `scenario` (as `run_episode` does) and records every step. The reward of a
-/// step is the mode task's (SPEC §3) with every Strömbom step counted as a decision of τ = 1:
+/// Runs `dog` on `scenario` (as `run_episode` does) and records it (every
+/// `meta.record_every`-th step and the last). The reward of a step is the mode task's (SPEC §3) with every Strömbom step counted as a decision of τ = 1:
 /// −0.005, or +30 on the step that reaches Eq. 1.
 pub fn record_strombom_episode(
     env: &mut HerdingEnv,
@@ -66,7 +66,7 @@ pub fn record_strombom_episode(
         let reward = option_reward(env.success(), 1);
         recorder.observe(env, action, option.get(), reward);
     });
-    (outcome, recorder.finish())
+    (outcome, recorder.finish(env))
 }
 
 #[cfg(test)]
@@ -83,6 +83,7 @@ mod tests {
             scenario_index: 0,
             scenario_seed: 7,
             policy: "strombom".into(),
+            record_every: 1,
         }
     }
 
@@ -114,6 +115,38 @@ mod tests {
             assert_eq!(last.sheep_in_goal as usize, params.n_sheep);
             assert_eq!(last.reward, 30.0);
         }
+    }
+
+    #[test]
+    fn every_kth_step_keeps_those_frames_the_last_and_the_return() {
+        let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
+        let scenario = scenario_for_seed(&params, 7);
+        let mut env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
+        let record = |env: &mut HerdingEnv, every| {
+            let meta = TrajectoryMeta {
+                record_every: every,
+                ..meta()
+            };
+            record_strombom_episode(env, &mut StrombomDog::default(), &scenario, "s", meta)
+        };
+        let (outcome, full) = record(&mut env, 1);
+        let (strided_outcome, strided) = record(&mut env, 10);
+        assert_eq!(strided_outcome, outcome);
+        let steps: Vec<u32> = strided.frames.iter().map(|f| f.step).collect();
+        let mut expected: Vec<u32> = (0..=outcome.steps).step_by(10).collect();
+        if outcome.steps % 10 != 0 {
+            expected.push(outcome.steps);
+        }
+        assert_eq!(steps, expected);
+        for f in &strided.frames {
+            let same = &full.frames[f.step as usize];
+            assert_eq!(
+                (&f.sheep, &f.clusters, f.dog),
+                (&same.sheep, &same.clusters, same.dog)
+            );
+            assert_eq!((f.action, f.option), (same.action, same.option));
+        }
+        assert!((strided.episode_return() - full.episode_return()).abs() < 1e-9);
     }
 
     #[test]

@@ -33,6 +33,7 @@ pub fn strombom_trajectories(params: HerdingEnvParams, seeds: &[u64]) -> Vec<Tra
                 scenario_index: i as u32,
                 scenario_seed: seed,
                 policy: "strombom".into(),
+                record_every: 1,
             };
             let scenario = scenario_for_seed(&params, seed);
             record_strombom_episode(

@@ -14,7 +14,8 @@ use shepherd_sim::Vec2;
 pub struct Trajectory {
     pub world: WorldInfo,
     pub meta: TrajectoryMeta,
-    /// Frames in step order, from the initial state (step 0) to the last step taken.
+    /// Frames in step order: the initial state (step 0), every `meta.record_every`-th step,
+    /// and the last step taken.
     pub frames: Vec<Frame>,
 }
 
@@ -46,9 +47,12 @@ pub struct TrajectoryMeta {
     pub scenario_seed: u64,
     /// Which dog acted, e.g. `strombom` or a policy id.
     pub policy: String,
+    /// Frames were captured at every step that is a multiple of this (1: every step), and at
+    /// the last step.
+    pub record_every: u32,
 }
 
-/// The state after `step` low-level steps, and what happened in the step that led to it.
+/// The state after `step` low-level steps, and what happened since the previous frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Low-level steps taken; 0 is the initial state.
@@ -63,7 +67,9 @@ pub struct Frame {
     pub action: Vec2,
     /// The option or push the dog was executing in that step, if the policy has one.
     pub option: Option<ActiveOption>,
-    /// The reward of that step (0 in the initial frame).
+    /// The reward of the steps since the previous frame (of the one step that led here when
+    /// every step is recorded; 0 in the initial frame), so the frames' rewards sum to the
+    /// episode's return.
     pub reward: f64,
     /// Sheep strictly inside the goal disc.
     pub sheep_in_goal: u32,

@@ -56,9 +56,11 @@ pub struct TrajectoryInput {
     /// Goal centre `P_G` and radius `R_G`.
     pub goal: (f64, f64),
     pub goal_radius: f64,
-    /// The dog's position at every step.
+    /// Low-level steps the episode took (the positions below may be a subsample of them).
+    pub steps: u32,
+    /// The dog's position at each drawn frame, from the start to the end.
     pub dog: Vec<(f64, f64)>,
-    /// `sheep[i][t]`: sheep i's position at step t.
+    /// `sheep[i][t]`: sheep i's position at drawn frame t.
     pub sheep: Vec<Vec<(f64, f64)>>,
 }
 

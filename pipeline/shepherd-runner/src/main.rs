@@ -71,7 +71,7 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
-    /// Open a recording in the Rerun viewer: a record cell's directory, its
+    /// Open a recording in the Rerun viewer: an evaluation cell's directory, its
     /// trajectories.rrd, or the .rrd beside a trajectories.mcap. Without `rerun` on the
     /// PATH, prints the command that installs the matching viewer.
     View {

@@ -260,30 +260,27 @@ fn git_revisions<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> String {
     }
 }
 
-/// The top view of the first complete `record` cell's first trajectory (mode selection
-/// before the Strömbom dog), if any was recorded.
+/// The top view of the first recorded trajectory of the first complete evaluation cell that
+/// recorded one: `mode-eval` cells before `strombom-eval` cells (mode selection before the
+/// Strömbom dog), in plan order.
 fn top_view(
     plan: &Plan,
     store: &Store,
     complete: &HashMap<&str, Manifest>,
 ) -> anyhow::Result<Option<shepherd_report::TrajectoryInput>> {
-    let mut records: Vec<_> = plan
-        .stages
-        .iter()
-        .filter(|s| s.kind.name() == "record")
-        .flat_map(|s| s.cells.iter())
+    let recorded = ["mode-eval", "strombom-eval"].into_iter().flat_map(|kind| {
+        plan.stages
+            .iter()
+            .filter(move |s| s.kind.name() == kind)
+            .flat_map(|s| s.cells.iter())
+    });
+    let path = recorded
         .filter(|c| complete.contains_key(c.id.as_str()))
-        .collect();
-    records.sort_by_key(|c| !c.id.starts_with("record-mode"));
-    let Some(cell) = records.first() else {
+        .map(|c| store.cell_dir(c).join(shepherd_record::TOP_VIEW_FILE))
+        .find(|path| path.exists());
+    let Some(path) = path else {
         return Ok(None);
     };
-    let path = store
-        .cell_dir(cell)
-        .join(crate::stages::record::TOP_VIEW_FILE);
-    if !path.exists() {
-        return Ok(None);
-    }
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&path)?)
         .with_context(|| format!("while reading {}", path.display()))?;
     let pair = |p: &serde_json::Value| (p[0].as_f64().unwrap_or(0.0), p[1].as_f64().unwrap_or(0.0));
@@ -296,6 +293,11 @@ fn top_view(
         field_size: v["field_size"].as_f64().unwrap_or(0.0),
         goal: pair(&v["goal"]),
         goal_radius: v["goal_radius"].as_f64().unwrap_or(0.0),
+        steps: v["steps"]
+            .as_array()
+            .and_then(|s| s.last())
+            .and_then(|s| s.as_u64())
+            .unwrap_or(0) as u32,
         dog: list(&v["dog"]),
         sheep: v["sheep"]
             .as_array()

@@ -350,6 +350,7 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
         .map_or(0.0, |d| d.as_secs_f64());
     let run = CellRun {
         id: &cell.id,
+        config_hash: &cell.config_hash,
         seed: cell.seed,
         condition: cell.condition,
         replicate: cell.replicate,

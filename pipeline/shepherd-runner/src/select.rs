@@ -175,9 +175,10 @@ top = 2
 
 [[stage]]
 name = "per-cell"
-kind = "record"
+kind = "push-eval"
+params.eval_set = "herding"
 [[stage.inputs]]
-name = "evaluated"
+name = "policy"
 from = "baseline"
 each = true
 "#;

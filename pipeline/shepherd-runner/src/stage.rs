@@ -127,6 +127,8 @@ pub type GivenInputs = Vec<(String, Vec<InputCell>)>;
 pub struct CellRun<'a> {
     /// Its id.
     pub id: &'a str,
+    /// Its config hash (as in its manifest).
+    pub config_hash: &'a str,
     /// Its seed, derived from (experiment, stage, cell): the root of all its random streams.
     pub seed: u64,
     /// Its condition, if its stage takes one.

@@ -95,11 +95,12 @@ pub fn write_trajectory(b: &mut Builder<'_>, input: &ExperimentInput) -> Result<
         format!(
             "Top view of {}: the field [0, {}]², the goal disc (radius {}), each sheep's path \
              from its start (hollow) to its end (filled), and the dog's path from its start \
-             (triangle); {} steps.",
+             (triangle); {} steps, drawn at {} frames.",
             trajectory.title,
             trajectory.field_size,
             trajectory.goal_radius,
-            trajectory.dog.len().saturating_sub(1)
+            trajectory.steps,
+            trajectory.dog.len()
         ),
     )
 }

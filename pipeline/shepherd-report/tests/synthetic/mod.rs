@@ -346,6 +346,7 @@ pub fn trajectory() -> TrajectoryInput {
         field_size: 50.0,
         goal,
         goal_radius: 8.7,
+        steps,
         dog,
         sheep,
     }

@@ -7,7 +7,7 @@ pub mod mode_train;
 pub mod planned;
 pub mod push_eval;
 pub mod push_train;
-pub mod record;
+pub mod recording;
 pub mod report;
 pub mod strombom_eval;
 pub mod trained_world;
@@ -23,7 +23,6 @@ pub fn registry() -> &'static [&'static dyn DynStageKind] {
         &Registered::<push_eval::PushStrombom>::new(),
         &Registered::<mode_train::ModeTrain>::new(),
         &Registered::<mode_eval::ModeEval>::new(),
-        &Registered::<record::Record>::new(),
         &Registered::<report::Report>::new(),
     ];
     KINDS

@@ -3,19 +3,22 @@
 //! on; curriculum policies as they stood after the simplified episodes also on the same
 //! scenarios of the simplified env (Fig 4, upper part). Writes `evaluation.parquet`
 //! (`scenario, scenario_seed, env, success, steps, decisions`) and `decisions.parquet` (`scenario, env,
-//! index, start_step, mode, tau`), every decision of every episode.
+//! index, start_step, mode, tau`), every decision of every episode, and the trajectories of the
+//! first `record` main-env scenarios as they are evaluated ([`super::recording`]).
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_train::prefixed;
 use crate::stages::push_eval::read_push_policy;
-use crate::stages::trained_world;
+use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
 use anyhow::Context;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
-use shepherd_mode::{evaluate_mode, ModeDecisionRow, ModeEvalRow, ModePolicy};
+use shepherd_mode::{
+    evaluate_mode_observed, EvalObserver, ModeDecisionRow, ModeEvalRow, ModePolicy,
+};
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
 
@@ -40,6 +43,12 @@ pub struct ModeEvalParams {
     /// Retargeting rule and push-state normalisation (as in training, by default).
     #[serde(default)]
     pub options: OptionConfig,
+    /// K: record the first K main-env scenarios (0: none).
+    #[serde(default = "recording::default_record")]
+    pub record: u32,
+    /// Record every this many steps (and the last step).
+    #[serde(default = "recording::default_record_every")]
+    pub record_every: u32,
 }
 
 fn simplified_env() -> HerdingEnvConfig {
@@ -69,6 +78,7 @@ impl StageKind for ModeEval {
             .validate()
             .map_err(|e| prefixed("simplified", e))?;
         p.sheep.params.validate()?;
+        recording::validate(p.record_every)?;
         let set = ctx.eval_set("eval_set", &p.eval_set)?;
         let envs = if ctx.condition == Some(crate::spec::Condition::NonCurriculum) {
             1
@@ -106,6 +116,10 @@ impl StageKind for ModeEval {
         };
         let (mut rows, mut decisions): (Vec<ModeEvalRow>, Vec<ModeDecisionRow>) =
             (Vec::new(), Vec::new());
+        let mut recorder = recording::ModeRecorder::new(p.record, "main", |k| {
+            let scenario = (k, seeds[k as usize]);
+            recording::meta(cell, scenario, &trained.id, p.record_every)
+        });
         // The policy after the simplified episodes (curriculum cells) in the simplified env,
         // then the final policy in the main env.
         let runs = [
@@ -118,8 +132,21 @@ impl StageKind for ModeEval {
                 continue;
             }
             let policy = read_mode_policy(&path)?;
-            let (r, d) =
-                evaluate_mode(&policy, &mut pusher, env, env_name, &p.sheep.params, &seeds)?;
+            // Only the main env's episodes are recorded.
+            let observer: &mut dyn EvalObserver = if env_name == "main" {
+                &mut recorder
+            } else {
+                &mut ()
+            };
+            let (r, d) = evaluate_mode_observed(
+                &policy,
+                &mut pusher,
+                env,
+                env_name,
+                &p.sheep.params,
+                &seeds,
+                observer,
+            )?;
             rows.extend(r);
             decisions.extend(d);
             cell.advance(seeds.len() as u64);
@@ -141,6 +168,7 @@ impl StageKind for ModeEval {
             "mode" => decisions.iter().map(|d| d.mode).collect::<Vec<_>>(),
             "tau" => decisions.iter().map(|d| d.tau).collect::<Vec<_>>(),
         )?;
-        cell.write_table("decisions", &mut log)
+        cell.write_table("decisions", &mut log)?;
+        recording::write(cell, &recorder.trajectories)
     }
 }

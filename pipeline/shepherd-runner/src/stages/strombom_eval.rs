@@ -1,13 +1,18 @@
 //! `strombom-eval`: the Strömbom et al. (2014) dog (SPEC §5) on a shared, seeded set of
 //! shepherding scenarios — the baseline every learned policy is compared with, paired
 //! scenario by scenario. One row per scenario in `scenarios.parquet`:
-//! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`.
+//! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`;
+//! and the trajectories of the first `record` scenarios as they are evaluated
+//! ([`super::recording`]).
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::recording;
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
-use shepherd_sim::evaluate::evaluate_on_seeds;
+use shepherd_record::record_strombom_episode;
+use shepherd_sim::evaluate::{evaluate_on_seeds, scenario_for_seed};
+use shepherd_sim::herding::HerdingEnv;
 use shepherd_sim::strombom::{StrombomDog, StrombomParams};
 use shepherd_sim::ParamError;
 
@@ -29,6 +34,12 @@ pub struct StrombomEvalParams {
     /// The rule's distances (SPEC §5).
     #[serde(default)]
     pub strombom: StrombomParams,
+    /// K: record the first K scenarios (0: none).
+    #[serde(default = "recording::default_record")]
+    pub record: u32,
+    /// Record every this many steps (and the last step).
+    #[serde(default = "recording::default_record_every")]
+    pub record_every: u32,
 }
 
 impl StageKind for StrombomEval {
@@ -39,6 +50,7 @@ impl StageKind for StrombomEval {
         p.env.params.validate()?;
         p.sheep.params.validate()?;
         p.strombom.validate()?;
+        recording::validate(p.record_every)?;
         let set = ctx.eval_set("eval_set", &p.eval_set)?;
         Ok(CellWork {
             episodes: u64::from(set.scenarios),
@@ -49,11 +61,24 @@ impl StageKind for StrombomEval {
     fn run(p: &StrombomEvalParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
         let seeds = cell.eval_set(&p.eval_set)?.scenario_seeds();
         let mut dog = StrombomDog::new(p.strombom)?;
+        let env_name = format!("{:?}", p.env.preset).to_lowercase();
         let (mut success, mut steps) = (Vec::new(), Vec::new());
-        for &seed in &seeds {
-            let outcome = evaluate_on_seeds(&p.env.params, &p.sheep.params, &mut dog, &[seed])?;
-            success.push(outcome[0].success);
-            steps.push(outcome[0].steps);
+        let mut trajectories = Vec::new();
+        for (k, &seed) in seeds.iter().enumerate() {
+            // A recorded scenario runs the same episode, watched (tested in shepherd-record).
+            let outcome = if k < p.record as usize {
+                let scenario = scenario_for_seed(&p.env.params, seed);
+                let mut env = HerdingEnv::new(p.env.params, p.sheep.params, &scenario)?;
+                let meta = recording::meta(cell, (k as u32, seed), "strombom", p.record_every);
+                let (outcome, trajectory) =
+                    record_strombom_episode(&mut env, &mut dog, &scenario, &env_name, meta);
+                trajectories.push(trajectory);
+                outcome
+            } else {
+                evaluate_on_seeds(&p.env.params, &p.sheep.params, &mut dog, &[seed])?[0]
+            };
+            success.push(outcome.success);
+            steps.push(outcome.steps);
             cell.advance(1);
         }
         let scenario: Vec<u32> = (0..seeds.len() as u32).collect();
@@ -63,6 +88,7 @@ impl StageKind for StrombomEval {
             "success" => success,
             "steps" => steps,
         )?;
-        cell.write_table("scenarios", &mut table)
+        cell.write_table("scenarios", &mut table)?;
+        recording::write(cell, &trajectories)
     }
 }
