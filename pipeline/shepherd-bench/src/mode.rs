@@ -117,10 +117,20 @@ fn measure<P: PushController>(
             ("after simplified", out.after_simplified.as_ref()),
         ] {
             let Some(policy) = policy else { continue };
-            let (rows, decisions) =
-                evaluate_mode(policy, &mut pusher, &env, name, &config.sheep, &seeds)
-                    .expect("valid env");
+            let mut evaluated = None;
+            let secs = cpu_seconds_of(|| {
+                evaluated = Some(
+                    evaluate_mode(policy, &mut pusher, &env, name, &config.sheep, &seeds)
+                        .expect("valid env"),
+                )
+            });
+            let (rows, decisions) = evaluated.expect("evaluated");
             report(name, label, rows.iter().map(|r| (r.success, r.steps)));
+            let steps: u64 = rows.iter().map(|r| u64::from(r.steps)).sum();
+            println!(
+                "    evaluation: {steps} steps in {secs:.3} CPU-s, {:.0} steps/s",
+                steps as f64 / secs
+            );
             let collect = decisions.iter().filter(|d| d.mode == "collect").count();
             println!(
                 "    collect share {:.1}% of {} decisions",
