@@ -1,6 +1,31 @@
 //! The table contract between the stages and the report: which kind writes which table with
 //! which columns, and typed reading of those columns out of a polars DataFrame.
 //!
+//! | kind | table | columns (optional ones in brackets) |
+//! |---|---|---|
+//! | `push-train` | `episodes` | episode, reward, normalized_reward, success, length, d_ab, d_a_dog, bound_d_ab, bound_d_a_dog |
+//! | `push-eval` | `evaluation` (or `scenarios`) | scenario, success, length |
+//! | `mode-train` | `episodes` | episode, env, reward, success, decisions, steps, collect, drive |
+//! | `mode-eval` | `evaluation` (or `scenarios`) | scenario, env, success, steps, decisions, [ended_by], [initial_clusters] |
+//! | `mode-eval` | `decisions` | scenario, env, index, start_step, mode, tau, [held_at_start] |
+//! | `selector-eval` | `evaluation` (or `scenarios`) | the mode-eval columns and push_policy |
+//! | `selector-eval` | `decisions` | the mode-eval decision columns and push_policy |
+//! | `strombom-eval` | `evaluation` (or `scenarios`) | scenario, success, steps, [ended_by], [initial_clusters] |
+//!
+//! `ended_by` is `success`, `decisions` (T_max decisions reached) or `steps` (the
+//! 3,500-step budget ran out); `initial_clusters` counts the clusters (connected components
+//! of "distance < R_Λ") of the scenario's start; `held_at_start` says the option's Eq. 4
+//! already held when it started (a one-step option); `push_policy` is the rank (0, 1, 2) of
+//! the push policy a reference selector drove (learned mode run k uses rank k mod 3). The
+//! optional columns may be absent (older or synthetic tables); the sections that need them
+//! then say "not recorded". A `selector-eval` cell is three runs, one per `push_policy`.
+//!
+//! Cell axes carry the grid: `condition` and `seed`, and parameter axes (`actions`,
+//! `options.drive_offset`, `selector`, `sheep.preset`, `sheep.respond`, `basis.kind`,
+//! `env.preset`, ...), values as strings; an `each` stage inherits its upstream cell's
+//! axes. How axes make groups is in [`crate::group`]. A kind not listed here is named in
+//! the report as not analysed.
+//!
 //! Integer columns may arrive as any integer type (Parquet round trips keep u32 but a
 //! producer may write i64); they are read as f64. Booleans must be Boolean and text
 //! columns String; anything else is a contract violation and an error naming the column.
@@ -27,6 +52,8 @@ pub struct TableSpec {
     /// per-scenario table as `scenarios`); `table` is looked up first.
     pub alias: Option<&'static str>,
     pub columns: &'static [(&'static str, ColumnType)],
+    /// Columns read when present (see the module docs).
+    pub optional: &'static [(&'static str, ColumnType)],
 }
 
 impl TableSpec {
@@ -47,9 +74,23 @@ pub const PUSH_EVAL: &str = "push-eval";
 pub const MODE_TRAIN: &str = "mode-train";
 pub const MODE_EVAL: &str = "mode-eval";
 pub const STROMBOM_EVAL: &str = "strombom-eval";
+pub const SELECTOR_EVAL: &str = "selector-eval";
 
-/// The stage kinds the report knows, in report order.
+/// The stage kinds of the paper's protocol, in report order: one without cells is "not
+/// run yet".
 pub const KINDS: [&str; 5] = [PUSH_TRAIN, PUSH_EVAL, MODE_TRAIN, MODE_EVAL, STROMBOM_EVAL];
+
+/// Kinds the report analyses when an experiment has them, and does not miss otherwise.
+pub const OPTIONAL_KINDS: [&str; 1] = [SELECTOR_EVAL];
+
+/// Every kind the report analyses.
+pub fn known_kind(kind: &str) -> Option<&'static str> {
+    KINDS
+        .iter()
+        .chain(&OPTIONAL_KINDS)
+        .copied()
+        .find(|k| *k == kind)
+}
 
 /// `push-train` → `episodes`: one row per training episode (SPEC §2, Eq. 6).
 pub const PUSH_EPISODES: TableSpec = TableSpec {
@@ -66,6 +107,7 @@ pub const PUSH_EPISODES: TableSpec = TableSpec {
         ("bound_d_ab", Float),
         ("bound_d_a_dog", Float),
     ],
+    optional: &[],
 };
 
 /// `push-eval` → `evaluation`: one row per evaluation scenario.
@@ -77,6 +119,7 @@ pub const PUSH_EVALUATION: TableSpec = TableSpec {
         ("success", Bool),
         ("length", Integer),
     ],
+    optional: &[],
 };
 
 /// `mode-train` → `episodes`: one row per training episode, in either env.
@@ -93,6 +136,7 @@ pub const MODE_EPISODES: TableSpec = TableSpec {
         ("collect", Integer),
         ("drive", Integer),
     ],
+    optional: &[],
 };
 
 /// `mode-eval` → `evaluation`: one row per scenario and env.
@@ -106,6 +150,39 @@ pub const MODE_EVALUATION: TableSpec = TableSpec {
         ("steps", Integer),
         ("decisions", Integer),
     ],
+    optional: &[("ended_by", Text), ("initial_clusters", Integer)],
+};
+
+/// `selector-eval` → `evaluation`: one row per scenario, env and push policy (env is
+/// `main`); `push_policy` is required.
+pub const SELECTOR_EVALUATION: TableSpec = TableSpec {
+    table: "evaluation",
+    alias: Some("scenarios"),
+    columns: &[
+        ("scenario", Integer),
+        ("env", Text),
+        ("success", Bool),
+        ("steps", Integer),
+        ("decisions", Integer),
+        ("push_policy", Integer),
+    ],
+    optional: &[("ended_by", Text), ("initial_clusters", Integer)],
+};
+
+/// `selector-eval` → `decisions`: one row per decision, with its push policy.
+pub const SELECTOR_DECISIONS: TableSpec = TableSpec {
+    table: "decisions",
+    alias: None,
+    columns: &[
+        ("scenario", Integer),
+        ("env", Text),
+        ("index", Integer),
+        ("start_step", Integer),
+        ("mode", Text),
+        ("tau", Integer),
+        ("push_policy", Integer),
+    ],
+    optional: &[("held_at_start", Bool)],
 };
 
 /// `mode-eval` → `decisions`: one row per mode decision.
@@ -120,6 +197,7 @@ pub const MODE_DECISIONS: TableSpec = TableSpec {
         ("mode", Text),
         ("tau", Integer),
     ],
+    optional: &[("held_at_start", Bool)],
 };
 
 /// `strombom-eval` → `evaluation` (or `scenarios`): the rule-based dog on the shared
@@ -129,6 +207,7 @@ pub const STROMBOM_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
     alias: Some("scenarios"),
     columns: &[("scenario", Integer), ("success", Bool), ("steps", Integer)],
+    optional: &[("ended_by", Text), ("initial_clusters", Integer)],
 };
 
 /// The tables a kind must provide for its cell to count.
@@ -139,6 +218,7 @@ pub fn required_tables(kind: &str) -> &'static [TableSpec] {
         MODE_TRAIN => &[MODE_EPISODES],
         MODE_EVAL => &[MODE_EVALUATION, MODE_DECISIONS],
         STROMBOM_EVAL => &[STROMBOM_EVALUATION],
+        SELECTOR_EVAL => &[SELECTOR_EVALUATION, SELECTOR_DECISIONS],
         _ => &[],
     }
 }
@@ -183,6 +263,26 @@ impl<'a> TableReader<'a> {
             return Err(self.error(format!("column `{name}` has {nulls} null value(s)")));
         }
         Ok(())
+    }
+
+    /// Whether the table has the column (for the optional ones).
+    pub fn has(&self, name: &str) -> bool {
+        self.frame.column(name).is_ok()
+    }
+
+    /// An optional numeric column: `None` when absent, an error when present but broken.
+    pub fn optional_numbers(&self, name: &str) -> Result<Option<Vec<f64>>, ReportError> {
+        self.has(name).then(|| self.numbers(name)).transpose()
+    }
+
+    /// An optional Boolean column.
+    pub fn optional_flags(&self, name: &str) -> Result<Option<Vec<bool>>, ReportError> {
+        self.has(name).then(|| self.flags(name)).transpose()
+    }
+
+    /// An optional String column.
+    pub fn optional_texts(&self, name: &str) -> Result<Option<Vec<String>>, ReportError> {
+        self.has(name).then(|| self.texts(name)).transpose()
     }
 
     /// A numeric column (integer or float) as f64.

@@ -2,7 +2,9 @@
 //! and the comparisons of SPEC §6 — curriculum vs non-curriculum over runs, learned vs
 //! Strömbom over the shared scenarios.
 
-use crate::group::Group;
+use std::collections::BTreeMap;
+
+use crate::group::{Group, Who};
 use crate::runs::EvalRun;
 use crate::stats::{compare, describe, Better, BootstrapSpec, Comparison, Description};
 
@@ -95,6 +97,21 @@ pub fn scenario_values(runs: &[&EvalRun], group: &Group, metric: &Metric) -> Vec
         .collect()
 }
 
+/// Per scenario, the mean of a metric over the runs of `group` that have the scenario.
+/// For metrics with one value per scenario ([`SUCCESS`], [`LENGTH`]); this is what the
+/// paired comparisons pair.
+pub fn scenario_means(runs: &[&EvalRun], group: &Group, metric: &Metric) -> BTreeMap<u64, f64> {
+    let mut sums: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+    for r in runs.iter().filter(|r| &r.group == group) {
+        for (s, v) in r.scenario.iter().zip((metric.per_scenario)(r)) {
+            let e = sums.entry(*s).or_insert((0.0, 0.0));
+            e.0 += v;
+            e.1 += 1.0;
+        }
+    }
+    sums.into_iter().map(|(s, (sum, n))| (s, sum / n)).collect()
+}
+
 /// A metric of one group summarised over runs.
 #[derive(Debug, Clone)]
 pub struct GroupSummary {
@@ -167,17 +184,25 @@ pub struct GroupComparison {
     pub result: Comparison,
 }
 
-/// Curriculum vs non-curriculum over runs, and every learned group vs Strömbom over
+/// Curriculum vs non-curriculum over runs within each variant, and every learned group
+/// vs each Strömbom group of a compatible variant (the same Table 1 reading, say) over
 /// scenarios (the Strömbom dog is one deterministic run, so runs cannot be compared).
+/// Reference selectors are compared in their own, paired section.
 pub fn comparisons(runs: &[&EvalRun], metrics: &[Metric]) -> Vec<GroupComparison> {
     let present = groups(runs);
     let mut pairs = Vec::new();
-    if present.contains(&Group::Curriculum) && present.contains(&Group::NonCurriculum) {
-        pairs.push((Group::Curriculum, Group::NonCurriculum, Unit::Runs));
+    for a in present.iter().filter(|g| g.who == Who::Curriculum) {
+        let b = Group {
+            who: Who::NonCurriculum,
+            variant: a.variant.clone(),
+        };
+        if present.contains(&b) {
+            pairs.push((a.clone(), b, Unit::Runs));
+        }
     }
-    if present.contains(&Group::Strombom) {
-        for g in present.iter().filter(|g| g.is_learned()) {
-            pairs.push((g.clone(), Group::Strombom, Unit::Scenarios));
+    for s in present.iter().filter(|g| g.who == Who::Strombom) {
+        for g in present.iter().filter(|g| g.is_learned() && g.meets(s)) {
+            pairs.push((g.clone(), s.clone(), Unit::Scenarios));
         }
     }
     let mut out = Vec::new();
@@ -212,18 +237,22 @@ mod tests {
         EvalRun {
             cell_id: "c".into(),
             group,
+            settings: Default::default(),
             env: None,
             scenario: (0..success.len() as u64).collect(),
             success: success.to_vec(),
             length: length.to_vec(),
             decisions: None,
+            ended_by: None,
+            initial_clusters: None,
+            push_policy: None,
         }
     }
 
     #[test]
     fn a_run_without_solved_scenarios_drops_out_of_the_solved_length_only() {
-        let a = run(Group::Curriculum, &[true, false], &[10.0, 250.0]);
-        let b = run(Group::Curriculum, &[false, false], &[250.0, 250.0]);
+        let a = run(Group::CURRICULUM, &[true, false], &[10.0, 250.0]);
+        let b = run(Group::CURRICULUM, &[false, false], &[250.0, 250.0]);
         let runs = [&a, &b];
         let s = summarise(&runs, &[SUCCESS, LENGTH, LENGTH_SOLVED], "t", 100, 1);
         assert_eq!((s[0].runs, s[0].over_runs.mean), (2, 25.0));
@@ -233,9 +262,9 @@ mod tests {
 
     #[test]
     fn strombom_is_compared_per_scenario_and_conditions_per_run() {
-        let c = run(Group::Curriculum, &[true, true], &[10.0, 20.0]);
-        let n = run(Group::NonCurriculum, &[false, true], &[250.0, 30.0]);
-        let s = run(Group::Strombom, &[true, false], &[15.0, 250.0]);
+        let c = run(Group::CURRICULUM, &[true, true], &[10.0, 20.0]);
+        let n = run(Group::NON_CURRICULUM, &[false, true], &[250.0, 30.0]);
+        let s = run(Group::STROMBOM, &[true, false], &[15.0, 250.0]);
         let cmp = comparisons(&[&c, &n, &s], &[SUCCESS]);
         let units: Vec<(Group, Group, Unit, usize)> = cmp
             .iter()
@@ -244,9 +273,9 @@ mod tests {
         assert_eq!(
             units,
             vec![
-                (Group::Curriculum, Group::NonCurriculum, Unit::Runs, 1),
-                (Group::Curriculum, Group::Strombom, Unit::Scenarios, 2),
-                (Group::NonCurriculum, Group::Strombom, Unit::Scenarios, 2),
+                (Group::CURRICULUM, Group::NON_CURRICULUM, Unit::Runs, 1),
+                (Group::CURRICULUM, Group::STROMBOM, Unit::Scenarios, 2),
+                (Group::NON_CURRICULUM, Group::STROMBOM, Unit::Scenarios, 2),
             ]
         );
     }

@@ -12,12 +12,15 @@ pub struct CellInput {
     /// The stage's name in the experiment file (e.g. `push-train`).
     pub stage: String,
     /// The stage kind, which fixes the table contract (see [`crate::contract`]):
-    /// `push-train`, `push-eval`, `mode-train`, `mode-eval` or `strombom-eval`.
+    /// `push-train`, `push-eval`, `mode-train`, `mode-eval`, `selector-eval` or
+    /// `strombom-eval`; any other kind is listed as not analysed.
     pub kind: String,
     /// Readable id, e.g. `push/curriculum/seed-03`.
     pub cell_id: String,
-    /// Grid axis values, e.g. `condition = curriculum`, `seed = 3`, `env = main`,
-    /// `policy = strombom`.
+    /// Grid axis values, e.g. `condition = curriculum`, `seed = 3`, `policy = strombom`,
+    /// and parameter axes such as `actions = sample`, `options.drive_offset = 0.2`,
+    /// `selector = drive-only`, `sheep.preset = paper-45-5`, `env.preset = main` (see
+    /// [`crate::group`] for how they make groups).
     pub axes: BTreeMap<String, String>,
     /// Whether the runner found the cell complete (manifest present, checksums verified).
     /// Incomplete cells are listed as missing and never enter a statistic.
@@ -36,6 +39,8 @@ pub struct CellInput {
 #[derive(Debug, Clone, Default)]
 pub struct ExperimentInput {
     pub name: String,
+    /// The experiment file's `description`, the report's first sentence.
+    pub description: String,
     pub git_revision: String,
     /// A description of the machine (cores, CPU model), shown in the report.
     pub machine: String,

@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::contract::{required_tables, KINDS};
+use crate::contract::{known_kind, required_tables, KINDS};
 use crate::error::ReportError;
 use crate::input::{CellInput, ExperimentInput};
 
@@ -20,12 +20,12 @@ pub struct MissingCell {
 /// The cells sorted by use.
 #[derive(Debug)]
 pub struct Inventory<'a> {
-    /// Usable cells by kind (kinds of [`KINDS`] only).
+    /// Usable cells by kind (known kinds only, see [`known_kind`]).
     pub usable: BTreeMap<&'static str, Vec<&'a CellInput>>,
     pub missing: Vec<MissingCell>,
-    /// Known kinds without a single cell in the experiment.
+    /// Kinds of the paper's protocol ([`KINDS`]) without a single cell in the experiment.
     pub not_run: Vec<&'static str>,
-    /// Cells of kinds the report does not know (listed, not reported on).
+    /// Cells of kinds the report does not know (listed as not analysed).
     pub other: Vec<&'a CellInput>,
 }
 
@@ -36,7 +36,7 @@ impl<'a> Inventory<'a> {
         let mut missing = Vec::new();
         let mut other = Vec::new();
         for cell in &input.cells {
-            let Some(kind) = KINDS.iter().copied().find(|k| *k == cell.kind) else {
+            let Some(kind) = known_kind(&cell.kind) else {
                 other.push(cell);
                 continue;
             };
@@ -90,7 +90,7 @@ impl<'a> Inventory<'a> {
 
     /// Whether the kind has cells at all (usable or missing).
     pub fn has_run(&self, kind: &str) -> bool {
-        !self.not_run.contains(&kind)
+        self.usable.contains_key(kind) || self.missing.iter().any(|m| m.kind == kind)
     }
 
     /// Missing cells of one kind.

@@ -4,14 +4,31 @@
 //!
 //! The runner reads each cell's Parquet tables and calls [`write_report`] with an
 //! [`ExperimentInput`]; this crate does no other I/O. The table contract (which kind
-//! writes which columns) is in [`contract`]. Missing or incomplete cells are named in the
-//! report and never averaged over; a stage without cells is reported as not run yet; an
-//! experiment without a single complete cell is an error.
+//! writes which columns, which are optional, which axes a cell carries) is in
+//! [`contract`]. Missing or incomplete cells are named in the report and never averaged
+//! over; a stage of the paper's protocol without cells is reported as not run yet; a kind
+//! the report does not know is listed as not analysed; an experiment without a single
+//! complete cell is an error.
 //!
-//! Reading order: [`inventory`] sorts the cells, [`runs`] reads them into typed runs,
-//! [`evaluation`], [`training`] and [`mode_shares`] compute, [`stats`] holds the
-//! statistics, [`sections`] writes the report through [`document`], [`figures`] draws.
+//! Every result belongs to a [`group::Group`]: who produced it (curriculum,
+//! non-curriculum, a reference selector, the Strömbom dog) and its variant (the cell's
+//! parameter axes, plus the stage where an experiment has several stages of one kind).
+//! Tables and figures keep variants apart; curriculum is compared with non-curriculum
+//! within a variant, a learned group with the references whose variant it meets.
+//!
+//! The report, in order: the experiment's description and Table 1 reading; missing cells;
+//! the paper's numbers beside ours (faithful variant, greedy beside it, the improved
+//! variant as not in the paper); SPEC §1's readings table when the cells hold several
+//! Table 1 readings; pushing; mode selection (with Fig 4 for every selector and why greedy
+//! fails); the learned selector against the reference selectors and the Strömbom dog,
+//! paired per scenario; the Strömbom dog; configuration, provenance, methods.
+//!
+//! Reading order: [`inventory`] sorts the cells, [`group`] names their groups, [`runs`]
+//! reads them into typed runs, [`evaluation`], [`training`], [`mode_shares`] and
+//! [`choices`] compute, [`stats`] holds the statistics (paired ones included),
+//! [`sections`] writes the report through [`document`], [`figures`] draws.
 
+pub mod choices;
 pub mod contract;
 pub mod document;
 pub mod error;
@@ -67,7 +84,7 @@ pub fn write_report_with(
     options: &ReportOptions,
 ) -> Result<ReportSummary, ReportError> {
     let inventory = Inventory::of(input)?;
-    let runs = Runs::read(&inventory)?;
+    let runs = Runs::read(input, &inventory)?;
     let table_dir = out_dir.join("tables");
     let figure_dir = out_dir.join("figures");
     create_dir(&table_dir)?;

@@ -2,8 +2,9 @@
 //! time, as a fraction of all episodes, so the bars shrink as episodes finish (§6.2.2).
 //!
 //! Our reading of the paper: the intervals split `[0, T)` into equal parts, with T the
-//! longest task time of any evaluation episode in that env (the same T for every group of
-//! an env). An episode still running at an interval's start contributes its share of
+//! longest task time of any learned policy's evaluation episode in that env (the same T for
+//! every group of an env, reference selectors included; with no learned group, the longest
+//! of any). Groups are (who, variant), so variants keep their own bars. An episode still running at an interval's start contributes its share of
 //! collect and drive among the decisions it starts there (the decision in force if it
 //! starts none); a finished episode contributes nothing. Each bar is the mean over all
 //! episodes, in percent, so collect + drive = the percentage of episodes still running.
@@ -38,7 +39,11 @@ pub struct ModeShares {
 /// Shares for every (env, group) among `logs`.
 pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
     let mut horizon: BTreeMap<&str, f64> = BTreeMap::new();
+    let any_learned = |env: &str| logs.iter().any(|l| l.env == env && l.group.is_learned());
     for log in logs {
+        if !log.group.is_learned() && any_learned(&log.env) {
+            continue;
+        }
         let longest = log.episodes.iter().map(|e| e.steps).fold(0.0, f64::max);
         let h = horizon.entry(log.env.as_str()).or_insert(0.0);
         *h = h.max(longest);
@@ -138,7 +143,7 @@ mod tests {
     fn log(episodes: Vec<EpisodeDecisions>) -> DecisionLog {
         DecisionLog {
             cell_id: "m".into(),
-            group: Group::Curriculum,
+            group: Group::CURRICULUM,
             env: "main".into(),
             episodes,
         }
@@ -150,11 +155,17 @@ mod tests {
         // drive from step 40. Episode B runs 30 steps, driving throughout.
         let a = EpisodeDecisions {
             steps: 100.0,
+            success: true,
+            ended_by: None,
             decisions: vec![(0.0, true), (10.0, true), (40.0, false), (70.0, false)],
+            held_at_start: None,
         };
         let b = EpisodeDecisions {
             steps: 30.0,
+            success: true,
+            ended_by: None,
             decisions: vec![(0.0, false), (10.0, false), (20.0, false)],
+            held_at_start: None,
         };
         let s = &mode_shares(&[log(vec![a, b])], 5)[0];
         let got: Vec<(f64, f64, f64)> = s

@@ -1,23 +1,64 @@
 //! The usable cells read into typed runs: training curves, evaluation outcomes and decision
-//! logs, each tagged with its cell and group. Every contract column is read here, so a
-//! table that breaks the contract fails before anything is drawn.
+//! logs, each tagged with its cell, its group (who and variant, see [`crate::group`]) and
+//! the settings a section may select by (Table 1 reading, basis). Every contract column is
+//! read here, so a table that breaks the contract fails before anything is drawn; the
+//! optional columns are read when present. A `selector-eval` cell becomes one run per push
+//! policy.
 
 use std::collections::BTreeMap;
 
 use crate::contract::{
     TableReader, TableSpec, MODE_DECISIONS, MODE_EPISODES, MODE_EVAL, MODE_EVALUATION, MODE_TRAIN,
-    PUSH_EPISODES, PUSH_EVAL, PUSH_EVALUATION, PUSH_TRAIN, STROMBOM_EVAL, STROMBOM_EVALUATION,
+    PUSH_EPISODES, PUSH_EVAL, PUSH_EVALUATION, PUSH_TRAIN, SELECTOR_DECISIONS, SELECTOR_EVAL,
+    SELECTOR_EVALUATION, STROMBOM_EVAL, STROMBOM_EVALUATION,
 };
 use crate::error::ReportError;
-use crate::group::Group;
-use crate::input::CellInput;
+use crate::group::{Group, Grouping};
+use crate::input::{CellInput, ExperimentInput};
 use crate::inventory::Inventory;
+
+/// The settings of a cell a section selects by, each from its axis or, failing that, its
+/// resolved configuration summary.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Settings {
+    /// The stage's name.
+    pub stage: String,
+    /// Table 1's reading, `sheep.preset` (SPEC §1).
+    pub sheep_preset: Option<String>,
+    /// When sheep respond, `sheep.respond` (`always` unless stated).
+    pub sheep_respond: Option<String>,
+    /// The push basis, `basis.kind` (`raw-eq3` is Eq. 3's raw state).
+    pub basis_kind: Option<String>,
+}
+
+impl Settings {
+    pub fn of(cell: &CellInput) -> Self {
+        Settings {
+            stage: cell.stage.clone(),
+            sheep_preset: setting(cell, "sheep.preset"),
+            sheep_respond: setting(cell, "sheep.respond"),
+            basis_kind: setting(cell, "basis.kind"),
+        }
+    }
+}
+
+/// A cell's value of `key`: its axis, else its configuration summary.
+pub fn setting(cell: &CellInput, key: &str) -> Option<String> {
+    cell.axes
+        .get(key)
+        .or_else(|| cell.config_summary.get(key))
+        .cloned()
+}
 
 /// One push training run, in episode order.
 #[derive(Debug, Clone)]
 pub struct PushTrainRun {
     pub cell_id: String,
     pub group: Group,
+    pub settings: Settings,
+    /// Algorithm 1's start `D⁰_aβ = R_πβ + d₀`, from `sheep.r_dog` and `curriculum.d0`
+    /// of the configuration summary, when both are there.
+    pub d0_start: Option<f64>,
     /// Eq. 6 per episode.
     pub normalized_reward: Vec<f64>,
     pub success: Vec<bool>,
@@ -32,6 +73,7 @@ pub struct PushTrainRun {
 pub struct ModeTrainRun {
     pub cell_id: String,
     pub group: Group,
+    pub settings: Settings,
     pub main_reward: Vec<f64>,
     pub main_success: Vec<bool>,
     /// Training episodes in the simplified env before main (the curriculum's 500).
@@ -43,14 +85,21 @@ pub struct ModeTrainRun {
 pub struct EvalRun {
     pub cell_id: String,
     pub group: Group,
+    pub settings: Settings,
     /// `None` for push (one env), `simplified` or `main` for mode selection.
     pub env: Option<String>,
     pub scenario: Vec<u64>,
     pub success: Vec<bool>,
     /// Episode length (push) or task time in low-level steps (mode), per scenario.
     pub length: Vec<f64>,
-    /// Mode decisions per scenario (learned mode policies only).
+    /// Mode decisions per scenario (learned mode policies and reference selectors).
     pub decisions: Option<Vec<f64>>,
+    /// Which limit ended each scenario (`success`, `decisions`, `steps`), if recorded.
+    pub ended_by: Option<Vec<String>>,
+    /// Clusters of each scenario's start, if recorded.
+    pub initial_clusters: Option<Vec<f64>>,
+    /// The rank of the push policy a reference selector drove (`selector-eval` only).
+    pub push_policy: Option<u32>,
 }
 
 impl EvalRun {
@@ -92,8 +141,13 @@ impl EvalRun {
 pub struct EpisodeDecisions {
     /// The episode's task time in steps.
     pub steps: f64,
+    pub success: bool,
+    /// Which limit ended it, if recorded.
+    pub ended_by: Option<String>,
     /// `(start_step, is_collect)` in decision order.
     pub decisions: Vec<(f64, bool)>,
+    /// Per decision, whether its option's Eq. 4 already held when it started, if recorded.
+    pub held_at_start: Option<Vec<bool>>,
 }
 
 /// The decision log of one mode policy in one env.
@@ -113,28 +167,40 @@ pub struct Runs {
     pub mode_train: Vec<ModeTrainRun>,
     pub mode_eval: Vec<EvalRun>,
     pub mode_decisions: Vec<DecisionLog>,
+    /// Reference selectors, one run per (cell, push policy).
+    pub selector_eval: Vec<EvalRun>,
+    pub selector_decisions: Vec<DecisionLog>,
     pub strombom_eval: Vec<EvalRun>,
 }
 
 impl Runs {
-    pub fn read(inventory: &Inventory<'_>) -> Result<Self, ReportError> {
+    pub fn read(input: &ExperimentInput, inventory: &Inventory<'_>) -> Result<Self, ReportError> {
+        let grouping = Grouping::of(&input.cells);
+        let g = |cell: &CellInput| grouping.group(cell);
         let mut runs = Runs::default();
         for cell in inventory.cells(PUSH_TRAIN) {
-            runs.push_train.push(read_push_train(cell)?);
+            runs.push_train.push(read_push_train(cell, g(cell))?);
         }
         for cell in inventory.cells(PUSH_EVAL) {
-            runs.push_eval.push(read_push_eval(cell)?);
+            runs.push_eval.push(read_push_eval(cell, g(cell))?);
         }
         for cell in inventory.cells(MODE_TRAIN) {
-            runs.mode_train.push(read_mode_train(cell)?);
+            runs.mode_train.push(read_mode_train(cell, g(cell))?);
         }
         for cell in inventory.cells(MODE_EVAL) {
-            let (evals, logs) = read_mode_eval(cell)?;
+            let (evals, logs) =
+                read_herding_eval(cell, g(cell), &MODE_EVALUATION, &MODE_DECISIONS)?;
             runs.mode_eval.extend(evals);
             runs.mode_decisions.extend(logs);
         }
+        for cell in inventory.cells(SELECTOR_EVAL) {
+            let (evals, logs) =
+                read_herding_eval(cell, g(cell), &SELECTOR_EVALUATION, &SELECTOR_DECISIONS)?;
+            runs.selector_eval.extend(evals);
+            runs.selector_decisions.extend(logs);
+        }
         for cell in inventory.cells(STROMBOM_EVAL) {
-            runs.strombom_eval.push(read_strombom_eval(cell)?);
+            runs.strombom_eval.push(read_strombom_eval(cell, g(cell))?);
         }
         Ok(runs)
     }
@@ -145,6 +211,7 @@ impl Runs {
             .mode_eval
             .iter()
             .filter_map(|r| r.env.clone())
+            .chain(self.selector_eval.iter().filter_map(|r| r.env.clone()))
             .chain(self.strombom_eval.iter().filter_map(|r| r.env.clone()))
             .collect();
         envs.sort_by_key(|e| (env_rank(e), e.clone()));
@@ -181,7 +248,7 @@ fn pick<T: Clone>(values: &[T], order: &[usize]) -> Vec<T> {
     order.iter().map(|i| values[*i].clone()).collect()
 }
 
-fn read_push_train(cell: &CellInput) -> Result<PushTrainRun, ReportError> {
+fn read_push_train(cell: &CellInput, group: Group) -> Result<PushTrainRun, ReportError> {
     let t = reader(cell, &PUSH_EPISODES);
     let order = order_by(&t.numbers("episode")?);
     let d_ab = t.numbers("d_ab")?;
@@ -191,9 +258,18 @@ fn read_push_train(cell: &CellInput) -> Result<PushTrainRun, ReportError> {
     // Read (and so check) the remaining contract columns even where unused.
     t.numbers("reward")?;
     t.numbers("length")?;
+    let number = |key: &str| {
+        cell.config_summary
+            .get(key)
+            .and_then(|v| v.parse::<f64>().ok())
+    };
     Ok(PushTrainRun {
         cell_id: cell.cell_id.clone(),
-        group: Group::of_axes(&cell.axes),
+        group,
+        settings: Settings::of(cell),
+        d0_start: number("sheep.r_dog")
+            .zip(number("curriculum.d0"))
+            .map(|(r, d)| r + d),
         normalized_reward: pick(&t.numbers("normalized_reward")?, &order),
         success: pick(&t.flags("success")?, &order),
         complexity: order.iter().map(|i| d_ab[*i] + d_a_dog[*i]).collect(),
@@ -201,22 +277,26 @@ fn read_push_train(cell: &CellInput) -> Result<PushTrainRun, ReportError> {
     })
 }
 
-fn read_push_eval(cell: &CellInput) -> Result<EvalRun, ReportError> {
+fn read_push_eval(cell: &CellInput, group: Group) -> Result<EvalRun, ReportError> {
     let t = reader(cell, &PUSH_EVALUATION);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
     Ok(EvalRun {
         cell_id: cell.cell_id.clone(),
-        group: Group::of_axes(&cell.axes),
+        group,
+        settings: Settings::of(cell),
         env: None,
         scenario: order.iter().map(|i| scenario[*i] as u64).collect(),
         success: pick(&t.flags("success")?, &order),
         length: pick(&t.numbers("length")?, &order),
         decisions: None,
+        ended_by: None,
+        initial_clusters: None,
+        push_policy: None,
     })
 }
 
-fn read_mode_train(cell: &CellInput) -> Result<ModeTrainRun, ReportError> {
+fn read_mode_train(cell: &CellInput, group: Group) -> Result<ModeTrainRun, ReportError> {
     let t = reader(cell, &MODE_EPISODES);
     let order = order_by(&t.numbers("episode")?);
     let env = pick(&t.texts("env")?, &order);
@@ -228,34 +308,64 @@ fn read_mode_train(cell: &CellInput) -> Result<ModeTrainRun, ReportError> {
     let main: Vec<usize> = (0..env.len()).filter(|i| env[*i] == "main").collect();
     Ok(ModeTrainRun {
         cell_id: cell.cell_id.clone(),
-        group: Group::of_axes(&cell.axes),
+        group,
+        settings: Settings::of(cell),
         main_reward: pick(&reward, &main),
         main_success: pick(&success, &main),
         simplified_episodes: env.iter().filter(|e| *e == "simplified").count(),
     })
 }
 
-/// `(index, start_step, is_collect)` of one logged decision.
-type LoggedDecision = (f64, f64, bool);
+/// One logged decision: index, start step, collect?, Eq. 4 held at its start?
+type LoggedDecision = (f64, f64, bool, Option<bool>);
 
-fn read_mode_eval(cell: &CellInput) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), ReportError> {
-    let t = reader(cell, &MODE_EVALUATION);
+/// `mode-eval` and `selector-eval`: one run (and decision log) per env, and per push
+/// policy when the table has that column (selector-eval requires it).
+fn read_herding_eval(
+    cell: &CellInput,
+    group: Group,
+    eval_spec: &TableSpec,
+    decision_spec: &TableSpec,
+) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), ReportError> {
+    let by_policy = eval_spec.columns.iter().any(|(c, _)| *c == "push_policy");
+    let t = reader(cell, eval_spec);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
     let env = pick(&t.texts("env")?, &order);
     let success = pick(&t.flags("success")?, &order);
     let steps = pick(&t.numbers("steps")?, &order);
     let decisions = pick(&t.numbers("decisions")?, &order);
+    let ended_by = t.optional_texts("ended_by")?.map(|v| pick(&v, &order));
+    let clusters = t
+        .optional_numbers("initial_clusters")?
+        .map(|v| pick(&v, &order));
+    let policy: Vec<Option<u32>> = if by_policy {
+        pick(&t.numbers("push_policy")?, &order)
+            .into_iter()
+            .map(|p| Some(p as u32))
+            .collect()
+    } else {
+        vec![None; order.len()]
+    };
     let scenario = pick(&scenario, &order);
 
-    let d = reader(cell, &MODE_DECISIONS);
+    let d = reader(cell, decision_spec);
     let d_scenario = d.numbers("scenario")?;
     let d_env = d.texts("env")?;
     let d_index = d.numbers("index")?;
     let d_start = d.numbers("start_step")?;
     let d_mode = d.texts("mode")?;
     d.numbers("tau")?;
-    let mut logged: BTreeMap<(String, u64), Vec<LoggedDecision>> = BTreeMap::new();
+    let d_held = d.optional_flags("held_at_start")?;
+    let d_policy: Vec<Option<u32>> = if by_policy {
+        d.numbers("push_policy")?
+            .into_iter()
+            .map(|p| Some(p as u32))
+            .collect()
+    } else {
+        vec![None; d_scenario.len()]
+    };
+    let mut logged: BTreeMap<(String, Option<u32>, u64), Vec<LoggedDecision>> = BTreeMap::new();
     for i in 0..d_scenario.len() {
         let is_collect = match d_mode[i].as_str() {
             "collect" => true,
@@ -263,69 +373,98 @@ fn read_mode_eval(cell: &CellInput) -> Result<(Vec<EvalRun>, Vec<DecisionLog>), 
             other => {
                 return Err(ReportError::Table {
                     cell: cell.cell_id.clone(),
-                    table: MODE_DECISIONS.table.to_string(),
+                    table: decision_spec.table.to_string(),
                     problem: format!("column `mode` has `{other}`, expected collect or drive"),
                 })
             }
         };
         logged
-            .entry((d_env[i].clone(), d_scenario[i] as u64))
+            .entry((d_env[i].clone(), d_policy[i], d_scenario[i] as u64))
             .or_default()
-            .push((d_index[i], d_start[i], is_collect));
+            .push((
+                d_index[i],
+                d_start[i],
+                is_collect,
+                d_held.as_ref().map(|h| h[i]),
+            ));
     }
 
-    let group = Group::of_axes(&cell.axes);
-    let mut envs: Vec<String> = env.clone();
-    envs.sort_by_key(|e| (env_rank(e), e.clone()));
-    envs.dedup();
+    let mut keys: Vec<(u8, String, Option<u32>)> = env
+        .iter()
+        .zip(&policy)
+        .map(|(e, p)| (env_rank(e), e.clone(), *p))
+        .collect();
+    keys.sort();
+    keys.dedup();
     let mut evals = Vec::new();
     let mut logs = Vec::new();
-    for e in envs {
-        let rows: Vec<usize> = (0..env.len()).filter(|i| env[*i] == e).collect();
+    for (_, e, p) in keys {
+        let rows: Vec<usize> = (0..env.len())
+            .filter(|i| env[*i] == e && policy[*i] == p)
+            .collect();
         let episodes = rows
             .iter()
             .map(|i| {
                 let mut decisions = logged
-                    .remove(&(e.clone(), scenario[*i] as u64))
+                    .remove(&(e.clone(), p, scenario[*i] as u64))
                     .unwrap_or_default();
                 decisions.sort_by(|a, b| a.0.total_cmp(&b.0));
                 EpisodeDecisions {
                     steps: steps[*i],
-                    decisions: decisions.iter().map(|(_, s, c)| (*s, *c)).collect(),
+                    success: success[*i],
+                    ended_by: ended_by.as_ref().map(|v| v[*i].clone()),
+                    decisions: decisions.iter().map(|(_, s, c, _)| (*s, *c)).collect(),
+                    held_at_start: d_held
+                        .as_ref()
+                        .map(|_| decisions.iter().map(|d| d.3.unwrap_or(false)).collect()),
                 }
             })
             .collect();
+        let cell_id = match p {
+            Some(k) => format!("{} (push policy {k})", cell.cell_id),
+            None => cell.cell_id.clone(),
+        };
         logs.push(DecisionLog {
-            cell_id: cell.cell_id.clone(),
+            cell_id: cell_id.clone(),
             group: group.clone(),
             env: e.clone(),
             episodes,
         });
         evals.push(EvalRun {
-            cell_id: cell.cell_id.clone(),
+            cell_id,
             group: group.clone(),
+            settings: Settings::of(cell),
             env: Some(e),
             scenario: rows.iter().map(|i| scenario[*i] as u64).collect(),
             success: pick(&success, &rows),
             length: pick(&steps, &rows),
             decisions: Some(pick(&decisions, &rows)),
+            ended_by: ended_by.as_ref().map(|v| pick(v, &rows)),
+            initial_clusters: clusters.as_ref().map(|v| pick(v, &rows)),
+            push_policy: p,
         });
     }
     Ok((evals, logs))
 }
 
-fn read_strombom_eval(cell: &CellInput) -> Result<EvalRun, ReportError> {
+fn read_strombom_eval(cell: &CellInput, group: Group) -> Result<EvalRun, ReportError> {
     let t = reader(cell, &STROMBOM_EVALUATION);
     let scenario = t.numbers("scenario")?;
     let order = order_by(&scenario);
     Ok(EvalRun {
         cell_id: cell.cell_id.clone(),
-        group: Group::Strombom,
+        group,
+        settings: Settings::of(cell),
         env: Some(strombom_env(cell)),
         scenario: order.iter().map(|i| scenario[*i] as u64).collect(),
         success: pick(&t.flags("success")?, &order),
         length: pick(&t.numbers("steps")?, &order),
         decisions: None,
+        ended_by: t.optional_texts("ended_by")?.map(|v| pick(&v, &order)),
+        initial_clusters: t
+            .optional_numbers("initial_clusters")?
+            .map(|v| pick(&v, &order)),
+        push_policy: None,
     })
 }
 

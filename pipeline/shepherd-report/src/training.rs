@@ -95,7 +95,7 @@ mod tests {
 
     #[test]
     fn curve_is_the_mean_and_se_over_runs() {
-        let c = mean_curve(Group::Curriculum, &[vec![0.0, 2.0], vec![2.0, 4.0]], 1);
+        let c = mean_curve(Group::CURRICULUM, &[vec![0.0, 2.0], vec![2.0, 4.0]], 1);
         assert_eq!(c.mean, vec![1.0, 3.0]);
         assert_eq!(c.se, vec![1.0, 1.0]);
         assert_eq!(c.episode, vec![1.0, 2.0]);

@@ -104,6 +104,7 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
     let trajectory = top_view(plan, store, &manifests)?;
     let input = ExperimentInput {
         name: plan.experiment.clone(),
+        description: plan.description.clone(),
         git_revision: git_revisions(manifests.values()),
         machine: crate::machine::describe(),
         total_wall_seconds,

@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{font, rgb, tick, title_font, Plot, GRID};
+use super::{font, shade, tick, title_font, Plot, GRID};
 use crate::group::Group;
 
 /// One group in one panel.
@@ -26,6 +26,30 @@ pub struct EvaluationBars {
     pub panels: Vec<(String, String, Option<f64>, Vec<GroupBar>)>,
 }
 
+impl EvaluationBars {
+    /// Whether the bars are numbered (some group has a variant, so its label would not
+    /// fit under a bar); [`EvaluationBars::key`] then says which number is which group.
+    fn numbered(&self) -> bool {
+        self.panels
+            .iter()
+            .flat_map(|p| &p.3)
+            .any(|b| !b.group.variant.is_empty())
+    }
+
+    /// `Bars: 1 = curriculum · actions=sample, 2 = …` for the caption, when numbered.
+    pub fn key(&self) -> Option<String> {
+        let bars = &self.panels.first()?.3;
+        self.numbered().then(|| {
+            let items: Vec<String> = bars
+                .iter()
+                .enumerate()
+                .map(|(i, b)| format!("{} = {}", i + 1, b.group.label()))
+                .collect();
+            format!("Bars: {}.", items.join("; "))
+        })
+    }
+}
+
 impl Plot for EvaluationBars {
     fn size(&self) -> (u32, u32) {
         (1000, 560)
@@ -37,8 +61,9 @@ impl Plot for EvaluationBars {
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let root = root.titled(&self.title, title_font(22))?;
         let areas = root.split_evenly((1, self.panels.len().max(1)));
+        let numbered = self.numbered();
         for ((title, y_label, y_max, bars), area) in self.panels.iter().zip(areas) {
-            draw_panel(&area, title, y_label, *y_max, bars)?;
+            draw_panel(&area, title, y_label, *y_max, bars, numbered)?;
         }
         Ok(())
     }
@@ -50,6 +75,7 @@ fn draw_panel<DB: DrawingBackend>(
     y_label: &str,
     y_max: Option<f64>,
     bars: &[GroupBar],
+    numbered: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let top = y_max.unwrap_or_else(|| {
         let m = bars
@@ -64,7 +90,18 @@ fn draw_panel<DB: DrawingBackend>(
         }
     });
     let n = bars.len().max(1);
-    let labels: Vec<String> = bars.iter().map(|b| b.group.label()).collect();
+    let labels: Vec<String> = bars
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            if numbered {
+                (i + 1).to_string()
+            } else {
+                b.group.label()
+            }
+        })
+        .collect();
+    let groups: Vec<Group> = bars.iter().map(|b| b.group.clone()).collect();
     let mut chart = ChartBuilder::on(area)
         .caption(title, font(18))
         .margin(14)
@@ -92,7 +129,7 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()?;
     for (i, bar) in bars.iter().enumerate() {
         let x = i as f64;
-        let colour = rgb(bar.group.colour());
+        let colour = shade(&bar.group, &groups);
         if bar.mean.is_finite() {
             chart.draw_series([
                 Rectangle::new(

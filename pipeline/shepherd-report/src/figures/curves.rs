@@ -4,7 +4,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{font, padded, rgb, tick, title_font, Plot, GRID};
+use super::{font, padded, shade, tick, title_font, Plot, GRID};
+use crate::group::Group;
 use crate::training::Curve;
 
 /// At most this many points per drawn line (the curves are already smoothed; striding
@@ -87,8 +88,9 @@ fn draw_panel<DB: DrawingBackend>(
         .x_labels(8)
         .y_labels(6)
         .draw()?;
+    let groups: Vec<Group> = panel.curves.iter().map(|c| c.group.clone()).collect();
     for curve in &panel.curves {
-        let colour = rgb(curve.group.colour());
+        let colour = shade(&curve.group, &groups);
         let step = stride(curve.episode.len());
         let idx: Vec<usize> = (0..curve.episode.len())
             .step_by(step)

@@ -55,8 +55,10 @@ fn draw_panel<DB: DrawingBackend>(
         shares.runs,
         shares.episodes / shares.runs.max(1)
     );
+    // Variants make long titles: a smaller font keeps them inside the panel.
+    let size = if title.chars().count() > 60 { 13 } else { 17 };
     let mut chart = ChartBuilder::on(area)
-        .caption(title, font(17))
+        .caption(title, font(size))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(70)

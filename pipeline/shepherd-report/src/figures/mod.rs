@@ -17,6 +17,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::error::ReportError;
+use crate::group::{Group, Variant};
 use crate::output::write_atomically;
 
 pub use bars::{EvaluationBars, GroupBar};
@@ -119,6 +120,31 @@ pub fn title_font(size: u32) -> TextStyle<'static> {
 
 pub fn rgb((r, g, b): (u8, u8, u8)) -> RGBColor {
     RGBColor(r, g, b)
+}
+
+/// The colour of `group` among `all` (the groups of one figure): who's colour, lightened
+/// step by step for each further variant of the same who, so variants stay apart and the
+/// first (in report order) keeps the full colour.
+pub fn shade(group: &Group, all: &[Group]) -> RGBColor {
+    let mut variants: Vec<&Variant> = all
+        .iter()
+        .filter(|g| g.who == group.who)
+        .map(|g| &g.variant)
+        .collect();
+    variants.sort();
+    variants.dedup();
+    let k = variants
+        .iter()
+        .position(|v| **v == group.variant)
+        .unwrap_or(0);
+    let t = if variants.len() > 1 {
+        0.6 * k as f64 / (variants.len() - 1) as f64
+    } else {
+        0.0
+    };
+    let (r, g, b) = group.colour();
+    let lift = |c: u8| (f64::from(c) + t * (255.0 - f64::from(c))).round() as u8;
+    RGBColor(lift(r), lift(g), lift(b))
 }
 
 /// Light grey of the grid lines.

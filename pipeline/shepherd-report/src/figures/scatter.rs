@@ -5,7 +5,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{font, rgb, tick, title_font, Plot, GRID};
+use super::{font, shade, tick, title_font, Plot, GRID};
 use crate::group::Group;
 
 /// One panel: one sub-task or env.
@@ -83,8 +83,8 @@ fn draw_panel<DB: DrawingBackend>(
     let mut groups: Vec<Group> = panel.points.iter().map(|p| p.0.clone()).collect();
     groups.sort();
     groups.dedup();
-    for group in groups {
-        let colour = rgb(group.colour());
+    for group in groups.iter().cloned() {
+        let colour = shade(&group, &groups);
         chart
             .draw_series(
                 panel

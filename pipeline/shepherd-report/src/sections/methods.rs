@@ -29,6 +29,18 @@ pub fn write(b: &mut Builder<'_>) {
          of improvement P(A better than B) + ½P(tie) over all pairs. Checked against scipy in \
          the crate's golden tests."
             .to_string(),
+        "Groups: who produced a result (curriculum, non-curriculum, a reference selector, \
+         the Strömbom dog) and its variant (the cell's parameter axes, and the stage where \
+         an experiment has several of a kind); every table and figure keeps variants \
+         apart, and curriculum is compared with non-curriculum within a variant."
+            .to_string(),
+        "Learned vs reference selectors: paired per scenario (the learned group's mean over \
+         its runs against the reference's mean over its runs), Wilcoxon signed-rank test \
+         as `scipy.stats.wilcoxon(zero_method=\"wilcox\", correction=False, \
+         method=\"approx\")`, two-sided; the mean paired difference with a seeded \
+         percentile-bootstrap 95% interval; better or worse when p < 0.05, by the sign of \
+         the mean difference, else no detectable difference."
+            .to_string(),
         match o.smoothing_window {
             Some(w) => format!("Training curves: trailing moving average of {w} episodes per run, then mean ± SE over runs."),
             None => "Training curves: trailing moving average per run of clamp(episodes/50, 1, 100) \

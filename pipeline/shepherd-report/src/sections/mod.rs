@@ -9,6 +9,8 @@ mod overview;
 mod paper;
 mod provenance;
 mod push;
+mod readings;
+mod selectors;
 mod strombom;
 
 use std::path::{Path, PathBuf};
@@ -96,8 +98,10 @@ pub fn build(
     let push = push::analyse(runs, options);
     let mode = mode::analyse(runs, options);
     paper::write(&mut b, &push, &mode);
+    readings::write(&mut b, input, runs);
     push::write(&mut b, inventory, runs, &push)?;
     mode::write(&mut b, inventory, runs, &mode)?;
+    selectors::write(&mut b, inventory, runs, &mode);
     strombom::write(&mut b, inventory, runs)?;
     overview::write_trajectory(&mut b, input)?;
     provenance::write(&mut b, input, inventory);

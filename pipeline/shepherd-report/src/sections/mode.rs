@@ -7,6 +7,7 @@ use super::common::{
 };
 use super::push::evaluation_bars;
 use super::Builder;
+use crate::choices::{choice_stats, ChoiceStats};
 use crate::contract::{MODE_EVAL, MODE_TRAIN};
 use crate::error::ReportError;
 use crate::evaluation::{
@@ -18,7 +19,7 @@ use crate::group::Group;
 use crate::input::ReportOptions;
 use crate::inventory::Inventory;
 use crate::mode_shares::{mode_shares, ModeShares};
-use crate::runs::{EvalRun, ModeTrainRun, Runs};
+use crate::runs::{DecisionLog, EvalRun, ModeTrainRun, Runs};
 use crate::table::{Table, Value};
 use crate::training::{final_tenth_mean, mean_curve, percent};
 
@@ -31,13 +32,17 @@ pub struct EnvAnalysis {
 
 pub struct ModeAnalysis {
     pub envs: Vec<EnvAnalysis>,
+    /// Fig 4's shares of the learned groups and the reference selectors.
     pub shares: Vec<ModeShares>,
+    /// How the learned selectors' choices run (one-step options, repeats, limits).
+    pub choices: Vec<ChoiceStats>,
 }
 
-/// Learned mode policies and the Strömbom dog evaluated in `env`.
+/// Learned mode policies, reference selectors and the Strömbom dog evaluated in `env`.
 pub fn eval_in<'r>(runs: &'r Runs, env: &str) -> Vec<&'r EvalRun> {
     runs.mode_eval
         .iter()
+        .chain(&runs.selector_eval)
         .chain(&runs.strombom_eval)
         .filter(|r| r.env.as_deref() == Some(env))
         .collect()
@@ -68,9 +73,16 @@ pub fn analyse(runs: &Runs, options: &ReportOptions) -> ModeAnalysis {
             }
         })
         .collect();
+    let logs: Vec<DecisionLog> = runs
+        .mode_decisions
+        .iter()
+        .chain(&runs.selector_decisions)
+        .cloned()
+        .collect();
     ModeAnalysis {
         envs,
-        shares: mode_shares(&runs.mode_decisions, options.mode_intervals),
+        shares: mode_shares(&logs, options.mode_intervals),
+        choices: choice_stats(&runs.mode_decisions),
     }
 }
 
@@ -186,10 +198,12 @@ fn write_evaluation(
         b.paragraph(sentence);
     }
     b.paragraph(
-        "Every trained mode policy, greedy, on the same scenarios; the Strömbom dog on the \
-         same scenarios of each env beside them. Task time is in low-level steps; a failed \
-         scenario counts at the steps it ran. The simplified env holds the curriculum \
-         policies as they stood after the simplified episodes.",
+        "Every trained mode policy on the same scenarios, its modes sampled from the frozen \
+         softmax unless its variant says actions=greedy (SPEC §3); the reference selectors \
+         (one run per push policy) and the Strömbom dog on the same scenarios of each env \
+         beside them. Task time is in low-level steps; a failed scenario counts at the \
+         steps it ran. The simplified env holds the curriculum policies as they stood after \
+         the simplified episodes.",
     );
     for env in &analysis.envs {
         b.heading(4, &format!("The {} env", env.env));
@@ -208,17 +222,19 @@ fn write_evaluation(
         } else {
             (format!("fig3_mode_evaluation_{stem}"), "")
         };
+        let bars = evaluation_bars(
+            &format!("Mode selection: evaluation in the {} env", env.env),
+            &eval,
+            &env.summaries,
+            "task time (low-level steps)",
+        );
+        let key = bars.key().map(|k| format!(" {k}")).unwrap_or_default();
         b.figure(
-            &evaluation_bars(
-                &format!("Mode selection: evaluation in the {} env", env.env),
-                &eval,
-                &env.summaries,
-                "task time (low-level steps)",
-            ),
+            &bars,
             &fig_stem,
             format!(
                 "{label}mode selection, evaluation in the {} env: bars at the mean over runs, \
-                 whiskers the 95% bootstrap interval of that mean, dots one run each.",
+                 whiskers the 95% bootstrap interval of that mean, dots one run each.{key}",
                 env.env
             ),
         )?;
@@ -231,15 +247,17 @@ fn write_evaluation(
             b.table(comparison_table(
                 &format!("mode_comparisons_{stem}"),
                 &format!(
-                    "Mode selection, {} env: curriculum vs non-curriculum (over runs), learned \
-                     vs Strömbom (over scenarios)",
+                    "Mode selection, {} env: curriculum vs non-curriculum within each variant \
+                     (over runs), learned vs Strömbom (over scenarios)",
                     env.env
                 ),
                 &env.comparisons,
             ));
         }
     }
-    write_decisions(b, &analysis.shares)
+    write_decisions(b, &analysis.shares)?;
+    write_choices(b, &analysis.choices);
+    Ok(())
 }
 
 fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), ReportError> {
@@ -249,21 +267,31 @@ fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), Rep
         return Ok(());
     }
     let intervals = b.options.mode_intervals;
+    let learned: Vec<ModeShares> = shares
+        .iter()
+        .filter(|s| s.group.is_learned())
+        .cloned()
+        .collect();
+    let drawn = if learned.is_empty() {
+        shares.to_vec()
+    } else {
+        learned
+    };
     b.figure(
-        &DecisionBars {
-            shares: shares.to_vec(),
-        },
+        &DecisionBars { shares: drawn },
         "fig4_mode_decisions",
         format!(
             "Fig 4 — share of collect and drive decisions in {intervals} equal intervals of \
              scenario time (0 to the longest task time of any evaluation episode in that env), \
              in percent of all episodes, so the bars shrink as episodes finish; the black line \
-             is the share of episodes still running. (Paper: Fig 4.)"
+             is the share of episodes still running; one panel per env and learned group \
+             (variants apart), the reference selectors in the table below. (Paper: Fig 4.)"
         ),
     )?;
     let mut t = Table::new(
         "mode_decisions",
-        "Collect and drive decisions per interval of scenario time (% of all episodes)",
+        "Collect and drive decisions per interval of scenario time (% of all episodes), \
+         learned selectors and reference selectors",
         &[
             "env",
             "group",
@@ -298,4 +326,124 @@ fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), Rep
     }
     b.table(t);
     Ok(())
+}
+
+fn percent_or_not_recorded(x: Option<f64>) -> String {
+    x.map_or("not recorded".to_string(), |v| format!("{v:.1} %"))
+}
+
+fn count_or_not_recorded(x: Option<usize>) -> String {
+    x.map_or("not recorded".to_string(), |v| v.to_string())
+}
+
+/// One factual sentence on a group's choices.
+fn choices_sentence(c: &ChoiceStats) -> String {
+    format!(
+        "{} one-step options (Eq. 4 held at the start) among {} options; the longest run of \
+         identical choices averages {:.1} decisions per episode (at most {}); {:.1} % of \
+         decisions repeat the previous one; of {} failed episodes, {} ended at T_max \
+         decisions and {} on the step budget",
+        percent_or_not_recorded(c.one_step_share),
+        c.decisions,
+        c.longest_run_mean,
+        c.longest_run_max,
+        c.repeat_share,
+        c.failed,
+        count_or_not_recorded(c.failed_by("decisions")),
+        count_or_not_recorded(c.failed_by("steps")),
+    )
+}
+
+/// The variant of the same selector with the other `actions` value.
+fn with_actions(g: &Group, actions: &str) -> Group {
+    let mut variant = g.variant.without(&["actions"]);
+    variant
+        .axes
+        .push(("actions".to_string(), actions.to_string()));
+    variant.axes.sort();
+    Group {
+        who: g.who.clone(),
+        variant,
+    }
+}
+
+/// "Why greedy fails": one-step options, repeated choices and the limits that ended the
+/// failed episodes, per learned variant, greedy beside sampled.
+fn write_choices(b: &mut Builder<'_>, choices: &[ChoiceStats]) {
+    b.heading(4, "Why greedy fails: one-step options and repeated choices");
+    if choices.is_empty() {
+        b.paragraph("No decision was logged.");
+        return;
+    }
+    let mut t = Table::new(
+        "mode_choices",
+        "How the learned selectors' choices run, per env and variant",
+        &[
+            "env",
+            "group",
+            "runs",
+            "episodes",
+            "options",
+            "one-step options (%)",
+            "longest identical run, mean",
+            "longest identical run, max",
+            "decisions repeating the previous (%)",
+            "failed episodes",
+            "failed: T_max decisions",
+            "failed: step budget",
+        ],
+    )
+    .with_note(
+        "A one-step option is one whose Eq. 4 already held when it started \
+         (`held_at_start`); the longest identical run is counted per episode over its \
+         consecutive choices; the last two columns count failed episodes by the limit that \
+         ended them (`ended_by`). Empty where the tables do not record the column.",
+    );
+    let optional = |x: Option<f64>| Value::Num(x.unwrap_or(f64::NAN));
+    for c in choices {
+        t.push(vec![
+            Value::text(c.env.clone()),
+            Value::text(c.group.label()),
+            Value::Count(c.runs),
+            Value::Count(c.episodes),
+            Value::Count(c.decisions),
+            optional(c.one_step_share),
+            Value::Num(c.longest_run_mean),
+            Value::Count(c.longest_run_max),
+            Value::Num(c.repeat_share),
+            Value::Count(c.failed),
+            optional(c.failed_by("decisions").map(|n| n as f64)),
+            optional(c.failed_by("steps").map(|n| n as f64)),
+        ]);
+    }
+    b.table(t);
+    let find = |env: &str, g: &Group| choices.iter().find(|c| c.env == env && &c.group == g);
+    let mut sentences = Vec::new();
+    for c in choices {
+        let actions = c.group.variant.get_or_default("actions");
+        let partner = match actions {
+            Some("greedy") => find(&c.env, &with_actions(&c.group, "sample")),
+            Some("sample") => find(&c.env, &with_actions(&c.group, "greedy")),
+            _ => None,
+        };
+        match (actions, partner) {
+            // Said with its greedy partner.
+            (Some("sample"), Some(_)) => {}
+            (Some("greedy"), Some(sample)) => sentences.push(format!(
+                "{} env, {}: greedy, {}; sampled ({}), {}.",
+                c.env,
+                c.group.label(),
+                choices_sentence(c),
+                sample.group.label(),
+                choices_sentence(sample)
+            )),
+            _ => sentences.push(format!(
+                "{} env, {}: {}.",
+                c.env,
+                c.group.label(),
+                choices_sentence(c)
+            )),
+        }
+    }
+    b.bullets(sentences);
 }

@@ -4,9 +4,49 @@ use super::mode::ModeAnalysis;
 use super::push::PushAnalysis;
 use super::Builder;
 use crate::evaluation::GroupSummary;
-use crate::group::Group;
+use crate::group::{same_value, Group, Who};
 use crate::paper::{self, PaperNumber};
 use crate::table::{Table, Value};
+
+const PUSH_ROLE: &str = "default push evaluation";
+
+/// What a learned mode variant is to the paper comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Role {
+    /// Modes sampled, no drive offset: the paper's protocol.
+    Faithful,
+    /// Greedy modes, no drive offset.
+    Greedy,
+    /// A drive offset > 0 (SPEC §3's named improvement).
+    Improved,
+}
+
+impl Role {
+    /// The role of a learned group's variant; `None` for an `actions` value the report
+    /// does not know.
+    pub fn of(g: &Group) -> Option<Role> {
+        let offset = g
+            .variant
+            .get_or_default("options.drive_offset")
+            .unwrap_or("0");
+        if !same_value(offset, "0") {
+            return Some(Role::Improved);
+        }
+        match g.variant.get_or_default("actions") {
+            Some("sample") | None => Some(Role::Faithful),
+            Some("greedy") => Some(Role::Greedy),
+            Some(_) => None,
+        }
+    }
+
+    pub fn label(self) -> &'static str {
+        match self {
+            Role::Faithful => "faithful (sampled modes, no drive offset)",
+            Role::Greedy => "greedy modes (the paper samples)",
+            Role::Improved => "improved: drive offset, not in the paper",
+        }
+    }
+}
 
 pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     b.heading(2, "The paper's numbers beside ours");
@@ -16,6 +56,7 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         &[
             "sub-task",
             "group",
+            "variant's role",
             "quantity",
             "runs",
             "ours: mean",
@@ -30,7 +71,11 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     .with_note(
         "The paper does not say whether its SDs are over runs or over scenarios, nor whether \
          failed episodes count in its episode length: both readings of ours are shown. \
-         A dash in 'ours' means that result is not in this experiment yet.",
+         A dash in 'ours' means that result is not in this experiment yet. Push rows are the \
+         default push evaluation (stage `push-eval`) only. Mode rows: the faithful variant \
+         (modes sampled, options.drive_offset = 0) is the paper comparison; greedy modes are \
+         shown beside it against the same paper numbers; the improved variant (drive offset \
+         > 0) is not in the paper and has no paper number.",
     );
     let find = |summaries: &[GroupSummary], g: &Group, metric: &str| {
         summaries
@@ -40,6 +85,7 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     };
     let mut row = |sub: &str,
                    g: &Group,
+                   role: &str,
                    what: &str,
                    ours: Option<GroupSummary>,
                    theirs: Option<PaperNumber>,
@@ -58,6 +104,7 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         t.push(vec![
             Value::text(sub),
             Value::text(g.label()),
+            Value::text(role),
             Value::text(what),
             Value::Count(runs),
             Value::Num(mean),
@@ -70,78 +117,93 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         ]);
     };
     let p = &push.summaries;
-    let c = Group::Curriculum;
-    let n = Group::NonCurriculum;
-    row(
-        "push",
-        &c,
-        "success (%)",
-        find(p, &c, "success"),
-        Some(paper::PUSH_CURRICULUM_SUCCESS),
-        "",
-    );
-    row(
-        "push",
-        &c,
-        "episode length, all scenarios (steps)",
-        find(p, &c, "length"),
-        Some(paper::PUSH_CURRICULUM_LENGTH),
-        "",
-    );
-    row(
-        "push",
-        &c,
-        "episode length, solved scenarios (steps)",
-        find(p, &c, "length_solved"),
-        Some(paper::PUSH_CURRICULUM_LENGTH),
-        "",
-    );
-    row(
-        "push",
-        &n,
-        "success (%)",
-        find(p, &n, "success"),
-        None,
-        paper::PUSH_NON_CURRICULUM,
-    );
+    // Without a result of ours, the rows still show the paper's numbers.
+    let fallback = [Group::CURRICULUM, Group::NON_CURRICULUM];
+    let mut push_groups: Vec<&Group> = push.default_groups.iter().collect();
+    if push_groups.is_empty() {
+        push_groups = fallback.iter().collect();
+    }
+    for g in push_groups {
+        match g.who {
+            Who::Curriculum => {
+                for (what, metric, theirs) in [
+                    ("success (%)", "success", paper::PUSH_CURRICULUM_SUCCESS),
+                    (
+                        "episode length, all scenarios (steps)",
+                        "length",
+                        paper::PUSH_CURRICULUM_LENGTH,
+                    ),
+                    (
+                        "episode length, solved scenarios (steps)",
+                        "length_solved",
+                        paper::PUSH_CURRICULUM_LENGTH,
+                    ),
+                ] {
+                    row(
+                        "push",
+                        g,
+                        PUSH_ROLE,
+                        what,
+                        find(p, g, metric),
+                        Some(theirs),
+                        "",
+                    );
+                }
+            }
+            Who::NonCurriculum => row(
+                "push",
+                g,
+                PUSH_ROLE,
+                "success (%)",
+                find(p, g, "success"),
+                None,
+                paper::PUSH_NON_CURRICULUM,
+            ),
+            _ => {}
+        }
+    }
     let main = mode.envs.iter().find(|e| e.env == "main");
     let m: &[GroupSummary] = main.map_or(&[], |e| e.summaries.as_slice());
-    for (g, success, time) in [
-        (
-            &c,
-            paper::MODE_CURRICULUM_SUCCESS,
-            paper::MODE_CURRICULUM_TASK_TIME,
-        ),
-        (
-            &n,
-            paper::MODE_NON_CURRICULUM_SUCCESS,
-            paper::MODE_NON_CURRICULUM_TASK_TIME,
-        ),
-    ] {
-        row(
-            "mode, main env",
-            g,
-            "success (%)",
-            find(m, g, "success"),
-            Some(success),
-            "",
-        );
-        row(
-            "mode, main env",
-            g,
-            "task time, all scenarios (steps)",
-            find(m, g, "length"),
-            Some(time),
-            "",
-        );
-        row(
-            "mode, main env",
-            g,
-            "task time, solved scenarios (steps)",
-            find(m, g, "length_solved"),
-            Some(time),
-            "",
-        );
+    let mut learned: Vec<(Role, &Group)> = m
+        .iter()
+        .map(|s| &s.group)
+        .filter(|g| matches!(g.who, Who::Curriculum | Who::NonCurriculum))
+        .filter_map(|g| Role::of(g).map(|r| (r, g)))
+        .collect();
+    learned.sort();
+    learned.dedup();
+    if !learned.iter().any(|(r, _)| *r == Role::Faithful) {
+        learned.insert(0, (Role::Faithful, &fallback[1]));
+        learned.insert(0, (Role::Faithful, &fallback[0]));
+    }
+    for (role, g) in learned {
+        let (success, time) = match g.who {
+            Who::Curriculum => (
+                paper::MODE_CURRICULUM_SUCCESS,
+                paper::MODE_CURRICULUM_TASK_TIME,
+            ),
+            _ => (
+                paper::MODE_NON_CURRICULUM_SUCCESS,
+                paper::MODE_NON_CURRICULUM_TASK_TIME,
+            ),
+        };
+        let theirs = |n: PaperNumber| (role != Role::Improved).then_some(n);
+        let note = "not in the paper: options.drive_offset > 0 (SPEC §3)";
+        for (what, metric, number) in [
+            ("success (%)", "success", success),
+            ("task time, all scenarios (steps)", "length", time),
+            ("task time, solved scenarios (steps)", "length_solved", time),
+        ] {
+            row(
+                "mode, main env",
+                g,
+                role.label(),
+                what,
+                find(m, g, metric),
+                theirs(number),
+                note,
+            );
+        }
     }
     b.table(t);
 
@@ -161,7 +223,11 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         "Share of collect among the decisions of the episodes running in the first interval.",
     );
     let theirs = paper::MODE_MAIN_FIRST_INTERVAL_COLLECT;
-    for s in mode.shares.iter().filter(|s| s.env == "main") {
+    for s in mode
+        .shares
+        .iter()
+        .filter(|s| s.env == "main" && s.group.is_learned())
+    {
         let ours = s.intervals.first().map_or(f64::NAN, |i| {
             let total = i.collect + i.drive;
             if total > 0.0 {

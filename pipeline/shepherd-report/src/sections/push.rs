@@ -22,7 +22,13 @@ use crate::training::{final_tenth_mean, mean_curve, percent};
 pub struct PushAnalysis {
     pub summaries: Vec<GroupSummary>,
     pub comparisons: Vec<GroupComparison>,
+    /// The learned groups of the default push evaluation, the stage named `push-eval`
+    /// (the paper comparison uses these only).
+    pub default_groups: Vec<Group>,
 }
+
+/// The stage name of the default push evaluation (paper.toml's).
+pub const DEFAULT_PUSH_EVAL_STAGE: &str = "push-eval";
 
 pub fn analyse(runs: &Runs, options: &ReportOptions) -> PushAnalysis {
     let eval: Vec<&EvalRun> = runs.push_eval.iter().collect();
@@ -36,6 +42,13 @@ pub fn analyse(runs: &Runs, options: &ReportOptions) -> PushAnalysis {
             options.bootstrap_seed,
         ),
         comparisons: comparisons(&eval, &metrics),
+        default_groups: crate::evaluation::groups(
+            &eval
+                .iter()
+                .copied()
+                .filter(|r| r.group.is_learned() && r.settings.stage == DEFAULT_PUSH_EVAL_STAGE)
+                .collect::<Vec<_>>(),
+        ),
     }
 }
 
@@ -185,18 +198,21 @@ fn write_evaluation(
         "Pushing, evaluation over runs",
         &analysis.summaries,
     ));
+    let bars = evaluation_bars(
+        "Pushing: evaluation",
+        &eval,
+        &analysis.summaries,
+        "episode length (steps)",
+    );
+    let key = bars.key().map(|k| format!(" {k}")).unwrap_or_default();
     b.figure(
-        &evaluation_bars(
-            "Pushing: evaluation",
-            &eval,
-            &analysis.summaries,
-            "episode length (steps)",
-        ),
+        &bars,
         "fig5_push_evaluation",
-        "Pushing, evaluation: bars at the mean over runs, black whiskers the 95% bootstrap \
-         interval of that mean, dots one run each. Episode length counts a failed scenario \
-         at T_max."
-            .to_string(),
+        format!(
+            "Pushing, evaluation: bars at the mean over runs, black whiskers the 95% bootstrap \
+             interval of that mean, dots one run each. Episode length counts a failed \
+             scenario at T_max.{key}"
+        ),
     )?;
     b.table(per_run_table(
         "push_evaluation_runs",
@@ -206,7 +222,8 @@ fn write_evaluation(
     if !analysis.comparisons.is_empty() {
         b.table(comparison_table(
             "push_comparisons",
-            "Pushing: curriculum vs non-curriculum (over runs), learned vs Strömbom (over scenarios)",
+            "Pushing: curriculum vs non-curriculum within each variant (over runs), learned vs \
+             Strömbom (over scenarios)",
             &analysis.comparisons,
         ));
     }

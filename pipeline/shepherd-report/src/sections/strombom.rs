@@ -7,7 +7,7 @@ use super::Builder;
 use crate::contract::STROMBOM_EVAL;
 use crate::error::ReportError;
 use crate::figures::{PairedPanel, PairedScatter};
-use crate::group::Group;
+use crate::group::{Group, Who};
 use crate::inventory::Inventory;
 use crate::runs::{EvalRun, Runs};
 use crate::table::{Table, Value};
@@ -24,7 +24,7 @@ pub fn write(
     let push_reference: Vec<&EvalRun> = runs
         .push_eval
         .iter()
-        .filter(|r| r.group == Group::Strombom)
+        .filter(|r| r.group.who == Who::Strombom)
         .collect();
     if runs.strombom_eval.is_empty() && push_reference.is_empty() {
         let sentence = super::common::absent(inventory, STROMBOM_EVAL).unwrap_or_default();
@@ -50,12 +50,16 @@ pub fn write(
         let length: Vec<f64> = members.iter().flat_map(|r| r.length.clone()).collect();
         let pooled = EvalRun {
             cell_id: String::new(),
-            group: Group::Strombom,
+            group: Group::STROMBOM,
+            settings: Default::default(),
             env: None,
             scenario: Vec::new(),
             success,
             length,
             decisions: None,
+            ended_by: None,
+            initial_clusters: None,
+            push_policy: None,
         };
         t.push(vec![
             Value::text(name),
@@ -66,17 +70,30 @@ pub fn write(
             Value::Num(pooled.mean_length_solved()),
         ]);
     };
-    if !push_reference.is_empty() {
-        row("push (one sheep)".to_string(), &push_reference);
+    let named = |what: String, g: &Group| {
+        if g.variant.is_empty() {
+            what
+        } else {
+            format!("{what} · {}", g.variant.label())
+        }
+    };
+    for g in crate::evaluation::groups(&push_reference) {
+        let members: Vec<&EvalRun> = push_reference
+            .iter()
+            .copied()
+            .filter(|r| r.group == g)
+            .collect();
+        row(named("push (one sheep)".to_string(), &g), &members);
     }
     for env in runs.mode_envs() {
-        let members: Vec<&EvalRun> = runs
+        let in_env: Vec<&EvalRun> = runs
             .strombom_eval
             .iter()
             .filter(|r| r.env.as_deref() == Some(env.as_str()))
             .collect();
-        if !members.is_empty() {
-            row(format!("herding, {env} env"), &members);
+        for g in crate::evaluation::groups(&in_env) {
+            let members: Vec<&EvalRun> = in_env.iter().copied().filter(|r| r.group == g).collect();
+            row(named(format!("herding, {env} env"), &g), &members);
         }
     }
     b.table(t);
@@ -131,7 +148,7 @@ pub fn write(
     )
     .with_note(
         "Per scenario, the learned group's mean steps over its runs against the Strömbom \
-         dog's; failed scenarios count at the steps they ran.",
+         dog's of the same Table 1 reading; failed scenarios count at the steps they ran.",
     );
     for panel in &panels {
         let mut groups: Vec<Group> = panel.points.iter().map(|p| p.0.clone()).collect();
@@ -166,31 +183,35 @@ pub fn write(
     Ok(())
 }
 
-/// Per scenario: (learned group, Strömbom mean steps, learned group's mean steps).
+/// Per scenario: (learned group, Strömbom mean steps, learned group's mean steps), each
+/// learned group against the Strömbom runs of a compatible variant (its Table 1 reading).
 fn paired(learned: &[&EvalRun], reference: &[&EvalRun]) -> Vec<(Group, f64, f64)> {
-    let mean_by_scenario = |runs: &[&EvalRun]| -> BTreeMap<u64, f64> {
-        let mut sums: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
-        for r in runs {
-            for (s, l) in r.scenario.iter().zip(&r.length) {
-                let e = sums.entry(*s).or_insert((0.0, 0.0));
-                e.0 += l;
-                e.1 += 1.0;
-            }
-        }
-        sums.into_iter().map(|(s, (sum, n))| (s, sum / n)).collect()
-    };
-    let strombom = mean_by_scenario(reference);
-    let mut groups: Vec<Group> = learned.iter().map(|r| r.group.clone()).collect();
-    groups.sort();
-    groups.dedup();
     let mut points = Vec::new();
-    for g in groups {
+    for g in crate::evaluation::groups(learned) {
+        let strombom: Vec<&EvalRun> = reference
+            .iter()
+            .copied()
+            .filter(|r| g.meets(&r.group))
+            .collect();
+        let x = mean_steps_by_scenario(&strombom);
         let members: Vec<&EvalRun> = learned.iter().copied().filter(|r| r.group == g).collect();
-        for (s, y) in mean_by_scenario(&members) {
-            if let Some(x) = strombom.get(&s) {
+        for (s, y) in mean_steps_by_scenario(&members) {
+            if let Some(x) = x.get(&s) {
                 points.push((g.clone(), *x, y));
             }
         }
     }
     points
+}
+
+fn mean_steps_by_scenario(runs: &[&EvalRun]) -> BTreeMap<u64, f64> {
+    let mut sums: BTreeMap<u64, (f64, f64)> = BTreeMap::new();
+    for r in runs {
+        for (s, l) in r.scenario.iter().zip(&r.length) {
+            let e = sums.entry(*s).or_insert((0.0, 0.0));
+            e.0 += l;
+            e.1 += 1.0;
+        }
+    }
+    sums.into_iter().map(|(s, (sum, n))| (s, sum / n)).collect()
 }

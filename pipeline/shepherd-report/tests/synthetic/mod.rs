@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod variants;
+
 use std::collections::BTreeMap;
 
 use polars::prelude::*;
@@ -17,7 +19,7 @@ pub const SCENARIOS: u32 = 20;
 pub const SIMPLIFIED_EPISODES: u32 = 20;
 pub const MAIN_EPISODES: u32 = 150;
 
-fn rng(tag: &str, seed: u32) -> ChaCha8Rng {
+pub fn rng(tag: &str, seed: u32) -> ChaCha8Rng {
     let h = tag.bytes().fold(1469598103934665603u64, |h, b| {
         (h ^ u64::from(b)).wrapping_mul(1099511628211)
     });
@@ -370,6 +372,7 @@ pub fn experiment() -> ExperimentInput {
     cells.extend(broken_cells());
     ExperimentInput {
         name: "synthetic".to_string(),
+        description: "A synthetic experiment for the report's tests".to_string(),
         git_revision: "0000000".to_string(),
         machine: "test machine".to_string(),
         total_wall_seconds: Some(123.4),

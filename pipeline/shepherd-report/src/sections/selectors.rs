@@ -1,0 +1,417 @@
+//! The learned mode selector against the reference selectors (`drive-only`,
+//! `collect-only`, `uniform`, SPEC §3) and the Strömbom dog in the main env, paired per
+//! scenario: every policy met the same scenarios, so for each scenario the learned group's
+//! value (mean over its runs) is set against the reference's (mean over its runs, the three
+//! push policies of a selector). Then the plain verdicts, the summary rows of every
+//! selector, and how much of the improved variant's gain is the drive offset and how much
+//! mode selection.
+
+use std::collections::BTreeMap;
+
+use super::common::absent;
+use super::mode::{eval_in, ModeAnalysis};
+use super::Builder;
+use crate::contract::{MODE_EVAL, SELECTOR_EVAL};
+use crate::evaluation::{groups, scenario_means, Metric, LENGTH, LENGTH_SOLVED, SUCCESS};
+use crate::group::{same_value, Group, Who};
+use crate::inventory::Inventory;
+use crate::runs::{EvalRun, Runs};
+use crate::stats::{compare_paired, BootstrapSpec, PairedComparison, Verdict};
+use crate::table::{Table, Value};
+
+/// The level of the paired test behind a verdict.
+pub const ALPHA: f64 = 0.05;
+
+/// A learned group's drive offset (0 when the variant has none).
+fn offset(g: &Group) -> f64 {
+    g.variant
+        .get_or_default("options.drive_offset")
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0.0)
+}
+
+/// One paired comparison of a learned group with a reference on one metric.
+pub struct Paired {
+    pub learned: Group,
+    pub reference: Group,
+    pub metric: Metric,
+    pub result: PairedComparison,
+}
+
+/// The per-scenario values of two groups on the scenarios both have, in scenario order.
+pub fn paired_values(
+    runs: &[&EvalRun],
+    a: &Group,
+    b: &Group,
+    metric: &Metric,
+) -> (Vec<f64>, Vec<f64>) {
+    let (ma, mb) = (
+        scenario_means(runs, a, metric),
+        scenario_means(runs, b, metric),
+    );
+    ma.iter()
+        .filter_map(|(s, x)| mb.get(s).map(|y| (*x, *y)))
+        .unzip()
+}
+
+/// The learned groups of the main env, by drive offset, then actions, then condition.
+fn learned_groups(main: &[&EvalRun]) -> Vec<Group> {
+    let mut learned: Vec<Group> = groups(main)
+        .into_iter()
+        .filter(|g| matches!(g.who, Who::Curriculum | Who::NonCurriculum))
+        .collect();
+    learned.sort_by(|a, b| {
+        offset(a)
+            .total_cmp(&offset(b))
+            .then_with(|| {
+                a.variant
+                    .get_or_default("actions")
+                    .cmp(&b.variant.get_or_default("actions"))
+            })
+            .then_with(|| a.cmp(b))
+    });
+    learned
+}
+
+/// Every learned group against every reference of a compatible variant, on success and
+/// task time.
+pub fn paired_comparisons(main: &[&EvalRun], resamples: usize, seed: u64) -> Vec<Paired> {
+    let present = groups(main);
+    let references: Vec<&Group> = present
+        .iter()
+        .filter(|g| matches!(g.who, Who::Selector(_) | Who::Strombom))
+        .collect();
+    let mut out = Vec::new();
+    for learned in learned_groups(main) {
+        for reference in references.iter().filter(|r| learned.meets(r)) {
+            for metric in [SUCCESS, LENGTH] {
+                let (a, b) = paired_values(main, &learned, reference, &metric);
+                if a.is_empty() {
+                    continue;
+                }
+                let mut spec = BootstrapSpec::new(
+                    &format!(
+                        "selectors/{}/{}/{}",
+                        learned.label(),
+                        reference.label(),
+                        metric.key
+                    ),
+                    resamples,
+                );
+                spec.seed = seed;
+                out.push(Paired {
+                    learned: learned.clone(),
+                    reference: (*reference).clone(),
+                    metric,
+                    result: compare_paired(&a, &b, metric.better, &spec),
+                });
+            }
+        }
+    }
+    out
+}
+
+pub fn write(b: &mut Builder<'_>, inventory: &Inventory<'_>, runs: &Runs, mode: &ModeAnalysis) {
+    if !inventory.has_run(MODE_EVAL) && !inventory.has_run(SELECTOR_EVAL) {
+        return;
+    }
+    b.heading(
+        2,
+        "Learned selectors against the reference selectors and the Strömbom dog (SPEC §3)",
+    );
+    if let Some(sentence) = absent(inventory, SELECTOR_EVAL) {
+        b.paragraph(format!(
+            "{sentence} The learned selectors are paired with the Strömbom dog only."
+        ));
+    }
+    let main = eval_in(runs, "main");
+    if learned_groups(&main).is_empty() {
+        b.paragraph("No learned selector was evaluated in the main env.");
+        return;
+    }
+    write_summary(b, mode);
+    let paired = paired_comparisons(
+        &main,
+        b.options.bootstrap_resamples,
+        b.options.bootstrap_seed,
+    );
+    if paired.is_empty() {
+        b.paragraph("No reference shares scenarios with a learned selector in the main env.");
+        return;
+    }
+    write_paired(b, &paired);
+    write_verdicts(b, &paired, &learned_groups(&main));
+    write_offset_gain(b, &main);
+    b.paragraph(
+        "The collect share per fifth of scenario time of every selector, the reference \
+         selectors included, is in the table of collect and drive decisions above \
+         (`tables/mode_decisions.csv`).",
+    );
+}
+
+fn write_summary(b: &mut Builder<'_>, mode: &ModeAnalysis) {
+    let Some(main) = mode.envs.iter().find(|e| e.env == "main") else {
+        return;
+    };
+    let mut t = Table::new(
+        "selector_summary",
+        "Every selector in the main env: success and task time, mean over runs",
+        &[
+            "group",
+            "runs",
+            "success (%)",
+            "task time, solved (steps)",
+            "task time, all (steps)",
+        ],
+    )
+    .with_note(
+        "A reference selector's runs are its push policies (three, those the learned \
+         selectors were trained with); the Strömbom dog is one run.",
+    );
+    let mut present: Vec<&Group> = main.summaries.iter().map(|s| &s.group).collect();
+    present.dedup();
+    for g in present {
+        let get = |metric: &str| {
+            main.summaries
+                .iter()
+                .find(|s| &s.group == g && s.metric == metric)
+        };
+        let runs = get(SUCCESS.key).map_or(0, |s| s.runs);
+        let mean = |metric: &str| get(metric).map_or(f64::NAN, |s| s.over_runs.mean);
+        t.push(vec![
+            Value::text(g.label()),
+            Value::Count(runs),
+            Value::Num(mean(SUCCESS.key)),
+            Value::Num(mean(LENGTH_SOLVED.key)),
+            Value::Num(mean(LENGTH.key)),
+        ]);
+    }
+    b.table(t);
+}
+
+fn write_paired(b: &mut Builder<'_>, paired: &[Paired]) {
+    let mut t = Table::new(
+        "selector_paired",
+        "Learned selectors against each reference, paired per main-env scenario",
+        &[
+            "learned",
+            "reference",
+            "metric",
+            "scenarios paired",
+            "mean learned",
+            "mean reference",
+            "mean difference (learned − reference)",
+            "95% CI low",
+            "95% CI high",
+            "Wilcoxon T",
+            "Wilcoxon z",
+            "Wilcoxon p",
+            "Welch p",
+            "Mann–Whitney p",
+            "Hedges' g",
+            "P(learned better)",
+        ],
+    )
+    .with_note(
+        "Per scenario, the learned group's value is the mean over its runs and the \
+         reference's the mean over its runs (a selector's three push policies); success is \
+         in percent of runs solving the scenario, task time in steps over all scenarios \
+         (failures at the steps they ran). The paired test is the Wilcoxon signed-rank test \
+         of the differences (zeros dropped, normal approximation with the tie correction, \
+         two-sided); Welch, Mann–Whitney, Hedges' g and P(learned better) treat the \
+         per-scenario values as two samples. The CI is a seeded bootstrap of the mean \
+         difference.",
+    );
+    for p in paired {
+        let r = &p.result;
+        t.push(vec![
+            Value::text(p.learned.label()),
+            Value::text(p.reference.label()),
+            Value::text(p.metric.label),
+            Value::Count(r.n),
+            Value::Num(r.unpaired.mean_a),
+            Value::Num(r.unpaired.mean_b),
+            Value::Num(r.mean_difference),
+            Value::Num(r.ci.0),
+            Value::Num(r.ci.1),
+            Value::Num(r.wilcoxon.statistic),
+            Value::Num(r.wilcoxon.z),
+            Value::P(r.wilcoxon.p),
+            Value::P(r.unpaired.welch.p),
+            Value::P(r.unpaired.mann_whitney.p),
+            Value::Num(r.unpaired.hedges_g),
+            Value::Num(r.unpaired.prob_improvement),
+        ]);
+    }
+    b.table(t);
+}
+
+/// `better (Δ +2.0 points, Wilcoxon p = 0.012)`.
+fn verdict_phrase(p: &Paired) -> String {
+    let r = &p.result;
+    let word = match r.verdict(p.metric.better, ALPHA) {
+        Verdict::Better => "better",
+        Verdict::Worse => "worse",
+        Verdict::NoDetectableDifference => "no detectable difference",
+    };
+    let unit = if p.metric.key == SUCCESS.key {
+        "points"
+    } else {
+        "steps"
+    };
+    let p = Value::P(r.wilcoxon.p).display();
+    let p = if p.starts_with('<') {
+        format!("p {p}")
+    } else {
+        format!("p = {p}")
+    };
+    format!(
+        "{word} (mean paired difference {} {unit}, Wilcoxon {p})",
+        Value::Num(r.mean_difference).display(),
+    )
+}
+
+fn write_verdicts(b: &mut Builder<'_>, paired: &[Paired], learned: &[Group]) {
+    let mut sentences = Vec::new();
+    for g in learned {
+        let against = |is_reference: &dyn Fn(&Group) -> bool, name: &str| -> String {
+            let of = |metric: &str| {
+                paired.iter().find(|p| {
+                    &p.learned == g && is_reference(&p.reference) && p.metric.key == metric
+                })
+            };
+            match (of(SUCCESS.key), of(LENGTH.key)) {
+                (Some(s), Some(t)) => format!(
+                    "against {name} ({}): success {}; task time {}",
+                    s.reference.label(),
+                    verdict_phrase(s),
+                    verdict_phrase(t)
+                ),
+                _ => format!("against {name}: not in this experiment"),
+            }
+        };
+        let drive_only = against(
+            &|r: &Group| r.who == Who::Selector("drive-only".into()),
+            "drive-only",
+        );
+        let strombom = against(&|r: &Group| r.who == Who::Strombom, "the Strömbom dog");
+        sentences.push(format!("{}: {drive_only}; {strombom}.", g.label()));
+    }
+    b.paragraph(format!(
+        "Plainly, per learned selector (better or worse: the paired test gives p < {ALPHA} \
+         and the mean difference points that way; otherwise no detectable difference):"
+    ));
+    b.bullets(sentences);
+}
+
+/// The improved variant's gain over the faithful one, split into the drive offset's part
+/// (drive-only at k vs drive-only at 0) and mode selection's (learned at k vs drive-only
+/// at k); the identity gain = offset + selection at k − selection at 0 holds exactly.
+fn write_offset_gain(b: &mut Builder<'_>, main: &[&EvalRun]) {
+    let present = groups(main);
+    let drive_only = |g: &Group| {
+        present
+            .iter()
+            .find(|r| r.who == Who::Selector("drive-only".into()) && g.meets(r))
+            .cloned()
+    };
+    let mut t = Table::new(
+        "selector_offset_gain",
+        "The improved variant (drive offset k > 0): the offset's part and mode selection's",
+        &[
+            "learned at k",
+            "learned at 0",
+            "metric",
+            "scenarios",
+            "learned at 0",
+            "learned at k",
+            "drive-only at 0",
+            "drive-only at k",
+            "gain (learned k − learned 0)",
+            "offset (drive-only k − drive-only 0)",
+            "mode selection at k (learned k − drive-only k)",
+            "mode selection at 0 (learned 0 − drive-only 0)",
+        ],
+    )
+    .with_note(
+        "Means over the scenarios all four share, of the per-scenario means over runs. \
+         gain = offset + mode selection at k − mode selection at 0.",
+    );
+    let mut sentences = Vec::new();
+    for lk in learned_groups(main)
+        .into_iter()
+        .filter(|g| offset(g) != 0.0)
+    {
+        let rest = lk.variant.without(&["options.drive_offset"]);
+        let Some(l0) = present.iter().find(|g| {
+            g.who == lk.who
+                && g.variant.without(&["options.drive_offset"]) == rest
+                && same_value(
+                    g.variant
+                        .get_or_default("options.drive_offset")
+                        .unwrap_or("0"),
+                    "0",
+                )
+        }) else {
+            continue;
+        };
+        let (Some(dk), Some(d0)) = (drive_only(&lk), drive_only(l0)) else {
+            continue;
+        };
+        for metric in [SUCCESS, LENGTH] {
+            let means: Vec<BTreeMap<u64, f64>> = [l0, &lk, &d0, &dk]
+                .iter()
+                .map(|g| scenario_means(main, g, &metric))
+                .collect();
+            let common: Vec<u64> = means[0]
+                .keys()
+                .filter(|s| means[1..].iter().all(|m| m.contains_key(s)))
+                .copied()
+                .collect();
+            if common.is_empty() {
+                continue;
+            }
+            let avg = |m: &BTreeMap<u64, f64>| {
+                common.iter().map(|s| m[s]).sum::<f64>() / common.len() as f64
+            };
+            let [a0, ak, x0, xk] = [0, 1, 2, 3].map(|i| avg(&means[i]));
+            let (gain, off, sel_k, sel_0) = (ak - a0, xk - x0, ak - xk, a0 - x0);
+            t.push(vec![
+                Value::text(lk.label()),
+                Value::text(l0.label()),
+                Value::text(metric.label),
+                Value::Count(common.len()),
+                Value::Num(a0),
+                Value::Num(ak),
+                Value::Num(x0),
+                Value::Num(xk),
+                Value::Num(gain),
+                Value::Num(off),
+                Value::Num(sel_k),
+                Value::Num(sel_0),
+            ]);
+            let unit = if metric.key == SUCCESS.key {
+                "points of success"
+            } else {
+                "steps of task time"
+            };
+            let n = |x: f64| Value::Num(x).display();
+            sentences.push(format!(
+                "{} against {}: {} {unit}; the offset alone (drive-only at k against 0) \
+                 accounts for {}, mode selection at k (learned against drive-only) for {}, \
+                 against {} at offset 0.",
+                lk.label(),
+                l0.label(),
+                n(gain),
+                n(off),
+                n(sel_k),
+                n(sel_0)
+            ));
+        }
+    }
+    if t.rows.is_empty() {
+        return;
+    }
+    b.table(t);
+    b.bullets(sentences);
+}

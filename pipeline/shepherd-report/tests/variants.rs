@@ -1,0 +1,406 @@
+//! Variants, reference selectors, the optional columns and Table 1's readings: the report
+//! keeps parameter axes and stages apart, pairs the learned selector with the references
+//! per scenario (numbers checked by hand), and regenerates SPEC §1's evidence table.
+
+mod synthetic;
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::Path;
+
+use shepherd_report::{write_report_with, ExperimentInput, ReportOptions};
+use synthetic::variants;
+
+fn quick() -> ReportOptions {
+    ReportOptions {
+        bootstrap_resamples: 500,
+        ..ReportOptions::default()
+    }
+}
+
+/// RFC 4180 fields (quoted fields may hold commas).
+fn parse_line(line: &str) -> Vec<String> {
+    let mut fields = Vec::new();
+    let mut field = String::new();
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                field.push('"');
+                chars.next();
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(std::mem::take(&mut field)),
+            _ => field.push(c),
+        }
+    }
+    fields.push(field);
+    fields
+}
+
+/// A CSV table as rows of header → value.
+fn table(dir: &Path, stem: &str) -> Vec<BTreeMap<String, String>> {
+    let text = fs::read_to_string(dir.join(format!("tables/{stem}.csv")))
+        .unwrap_or_else(|_| panic!("tables/{stem}.csv is written"));
+    let mut lines = text.lines();
+    let header = parse_line(lines.next().expect("a header"));
+    lines
+        .map(|l| header.iter().cloned().zip(parse_line(l)).collect())
+        .collect()
+}
+
+fn num(row: &BTreeMap<String, String>, column: &str) -> f64 {
+    row.get(column)
+        .unwrap_or_else(|| panic!("column {column} in {row:?}"))
+        .parse()
+        .unwrap_or(f64::NAN)
+}
+
+#[track_caller]
+fn close(a: f64, b: f64) {
+    assert!((a - b).abs() < 1e-9, "{a} vs {b}");
+}
+
+fn report(input: &ExperimentInput) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let summary = write_report_with(input, dir.path(), &quick()).expect("the report is written");
+    let md = fs::read_to_string(summary.report_md).unwrap();
+    (dir, md)
+}
+
+#[test]
+fn the_paired_table_matches_the_hand_computed_case() {
+    let (dir, md) = report(&variants::paired_case());
+    let rows = table(dir.path(), "selector_paired");
+    let find = |reference: &str, metric: &str| {
+        rows.iter()
+            .find(|r| {
+                r["learned"] == "curriculum" && r["reference"] == reference && r["metric"] == metric
+            })
+            .unwrap_or_else(|| panic!("a row for {reference}, {metric}"))
+            .clone()
+    };
+    // Success per scenario: learned [100, 100, 50, 50], drive-only [100, 100, 200/3, 100]:
+    // differences [0, 0, −50/3, −50], two non-zero with ranks 1 and 2, all negative.
+    let s = find("drive-only", "success rate (%)");
+    assert_eq!(s["scenarios paired"], "4");
+    close(num(&s, "mean learned"), 75.0);
+    close(num(&s, "mean reference"), (300.0 + 200.0 / 3.0) / 4.0);
+    close(
+        num(&s, "mean difference (learned − reference)"),
+        -50.0 / 3.0,
+    );
+    close(num(&s, "Wilcoxon T"), 0.0);
+    close(num(&s, "Wilcoxon z"), -1.5 / 1.25f64.sqrt());
+    assert!((num(&s, "Wilcoxon p") - 0.17971249487899985).abs() < 1e-9);
+    let (lo, hi) = (num(&s, "95% CI low"), num(&s, "95% CI high"));
+    assert!(lo <= -50.0 / 3.0 && -50.0 / 3.0 <= hi && lo >= -50.0 && hi <= 0.0);
+    // Steps per scenario: learned [110, 210, 1950, 1900], drive-only
+    // [150, 200, 4250/3, 150]: differences [−40, 10, 1600/3, 1750], ranks 2, 1, 3, 4,
+    // R⁺ = 8, R⁻ = 2, T = 2, σ² = 4·5·9/24 = 7.5.
+    let t = find("drive-only", "steps, all scenarios");
+    close(num(&t, "mean learned"), 1042.5);
+    close(num(&t, "mean reference"), (500.0 + 4250.0 / 3.0) / 4.0);
+    close(
+        num(&t, "mean difference (learned − reference)"),
+        1690.0 / 3.0,
+    );
+    close(num(&t, "Wilcoxon T"), 2.0);
+    close(num(&t, "Wilcoxon z"), -3.0 / 7.5f64.sqrt());
+    assert!((num(&t, "Wilcoxon p") - 0.2733216782922982).abs() < 1e-9);
+    // Against the Strömbom dog (every scenario solved in 200 steps): success differences
+    // [0, 0, −50, −50], tied ranks 1.5, 1.5: σ² = (30 − ½·2·3)/24 = 1.125, p = erfc(1).
+    let g = find("Strömbom", "success rate (%)");
+    close(num(&g, "Wilcoxon z"), -1.5 / 1.125f64.sqrt());
+    assert!((num(&g, "Wilcoxon p") - 0.157299207050285).abs() < 1e-9);
+    // Four scenarios cannot reach p < 0.05: no detectable difference, said plainly.
+    assert!(
+        md.contains("curriculum: against drive-only (drive-only): success no detectable difference (mean paired difference −16.67 points, Wilcoxon p = 0.180)"),
+        "{md}"
+    );
+    // The reference selector is three runs, one per push policy.
+    let summary = table(dir.path(), "selector_summary");
+    let drive_only = summary.iter().find(|r| r["group"] == "drive-only").unwrap();
+    assert_eq!(drive_only["runs"], "3");
+    close(num(drive_only, "success (%)"), 100.0 * 11.0 / 12.0);
+}
+
+#[test]
+fn push_ablation_stages_are_three_variants_not_one_pool() {
+    let (dir, md) = report(&variants::push_ablations_like());
+    let rows = table(dir.path(), "push_evaluation");
+    let success: BTreeMap<String, f64> = rows
+        .iter()
+        .filter(|r| r["metric"] == "success rate (%)")
+        .map(|r| (r["group"].clone(), num(r, "mean")))
+        .collect();
+    let groups: Vec<&str> = success.keys().map(String::as_str).collect();
+    assert_eq!(
+        groups,
+        [
+            "curriculum · push-eval-frame",
+            "curriculum · push-eval-frame-walls",
+            "curriculum · push-eval-raw-eq3",
+            "non-curriculum · push-eval-frame",
+            "non-curriculum · push-eval-frame-walls",
+            "non-curriculum · push-eval-raw-eq3",
+        ]
+    );
+    assert!(
+        success["curriculum · push-eval-frame-walls"] > success["curriculum · push-eval-raw-eq3"]
+    );
+    for r in rows.iter().filter(|r| r["metric"] == "success rate (%)") {
+        assert_eq!(r["runs"], "2", "{r:?}");
+    }
+    // Curriculum vs non-curriculum within each stage, never across.
+    let cmp = table(dir.path(), "push_comparisons");
+    let pairs: Vec<(String, String)> = cmp
+        .iter()
+        .filter(|r| r["metric"] == "success rate (%)")
+        .map(|r| (r["A"].clone(), r["B"].clone()))
+        .collect();
+    assert_eq!(pairs.len(), 3);
+    for (a, b) in pairs {
+        assert_eq!(a.replace("curriculum", "non-curriculum"), b);
+    }
+    let training = table(dir.path(), "push_training");
+    assert!(training
+        .iter()
+        .any(|r| r["group"] == "curriculum · push-train-raw-eq3"));
+    // No default push-eval stage: the paper's push rows have no number of ours.
+    let paper = table(dir.path(), "paper_comparison");
+    let push = paper.iter().find(|r| r["sub-task"] == "push").unwrap();
+    assert_eq!(
+        (push["group"].as_str(), push["ours: mean"].as_str()),
+        ("curriculum", "")
+    );
+    assert!(md.contains("Not run yet: the experiment has no `mode-eval` cell."));
+}
+
+#[test]
+fn variants_selectors_and_greedy_are_reported_apart() {
+    let (dir, md) = report(&variants::paper_like());
+    assert!(md.contains(
+        "Mode selection faithful and improved, sampled and greedy, beside the reference selectors. \
+         Table 1 (SPEC §1) is read as `paper` (reading B"
+    ));
+    let faithful = "curriculum · actions=sample · options.drive_offset=0.0";
+    let paper = table(dir.path(), "paper_comparison");
+    let mode: Vec<(String, String, String)> = paper
+        .iter()
+        .filter(|r| r["sub-task"] == "mode, main env" && r["quantity"] == "success (%)")
+        .map(|r| {
+            (
+                r["group"].clone(),
+                r["variant's role"].clone(),
+                r["paper: mean"].clone(),
+            )
+        })
+        .collect();
+    assert_eq!(mode[0].0, faithful);
+    assert!(mode[0].1.starts_with("faithful") && mode[0].2 == "94.7");
+    let roles: Vec<&str> = mode
+        .iter()
+        .map(|m| m.1.split(' ').next().unwrap())
+        .collect();
+    assert_eq!(
+        roles,
+        [
+            "faithful",
+            "faithful",
+            "greedy",
+            "greedy",
+            "improved:",
+            "improved:",
+            "improved:",
+            "improved:"
+        ]
+    );
+    assert!(mode
+        .iter()
+        .filter(|m| m.1.starts_with("improved"))
+        .all(|m| m.2.is_empty()));
+
+    let summary = table(dir.path(), "mode_evaluation_main");
+    for g in [
+        faithful,
+        "drive-only · options.drive_offset=0.2",
+        "uniform · options.drive_offset=0.0",
+        "Strömbom",
+    ] {
+        assert!(
+            summary.iter().any(|r| r["group"] == g),
+            "{g} in the main-env summary"
+        );
+    }
+    let comparisons = table(dir.path(), "mode_comparisons_main");
+    for r in comparisons.iter().filter(|r| r["unit"] == "runs") {
+        assert_eq!(r["A"].replace("curriculum", "non-curriculum"), r["B"]);
+    }
+    assert_eq!(
+        comparisons
+            .iter()
+            .filter(|r| r["unit"] == "runs" && r["metric"] == "success rate (%)")
+            .count(),
+        4
+    );
+
+    // Pairs only within a drive offset: the improved learner meets drive-only at 0.2.
+    let paired = table(dir.path(), "selector_paired");
+    for r in &paired {
+        let offset = |label: &str| label.contains("drive_offset=0.2");
+        if r["reference"] != "Strömbom" {
+            assert_eq!(offset(&r["learned"]), offset(&r["reference"]), "{r:?}");
+        }
+    }
+    assert_eq!(
+        paired.len(),
+        8 * 4 * 2,
+        "8 learned groups × (3 selectors + Strömbom) × 2 metrics"
+    );
+
+    let gain = table(dir.path(), "selector_offset_gain");
+    assert_eq!(gain.len(), 4 * 2, "4 improved groups × 2 metrics");
+    for r in &gain {
+        close(
+            num(r, "gain (learned k − learned 0)"),
+            num(r, "offset (drive-only k − drive-only 0)")
+                + num(r, "mode selection at k (learned k − drive-only k)")
+                - num(r, "mode selection at 0 (learned 0 − drive-only 0)"),
+        );
+    }
+
+    // Fig 4's table holds the reference selectors too; collect-only always collects.
+    let shares = table(dir.path(), "mode_decisions");
+    let collect_only: Vec<f64> = shares
+        .iter()
+        .filter(|r| r["group"] == "collect-only · options.drive_offset=0.0")
+        .map(|r| num(r, "collect share of decisions (%)"))
+        .filter(|v| !v.is_nan())
+        .collect();
+    assert!(!collect_only.is_empty());
+
+    // Why greedy fails: one-step options, repeats and limits, greedy beside sampled.
+    let choices = table(dir.path(), "mode_choices");
+    let row = |g: &str| choices.iter().find(|r| r["group"] == g).unwrap().clone();
+    let greedy = row("curriculum · actions=greedy · options.drive_offset=0.0");
+    close(num(&greedy, "one-step options (%)"), 100.0 * 5.0 / 6.0);
+    close(num(&greedy, "decisions repeating the previous (%)"), 100.0);
+    close(num(&greedy, "longest identical run, mean"), 6.0);
+    assert_eq!(greedy["failed episodes"], greedy["failed: T_max decisions"]);
+    assert_eq!(greedy["failed: step budget"], "0");
+    let sample = row(faithful);
+    close(num(&sample, "one-step options (%)"), 0.0);
+    close(num(&sample, "decisions repeating the previous (%)"), 25.0);
+    assert_eq!(sample["failed episodes"], sample["failed: step budget"]);
+    assert!(md.contains("Why greedy fails"));
+    assert!(md.contains(
+        "main env, curriculum · actions=greedy · options.drive_offset=0.0: greedy, 83.3 % one-step options"
+    ));
+    assert!(dir.path().join("figures/fig4_mode_decisions.svg").exists());
+}
+
+#[test]
+fn the_readings_table_is_rebuilt_from_the_cells() {
+    let (dir, md) = report(&variants::readings_like());
+    assert!(md.contains("## Table 1 readings, from this experiment's cells"));
+    assert!(
+        md.contains("`sheep.respond` = `dog-in-range`"),
+        "the header says so"
+    );
+    let rows = table(dir.path(), "readings");
+    let keys: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r["sheep.preset"].as_str(), r["sheep.respond"].as_str()))
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            ("paper-45-5", "always"),
+            ("paper", "always"),
+            ("paper", "dog-in-range"),
+            ("paper-044-5-5", "always")
+        ]
+    );
+    let column = |c: &str| rows.iter().map(|r| num(r, c)).collect::<Vec<f64>>();
+    assert_eq!(column("D⁰_aβ = R_πβ + d₀"), [46.0, 5.0, 5.0, 6.0]);
+    assert_eq!(
+        column("Strömbom, main: success (%)"),
+        [0.0, 100.0, 25.0, 0.0]
+    );
+    assert_eq!(column("Strömbom, main: steps (solved)")[1], 650.0);
+    assert_eq!(column("Strömbom, simplified: success (%)"), [100.0; 4]);
+    assert_eq!(
+        column("main-env scenarios starting as > 1 cluster (%)"),
+        [75.0, 0.0, 0.0, 75.0]
+    );
+    assert_eq!(
+        column("mode selector, main env success, curriculum (%)"),
+        [50.0, 100.0, 50.0, 50.0]
+    );
+    let raw = column("raw Eq. 3 push training success, curriculum (%)");
+    assert!(raw[0].is_finite() && raw[2].is_nan(), "{raw:?}");
+    assert!(
+        column("default push evaluation success, non-curriculum (%)")
+            .iter()
+            .all(|v| v.is_finite())
+    );
+    // Each reading's learned groups meet the Strömbom dog of their own reading only.
+    let cmp = table(dir.path(), "mode_comparisons_main");
+    for r in cmp.iter().filter(|r| r["B"].starts_with("Strömbom")) {
+        let preset = |l: &str| {
+            l.split("sheep.preset=")
+                .nth(1)
+                .map(|p| p.split(' ').next().unwrap_or("").to_string())
+        };
+        assert_eq!(preset(&r["A"]), preset(&r["B"]), "{r:?}");
+        assert_eq!(
+            r["A"].contains("dog-in-range"),
+            r["B"].contains("dog-in-range"),
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn unknown_kinds_are_not_analysed_and_absent_columns_not_recorded() {
+    let mut input = synthetic::experiment();
+    let mut bench = synthetic::cell("bench", "bench-eval", "bench/single", Default::default());
+    bench.tables.insert(
+        "evaluation".to_string(),
+        synthetic::push_eval_frame(0.5, "b", 0),
+    );
+    input.cells.push(bench);
+    let (dir, md) = report(&input);
+    assert!(
+        md.contains("Not analysed (stage kinds this report does not know; their cells are listed under provenance only): kind `bench-eval`, stage `bench` (1 cell(s))."),
+        "{md}"
+    );
+    // The old tables have no held_at_start / ended_by: said, not invented.
+    assert!(md.contains("not recorded one-step options"));
+    let choices = table(dir.path(), "mode_choices");
+    assert!(choices.iter().all(|r| r["one-step options (%)"].is_empty()));
+    // No selector-eval cell: not a missing stage of the protocol, but said in its section.
+    assert!(md.contains("Not run yet: the experiment has no `selector-eval` cell."));
+}
+
+#[test]
+fn a_selector_table_without_push_policy_breaks_the_contract() {
+    let mut input = variants::paired_case();
+    let cell = input
+        .cells
+        .iter_mut()
+        .find(|c| c.kind == "selector-eval")
+        .unwrap();
+    let frame = cell.tables.get_mut("evaluation").unwrap();
+    *frame = frame.drop("push_policy").unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let err = write_report_with(&input, dir.path(), &quick()).unwrap_err();
+    assert!(
+        err.to_string().starts_with(
+            "cell `selector-eval/drive-only`, table `evaluation`: column `push_policy` is missing"
+        ),
+        "{err}"
+    );
+}
