@@ -8,14 +8,14 @@ test:
 bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
-# experiments/paper.toml is the paper's protocol under SPEC §1's reading of Table 1;
-# paper-4-55 (with and without the drive offset) the same under the other reading.
-# The full reproduction: paper.toml, the push ablations, paper-4-55*, each with its report.
+# experiments/paper.toml is the paper's protocol under Table 1's reading B (SPEC §1), with
+# the drive offset as a paired grid axis; readings.toml sets the three readings side by
+# side; push-ablations.toml the learning core's ablations (raw Eq. 3, frame, tabular).
+# The full reproduction: the three experiments, each with its report.
 reproduce-all:
     just experiment experiments/paper.toml
+    just experiment experiments/readings.toml
     just experiment experiments/push-ablations.toml
-    just experiment experiments/paper-4-55.toml
-    just experiment experiments/paper-4-55-drive-offset.toml
 
 # Resumable (complete cells are skipped); the report is kept if the spec's `report` stage
 # already wrote it from the same cells.

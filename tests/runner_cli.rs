@@ -384,7 +384,7 @@ scenarios = 2
 name = "push-train"
 kind = "push-train"
 grid = {{ seeds = 1, conditions = ["curriculum"] }}
-params = {{ episodes = 3, sheep = {{ preset = "paper-4-55" }} }}
+params = {{ episodes = 3, sheep = {{ preset = "paper-45-5" }} }}
 
 [[stage]]
 name = "push-eval"
@@ -415,7 +415,7 @@ each = true
         .artifacts()
         .join("world/push-eval/curriculum/seed-00/manifest.json")
         .exists());
-    fs::write(&case.spec, spec(", sheep = { preset = \"paper-4-55\" }")).unwrap();
+    fs::write(&case.spec, spec(", sheep = { preset = \"paper-45-5\" }")).unwrap();
     case.run(&[]);
 }
 
@@ -732,8 +732,7 @@ fn expand_lists_cells_and_counts_without_running() {
         "paper.toml",
         "quick.toml",
         "push-ablations.toml",
-        "paper-4-55.toml",
-        "paper-4-55-drive-offset.toml",
+        "readings.toml",
     ] {
         let out = Command::new(BIN)
             .arg("expand")
@@ -752,8 +751,9 @@ fn expand_lists_cells_and_counts_without_running() {
         ("push-train", "30"),
         ("push-eval", "30"),
         ("push-strombom", "1"),
-        ("mode-train", "30"),
-        ("mode-eval", "30"),
+        ("mode-train", "60"),
+        ("mode-eval", "120"),
+        ("selector-eval", "6"),
         ("strombom", "2"),
     ] {
         let listed = s.lines().any(|l| {

@@ -11,7 +11,7 @@ mod strombom;
 use shepherd_sim::params::SheepPreset;
 use std::process::ExitCode;
 
-/// A sheep preset (SPEC §1) by its configuration name: `paper`, `paper-literal`, `paper-4-55`.
+/// A sheep preset (SPEC §1) by its configuration name: `paper`, `paper-45-5`, `paper-044-5-5`, `paper-literal`.
 fn sheep_preset(name: Option<&String>) -> Option<SheepPreset> {
     name.and_then(|n| serde_json::from_value(serde_json::Value::String(n.clone())).ok())
 }

@@ -1,24 +1,24 @@
 //! Mode-selection training and evaluation on one seed, to measure speed and quality while
 //! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]
 //! [--drive-offset X] [--sheep PRESET]`. Without a
-//! push policy file the Strömbom pushing behaviour executes the options. Prints the greedy
-//! policy's and a uniformly random mode choice's results on 100 scenarios of each env.
+//! push policy file the Strömbom pushing behaviour executes the options. Prints the learned
+//! policy's results on 100 scenarios of each env, its modes sampled and greedy, beside the
+//! drive-only and uniform reference selectors.
 
 use crate::clock::cpu_seconds_of;
 use crate::sheep_preset;
 use shepherd_learn::{PushController, PushPolicy, StrombomPush};
-use shepherd_mode::episode::{run_mode_episode, Chooser, Pusher};
-use shepherd_mode::features::ModeFeatures;
-use shepherd_mode::options::{OptionConfig, OptionRunner};
-use shepherd_mode::{evaluate_mode, train_mode, ModeCondition, ModeTrainConfig};
-use shepherd_sim::evaluate::scenario_for_seed;
-use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
+use shepherd_mode::episode::Pusher;
+use shepherd_mode::{
+    evaluate_mode, train_mode, Actions, ModeCondition, ModeEvaluation, ModeTrainConfig,
+    ReferenceSelector, Selector,
+};
 use shepherd_sim::params::SheepParams;
-use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
+use shepherd_sim::streams::{derive_indexed, derive_seed};
 use std::process::ExitCode;
 
 fn bad_argument(a: &str, value: Option<&String>) -> ExitCode {
-    eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE, --drive-offset X, --sheep paper|paper-literal|paper-4-55)");
+    eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE, --drive-offset X, --sheep paper|paper-45-5|paper-044-5-5|paper-literal)");
     ExitCode::from(2)
 }
 
@@ -112,17 +112,32 @@ fn measure<P: PushController>(
             trained_side: side,
             options: config.options,
         };
-        for (label, policy) in [
-            ("greedy", Some(&out.policy)),
-            ("after simplified", out.after_simplified.as_ref()),
-        ] {
-            let Some(policy) = policy else { continue };
+        let mut selectors = vec![
+            ("sample", Selector::Learned(&out.policy, Actions::Sample)),
+            ("greedy", Selector::Learned(&out.policy, Actions::Greedy)),
+            (
+                "drive-only",
+                Selector::Reference(ReferenceSelector::DriveOnly),
+            ),
+            ("uniform", Selector::Reference(ReferenceSelector::Uniform)),
+        ];
+        if let Some(after) = out.after_simplified.as_ref() {
+            selectors.push((
+                "after simplified",
+                Selector::Learned(after, Actions::Sample),
+            ));
+        }
+        for (label, selector) in selectors {
+            let eval = ModeEvaluation {
+                selector,
+                stream_label: "bench",
+                env_params: &env,
+                env_name: name,
+                sheep: &config.sheep,
+            };
             let mut evaluated = None;
             let secs = cpu_seconds_of(|| {
-                evaluated = Some(
-                    evaluate_mode(policy, &mut pusher, &env, name, &config.sheep, &seeds)
-                        .expect("valid env"),
-                )
+                evaluated = Some(evaluate_mode(&eval, &mut pusher, &seeds).expect("valid env"))
             });
             let (rows, decisions) = evaluated.expect("evaluated");
             report(name, label, rows.iter().map(|r| (r.success, r.steps)));
@@ -138,47 +153,8 @@ fn measure<P: PushController>(
                 decisions.len()
             );
         }
-        report(
-            name,
-            "uniform random",
-            uniform(&mut pusher, &env, config, &seeds),
-        );
     }
     ExitCode::SUCCESS
-}
-
-fn uniform<P: PushController>(
-    pusher: &mut Pusher<'_, P>,
-    env_params: &HerdingEnvParams,
-    config: &ModeTrainConfig,
-    seeds: &[u64],
-) -> impl Iterator<Item = (bool, u32)> {
-    let features = ModeFeatures::new(config.learner.features.clone()).expect("valid features");
-    let mut env = HerdingEnv::new(
-        *env_params,
-        config.sheep,
-        &scenario_for_seed(env_params, seeds[0]),
-    )
-    .expect("valid env");
-    let mut runner = OptionRunner::default();
-    let _: &OptionConfig = &pusher.options;
-    let results: Vec<(bool, u32)> = seeds
-        .iter()
-        .map(|&s| {
-            let scenario = scenario_for_seed(env_params, s);
-            let mut rng = stream(s ^ 0x5eed);
-            let ep = run_mode_episode(
-                &mut env,
-                &scenario,
-                pusher,
-                Chooser::Uniform(&features, &mut rng),
-                &mut runner,
-                |_, _, _, _, _, _| {},
-            );
-            (ep.success, ep.steps)
-        })
-        .collect();
-    results.into_iter()
 }
 
 fn report(env: &str, label: &str, outcomes: impl Iterator<Item = (bool, u32)>) {

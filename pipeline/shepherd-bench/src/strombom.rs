@@ -35,15 +35,13 @@ pub fn run(args: &[String]) -> ExitCode {
                     return ExitCode::from(2);
                 }
             },
-            "--sheep" => {
-                match crate::sheep_preset(it.next()) {
-                    Some(p) => sheep = SheepParams::preset(p),
-                    None => {
-                        eprintln!("shepherd-bench strombom: --sheep takes paper, paper-literal or paper-4-55");
-                        return ExitCode::from(2);
-                    }
+            "--sheep" => match crate::sheep_preset(it.next()) {
+                Some(p) => sheep = SheepParams::preset(p),
+                None => {
+                    eprintln!("shepherd-bench strombom: --sheep takes paper, paper-45-5, paper-044-5-5 or paper-literal");
+                    return ExitCode::from(2);
                 }
-            }
+            },
             other => {
                 eprintln!("shepherd-bench strombom: unknown argument {other:?} (known: --simplified, --grid, --scenarios K, --decisions K, --sheep PRESET)");
                 return ExitCode::from(2);

@@ -83,7 +83,8 @@ impl fmt::Display for PolicyFileError {
             PolicyFileError::NotAPolicy => write!(f, "not a policy file (bad magic bytes)"),
             PolicyFileError::UnsupportedVersion { found, supported } => write!(
                 f,
-                "policy format version {found} is not supported (this build reads version {supported})"
+                "policy format version {found} is not supported (this build reads version {supported}){}",
+                crate::policy_bytes::retired_because(*found)
             ),
             PolicyFileError::Header(e) => write!(f, "bad policy header: {e}"),
             PolicyFileError::WrongKind { expected, found } => {

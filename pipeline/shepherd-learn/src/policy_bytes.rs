@@ -19,9 +19,24 @@ use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHPOLICY";
 /// 2: push features from the crate's own `atan2` and `ln_1p`; 3: `ln_1p` from a table,
-/// the mean squashed by the crate's own `tanh`. An older policy's features and actions
-/// would be recomputed slightly differently, so it is refused, not reread.
-pub const FORMAT_VERSION: u32 = 3;
+/// the mean squashed by the crate's own `tanh`; 4: trained after the sheep presets were
+/// renamed (SPEC §1, decided 2026-12-14). An older policy's features and actions would be
+/// recomputed slightly differently, or it was trained in a world whose preset name now
+/// means another, so it is refused, not reread.
+pub const FORMAT_VERSION: u32 = 4;
+
+/// Why a policy of format `found` is no longer read, beyond the version number.
+pub fn retired_because(found: u32) -> &'static str {
+    match found {
+        3 => {
+            "; it was trained when the sheep preset `paper` meant Table 1's reading A \
+              (R_πβ = 45, R_Λ = 5), now `paper-45-5`, and `paper-4-55` meant reading B, \
+              now the default `paper`: retrain it"
+        }
+        1 | 2 => "; its features were computed with other approximations: retrain it",
+        _ => "",
+    }
+}
 
 /// One stored array.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

@@ -442,9 +442,9 @@ mod tests {
         };
         let out = train_push(&config, 2).unwrap();
         let first = out.episodes[0];
-        // D⁰_ab = R_G + d₀, D⁰_aβ = R_πβ + d₀ (capped at D_max = 20√2 here).
+        // D⁰_ab = R_G + d₀, D⁰_aβ = R_πβ + d₀ (reading B: 4 + 1).
         assert!((first.bound_d_ab - 3.2).abs() < 1e-12);
-        assert!((first.bound_d_a_dog - 20.0 * std::f64::consts::SQRT_2).abs() < 1e-12);
+        assert!((first.bound_d_a_dog - 5.0).abs() < 1e-12);
         for r in &out.episodes {
             assert!(r.d_ab <= r.bound_d_ab + 1e-12 && r.d_a_dog <= r.bound_d_a_dog + 1e-12);
             let expected_return = -0.06 * f64::from(r.length) + if r.success { 15.0 } else { 0.0 };

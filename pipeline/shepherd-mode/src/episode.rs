@@ -18,18 +18,54 @@ use shepherd_sim::Vec2;
 pub enum Chooser<'a> {
     /// Sample from the learner's softmax and update it after every option.
     Learn(&'a mut ModeLearner, &'a mut Stream),
-    /// The frozen policy's most preferred mode.
+    /// The frozen policy's most preferred mode (`actions = "greedy"`).
     Greedy(&'a ModePolicy),
+    /// A mode drawn from the frozen policy's softmax (`actions = "sample"`).
+    Sample(&'a ModePolicy, &'a mut Stream),
+    /// Always the same mode: the `drive-only` and `collect-only` reference selectors.
+    Only(Mode),
     /// Collect or drive with probability 1/2 each: the reference a learner must beat.
-    Uniform(&'a ModeFeatures, &'a mut Stream),
+    Uniform(&'a mut Stream),
 }
 
 impl Chooser<'_> {
-    fn features(&self) -> &ModeFeatures {
+    /// The features of Eq. 5 the chooser reads, if it reads any.
+    fn features(&self) -> Option<&ModeFeatures> {
         match self {
-            Chooser::Learn(l, _) => l.features(),
-            Chooser::Greedy(p) => p.features(),
-            Chooser::Uniform(f, _) => f,
+            Chooser::Learn(l, _) => Some(l.features()),
+            Chooser::Greedy(p) | Chooser::Sample(p, _) => Some(p.features()),
+            Chooser::Only(_) | Chooser::Uniform(_) => None,
+        }
+    }
+
+    fn choose(&mut self, active: &[usize]) -> Mode {
+        match self {
+            Chooser::Learn(learner, rng) => learner.sample(active, *rng),
+            Chooser::Greedy(policy) => policy.greedy(active),
+            Chooser::Sample(policy, rng) => policy.sample(active, *rng),
+            Chooser::Only(mode) => *mode,
+            Chooser::Uniform(rng) => Mode::from_index(usize::from(rng.random::<bool>())),
+        }
+    }
+}
+
+/// Which limit ended an episode (SPEC §3, budgets).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndedBy {
+    /// Eq. 1 held: every sheep in the goal.
+    Success,
+    /// T_max decisions were taken.
+    Decisions,
+    /// The T_max·τ_max step budget ran out.
+    Steps,
+}
+
+impl EndedBy {
+    pub fn name(self) -> &'static str {
+        match self {
+            EndedBy::Success => "success",
+            EndedBy::Decisions => "decisions",
+            EndedBy::Steps => "steps",
         }
     }
 }
@@ -44,6 +80,10 @@ pub struct ModeEpisode {
     pub steps: u32,
     /// Every decision, in order.
     pub options: Vec<OptionOutcome>,
+    /// Which limit ended it.
+    pub ended_by: EndedBy,
+    /// Clusters (SPEC §3) of the scenario's start.
+    pub initial_clusters: u32,
 }
 
 impl ModeEpisode {
@@ -80,19 +120,23 @@ pub fn run_mode_episode<P: PushController>(
         env.params.step_limit(),
     );
     let (mut s, mut s_next) = (Vec::new(), Vec::new());
+    // The flock analysis before every option (the option runner needs it fresh), and the
+    // state of Eq. 5 for a chooser that reads it.
     let observe_state = |env: &HerdingEnv,
                          runner: &mut OptionRunner,
                          chooser: &Chooser<'_>,
                          out: &mut Vec<usize>| {
         let flock = runner.analyse(env);
-        let state = mode_state(
-            &env.world.sheep,
-            env.world.dog,
-            &env.goal,
-            flock,
-            env.params.side,
-        );
-        chooser.features().observe(&state, out);
+        if let Some(features) = chooser.features() {
+            let state = mode_state(
+                &env.world.sheep,
+                env.world.dog,
+                &env.goal,
+                flock,
+                env.params.side,
+            );
+            features.observe(&state, out);
+        }
     };
     observe_state(env, runner, &chooser, &mut s);
     let mut episode = ModeEpisode {
@@ -100,16 +144,14 @@ pub fn run_mode_episode<P: PushController>(
         reward: 0.0,
         steps: 0,
         options: Vec::new(),
+        ended_by: EndedBy::Decisions,
+        initial_clusters: runner.flock().cluster_sizes.len() as u32,
     };
     for decision in 0..t_max {
         if episode.success || env.steps >= limit {
             break;
         }
-        let mode = match &mut chooser {
-            Chooser::Learn(learner, rng) => learner.sample(&s, *rng),
-            Chooser::Greedy(policy) => policy.greedy(&s),
-            Chooser::Uniform(_, rng) => Mode::from_index(usize::from(rng.random::<bool>())),
-        };
+        let mode = chooser.choose(&s);
         let out = runner.run_option(
             env,
             pusher.policy,
@@ -144,13 +186,19 @@ pub fn run_mode_episode<P: PushController>(
         std::mem::swap(&mut s, &mut s_next);
     }
     episode.steps = env.steps;
+    episode.ended_by = if episode.success {
+        EndedBy::Success
+    } else if env.steps >= limit {
+        EndedBy::Steps
+    } else {
+        EndedBy::Decisions
+    };
     episode
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::features::ModeFeatureConfig;
     use shepherd_learn::StrombomPush;
     use shepherd_sim::evaluate::scenario_for_seed;
     use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
@@ -160,7 +208,6 @@ mod tests {
     #[test]
     fn decision_log_sums_to_the_step_count() {
         let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
-        let features = ModeFeatures::new(ModeFeatureConfig::default()).unwrap();
         let mut push = StrombomPush {
             offset: 1.0,
             v_dog: 1.5,
@@ -180,7 +227,7 @@ mod tests {
                 &mut env,
                 &scenario,
                 &mut pusher,
-                Chooser::Uniform(&features, &mut rng),
+                Chooser::Uniform(&mut rng),
                 &mut runner,
                 |_, _, _, _, _, _| observed += 1,
             );
@@ -199,6 +246,50 @@ mod tests {
                 next += o.tau;
             }
             assert_eq!(ep.success, env.success());
+            let ended = if ep.success {
+                EndedBy::Success
+            } else if ep.steps >= params.step_limit() {
+                EndedBy::Steps
+            } else {
+                EndedBy::Decisions
+            };
+            assert_eq!(ep.ended_by, ended);
+            assert!(ep.initial_clusters >= 1);
+        }
+    }
+
+    #[test]
+    fn drive_only_drives_and_a_held_goal_is_a_one_step_option() {
+        let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
+        let mut push = StrombomPush {
+            offset: 1.0,
+            v_dog: 1.5,
+        };
+        let mut pusher = Pusher {
+            policy: &mut push,
+            trained_side: 60.0,
+            options: OptionConfig::default(),
+        };
+        let mut runner = OptionRunner::default();
+        for seed in 0..3 {
+            let scenario = scenario_for_seed(&params, seed);
+            let mut env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
+            let ep = run_mode_episode(
+                &mut env,
+                &scenario,
+                &mut pusher,
+                Chooser::Only(Mode::Collect),
+                &mut runner,
+                |_, _, _, _, _, _| {},
+            );
+            assert!(ep.options.iter().all(|o| o.mode == Mode::Collect));
+            // Under reading B (R_Λ = 55) the flock is one cluster from the start, so the
+            // straggler is within R_G of its centre soon and collect keeps holding.
+            for o in &ep.options {
+                if o.held_at_start {
+                    assert_eq!(o.tau, 1);
+                }
+            }
         }
     }
 }

@@ -1,17 +1,53 @@
-//! Mode-selection evaluation (SPEC §3): a frozen policy, greedy, on the shared seeded
-//! scenarios of an env (the same ones the Strömbom dog is scored on); one row per scenario
-//! and one per decision, for the action-mode histogram of Fig 4. An [`EvalObserver`] may watch
-//! the episodes step by step (the runner records trajectories so); it cannot change them.
+//! Mode-selection evaluation (SPEC §3): a selector — a frozen learned policy, its modes
+//! sampled from its softmax or taken greedily, or a fixed reference selector (drive-only,
+//! collect-only, uniform) — on the shared seeded scenarios of an env (the same ones the
+//! Strömbom dog is scored on); one row per scenario and one per decision, for the
+//! action-mode histogram of Fig 4. Every random draw of scenario k comes from a stream
+//! derived from (the scenario's seed, a label naming the policy), so a comparison between
+//! selectors stays paired and reproducible. An [`EvalObserver`] may watch the episodes
+//! step by step (the runner records trajectories so); it cannot change them.
 
 use crate::episode::{run_mode_episode, Chooser, Pusher};
 use crate::options::{Mode, OptionRunner};
 use crate::policy::ModePolicy;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use shepherd_learn::PushController;
 use shepherd_sim::evaluate::scenario_for_seed;
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams};
 use shepherd_sim::params::SheepParams;
+use shepherd_sim::streams::{derive_seed, stream};
 use shepherd_sim::{ParamError, Vec2};
+
+/// How a frozen learned policy picks its modes in evaluation (SPEC §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Actions {
+    /// Drawn from the frozen softmax: the paper comparison (its toolbox samples a PPO
+    /// agent's actions in simulation unless told otherwise).
+    #[default]
+    Sample,
+    /// The most preferred mode.
+    Greedy,
+}
+
+/// A fixed selector a learned one is compared with (SPEC §3, reference selectors).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ReferenceSelector {
+    /// Drive at every decision.
+    DriveOnly,
+    /// Collect at every decision.
+    CollectOnly,
+    /// Each mode with probability ½.
+    Uniform,
+}
+
+/// Who selects the modes of an evaluation.
+#[derive(Debug, Clone, Copy)]
+pub enum Selector<'a> {
+    Learned(&'a ModePolicy, Actions),
+    Reference(ReferenceSelector),
+}
 
 /// One evaluation scenario.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -22,6 +58,10 @@ pub struct ModeEvalRow {
     /// Low-level steps: the task time when successful.
     pub steps: u32,
     pub decisions: u32,
+    /// `"success"`, `"decisions"` (T_max decisions taken) or `"steps"` (budget spent).
+    pub ended_by: &'static str,
+    /// Clusters of the scenario's start.
+    pub initial_clusters: u32,
 }
 
 /// One decision of an evaluation episode.
@@ -36,6 +76,8 @@ pub struct ModeDecisionRow {
     /// `"collect"` or `"drive"`.
     pub mode: &'static str,
     pub tau: u32,
+    /// Eq. 4 already held when the option started (a one-step option).
+    pub held_at_start: bool,
 }
 
 /// One low-level step of an option, as an [`EvalObserver`] sees it.
@@ -64,34 +106,44 @@ pub trait EvalObserver {
 /// No observer.
 impl EvalObserver for () {}
 
-/// Runs `policy` greedily on the scenario of each seed.
+/// The evaluation of one selector in one env.
+pub struct ModeEvaluation<'a> {
+    pub selector: Selector<'a>,
+    /// Names the policy (the runner: its training cell's id): scenario k's draws come
+    /// from `derive_seed(seeds[k], stream_label)`.
+    pub stream_label: &'a str,
+    pub env_params: &'a HerdingEnvParams,
+    pub env_name: &'a str,
+    pub sheep: &'a SheepParams,
+}
+
+/// Runs the selector on the scenario of each seed.
 pub fn evaluate_mode<P: PushController>(
-    policy: &ModePolicy,
+    eval: &ModeEvaluation<'_>,
     pusher: &mut Pusher<'_, P>,
-    env_params: &HerdingEnvParams,
-    env_name: &str,
-    sheep: &SheepParams,
     seeds: &[u64],
 ) -> Result<(Vec<ModeEvalRow>, Vec<ModeDecisionRow>), ParamError> {
-    evaluate_mode_observed(policy, pusher, env_params, env_name, sheep, seeds, &mut ())
+    evaluate_mode_observed(eval, pusher, seeds, &mut ())
 }
 
 /// [`evaluate_mode`], with `observer` watching every episode.
 pub fn evaluate_mode_observed<P: PushController>(
-    policy: &ModePolicy,
+    eval: &ModeEvaluation<'_>,
     pusher: &mut Pusher<'_, P>,
-    env_params: &HerdingEnvParams,
-    env_name: &str,
-    sheep: &SheepParams,
     seeds: &[u64],
     observer: &mut dyn EvalObserver,
 ) -> Result<(Vec<ModeEvalRow>, Vec<ModeDecisionRow>), ParamError> {
+    let (env_params, env_name) = (eval.env_params, eval.env_name);
     pusher.options.validate()?;
     let (mut rows, mut decisions) = (Vec::new(), Vec::new());
     let Some(&first) = seeds.first() else {
         return Ok((rows, decisions));
     };
-    let mut env = HerdingEnv::new(*env_params, *sheep, &scenario_for_seed(env_params, first))?;
+    let mut env = HerdingEnv::new(
+        *env_params,
+        *eval.sheep,
+        &scenario_for_seed(env_params, first),
+    )?;
     let mut runner = OptionRunner::default();
     for (k, &seed) in seeds.iter().enumerate() {
         let scenario = scenario_for_seed(env_params, seed);
@@ -99,11 +151,19 @@ pub fn evaluate_mode_observed<P: PushController>(
         // `run_mode_episode` resets again; a reset is a pure function of the scenario.
         env.reset(&scenario);
         observer.begin(k32, &env);
+        let mut rng = stream(derive_seed(seed, eval.stream_label));
+        let chooser = match eval.selector {
+            Selector::Learned(policy, Actions::Greedy) => Chooser::Greedy(policy),
+            Selector::Learned(policy, Actions::Sample) => Chooser::Sample(policy, &mut rng),
+            Selector::Reference(ReferenceSelector::DriveOnly) => Chooser::Only(Mode::Drive),
+            Selector::Reference(ReferenceSelector::CollectOnly) => Chooser::Only(Mode::Collect),
+            Selector::Reference(ReferenceSelector::Uniform) => Chooser::Uniform(&mut rng),
+        };
         let ep = run_mode_episode(
             &mut env,
             &scenario,
             pusher,
-            Chooser::Greedy(policy),
+            chooser,
             &mut runner,
             |e, action, mode, p_a, p_b, tau| {
                 let step = OptionStep {
@@ -123,6 +183,8 @@ pub fn evaluate_mode_observed<P: PushController>(
             success: ep.success,
             steps: ep.steps,
             decisions: ep.options.len() as u32,
+            ended_by: ep.ended_by.name(),
+            initial_clusters: ep.initial_clusters,
         });
         decisions.extend(ep.options.iter().enumerate().map(|(i, o)| ModeDecisionRow {
             scenario: k as u32,
@@ -131,6 +193,7 @@ pub fn evaluate_mode_observed<P: PushController>(
             start_step: o.start_step,
             mode: o.mode.name(),
             tau: o.tau,
+            held_at_start: o.held_at_start,
         }));
     }
     Ok((rows, decisions))

@@ -9,9 +9,9 @@
 //! | options, retargeting, τ_max, Eq. 4 | [`options::run_option`] |
 //! | features of Eq. 5 | [`features::ModeFeatures`] |
 //! | softmax actor-critic, γ^τ per option | [`learner::ModeLearner`] |
-//! | one episode (training or greedy) | [`episode::run_mode_episode`] |
+//! | one episode (training, sampled, greedy or a fixed selector) | [`episode::run_mode_episode`] |
 //! | simplified → main curriculum | [`train::train_mode`] |
-//! | evaluation, decision log | [`eval::evaluate_mode`] |
+//! | evaluation (`actions`, reference selectors), decision log | [`eval::evaluate_mode`] |
 
 pub mod episode;
 pub mod eval;
@@ -21,8 +21,10 @@ pub mod options;
 pub mod policy;
 pub mod train;
 
+pub use episode::EndedBy;
 pub use eval::{
-    evaluate_mode, evaluate_mode_observed, EvalObserver, ModeDecisionRow, ModeEvalRow, OptionStep,
+    evaluate_mode, evaluate_mode_observed, Actions, EvalObserver, ModeDecisionRow, ModeEvalRow,
+    ModeEvaluation, OptionStep, ReferenceSelector, Selector,
 };
 pub use options::{Mode, PushNormalisation, Retarget};
 pub use policy::ModePolicy;

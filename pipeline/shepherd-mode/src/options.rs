@@ -156,6 +156,8 @@ pub struct OptionOutcome {
     pub tau: u32,
     /// Eq. 4 held for the option's P_a, P_b when it ended.
     pub reached: bool,
+    /// Eq. 4 already held when the option started: it is over after its one step.
+    pub held_at_start: bool,
     /// Eq. 1 held: the episode is won.
     pub success: bool,
 }
@@ -207,6 +209,8 @@ impl OptionRunner {
             PushNormalisation::TrainedL => 1.0,
             PushNormalisation::EnvL => push_scale / env.params.side,
         };
+        let (a, b) = targets.points(&env.world.sheep, goal);
+        let held_at_start = push_reached(a, b, env.params.goal_radius);
         let (mut tau, mut reached, mut success) = (0, false, false);
         while tau < tau_max && env.steps < limit {
             let (a, b) = match config.retarget {
@@ -250,6 +254,7 @@ impl OptionRunner {
             start_step,
             tau,
             reached,
+            held_at_start,
             success,
         }
     }
@@ -260,7 +265,7 @@ mod tests {
     use super::*;
     use shepherd_learn::StrombomPush;
     use shepherd_sim::herding::{Goal, HerdingEnvParams, HerdingPreset, HerdingScenario};
-    use shepherd_sim::params::SheepParams;
+    use shepherd_sim::params::{SheepParams, SheepPreset};
 
     fn env_with(sheep: Vec<Vec2>, dog: Vec2, goal: Vec2, tau_max: u32) -> HerdingEnv {
         let p = HerdingEnvParams {
@@ -276,7 +281,8 @@ mod tests {
                 radius: p.goal_radius,
             },
         };
-        HerdingEnv::new(p, SheepParams::default(), &s).unwrap()
+        // Reading A's R_Λ = 5, so the clusters of these hand-made flocks are the ones drawn.
+        HerdingEnv::new(p, SheepParams::preset(SheepPreset::Paper45_5), &s).unwrap()
     }
 
     fn push() -> StrombomPush {

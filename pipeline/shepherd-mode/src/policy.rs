@@ -5,8 +5,10 @@
 use crate::features::{ModeFeatureConfig, ModeFeatures};
 use crate::options::Mode;
 use ndarray::{Array1, Array2, Ix1, Ix2};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::policy_bytes::{decode, encode};
+use shepherd_learn::softmax::SoftmaxActor;
 use shepherd_learn::PolicyFileError;
 
 const MODE_POLICY_KIND: &str = "mode-selection";
@@ -67,13 +69,33 @@ impl ModePolicy {
         &self.features
     }
 
-    /// The mode of highest preference (collect on ties).
-    pub fn greedy(&self, active: &[usize]) -> Mode {
+    /// The preferences `θᵀφ(s)` of (collect, drive).
+    pub fn preferences(&self, active: &[usize]) -> [f64; 2] {
         let (mut collect, mut drive) = (0.0, 0.0);
         for &i in active {
             collect += self.actor[[i, 0]];
             drive += self.actor[[i, 1]];
         }
+        [collect, drive]
+    }
+
+    /// `π(·|s)` of the frozen softmax, (collect, drive), computed stably.
+    pub fn probabilities(&self, active: &[usize]) -> [f64; 2] {
+        let h = self.preferences(active);
+        let max = h[0].max(h[1]);
+        let e = [(h[0] - max).exp(), (h[1] - max).exp()];
+        let total = e[0] + e[1];
+        [e[0] / total, e[1] / total]
+    }
+
+    /// A mode drawn from the frozen softmax (SPEC §3: `actions = "sample"`).
+    pub fn sample<R: Rng>(&self, active: &[usize], rng: &mut R) -> Mode {
+        Mode::from_index(SoftmaxActor::sample(&self.probabilities(active), rng))
+    }
+
+    /// The mode of highest preference (collect on ties): `actions = "greedy"`.
+    pub fn greedy(&self, active: &[usize]) -> Mode {
+        let [collect, drive] = self.preferences(active);
         if drive > collect {
             Mode::Drive
         } else {

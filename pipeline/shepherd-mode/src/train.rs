@@ -177,15 +177,19 @@ pub fn train_mode_observed<P: PushController>(
 mod tests {
     use super::*;
     use crate::episode::{run_mode_episode, Chooser, Pusher};
-    use crate::eval::evaluate_mode;
-    use crate::features::ModeFeatures;
+    use crate::eval::{evaluate_mode, Actions, ModeEvaluation, Selector};
     use shepherd_learn::StrombomPush;
     use shepherd_sim::evaluate::scenario_for_seed;
+    use shepherd_sim::params::{SheepParams, SheepPreset};
 
+    /// Under reading A (R_Λ = 5) the simplified flock falls apart unless collected, so
+    /// mode choice matters; under the default reading B a uniform choice already solves
+    /// every simplified scenario and there is nothing to learn.
     fn short_config() -> ModeTrainConfig {
         ModeTrainConfig {
             simplified_episodes: 200,
             main_episodes: 0,
+            sheep: SheepParams::preset(SheepPreset::Paper45_5),
             ..ModeTrainConfig::default()
         }
     }
@@ -211,22 +215,20 @@ mod tests {
             trained_side: 60.0,
             options: config.options,
         };
-        let (rows, decisions) = evaluate_mode(
-            &policy,
-            &mut pusher,
-            &env,
-            "simplified",
-            &config.sheep,
-            &seeds,
-        )
-        .unwrap();
+        let eval = ModeEvaluation {
+            selector: Selector::Learned(&policy, Actions::Greedy),
+            stream_label: "test",
+            env_params: &env,
+            env_name: "simplified",
+            sheep: &config.sheep,
+        };
+        let (rows, decisions) = evaluate_mode(&eval, &mut pusher, &seeds).unwrap();
         let learned = rows.iter().filter(|r| r.success).count();
         assert_eq!(
             decisions.len() as u32,
             rows.iter().map(|r| r.decisions).sum::<u32>()
         );
 
-        let features = ModeFeatures::new(config.learner.features.clone()).unwrap();
         let mut env_state =
             HerdingEnv::new(env, config.sheep, &scenario_for_seed(&env, seeds[0])).unwrap();
         let mut runner = OptionRunner::default();
@@ -239,7 +241,7 @@ mod tests {
                     &mut env_state,
                     &scenario,
                     &mut pusher,
-                    Chooser::Uniform(&features, &mut rng),
+                    Chooser::Uniform(&mut rng),
                     &mut runner,
                     |_, _, _, _, _, _| {},
                 )

@@ -78,13 +78,17 @@ pub(crate) fn check_stages(
             if rule.top.is_some() && rule.rank_by.is_none() {
                 return Err(source.error_at(&rat.key("top"), "`top` needs `rank_by`"));
             }
-            if let Some(rank_by) = &rule.rank_by {
-                let ok = rank_by
+            if rule.then_by.is_some() && rule.rank_by.is_none() {
+                return Err(source.error_at(&rat.key("then_by"), "`then_by` needs `rank_by`"));
+            }
+            for (key, value) in [("rank_by", &rule.rank_by), ("then_by", &rule.then_by)] {
+                let Some(value) = value else { continue };
+                let ok = value
                     .split_once('.')
                     .is_some_and(|(t, c)| check_component(t).is_ok() && !c.is_empty());
                 if !ok {
                     return Err(source.error_at(
-                        &rat.key("rank_by"),
+                        &rat.key(key),
                         "must be \"<table>.<column>\", e.g. \"scenarios.success\"",
                     ));
                 }

@@ -85,6 +85,9 @@ fn describe(rule: &InputRule) -> String {
             crate::spec::RankOrder::Lowest => "lowest",
         };
         let _ = write!(s, " ranked by mean {by} ({order} first)");
+        if let Some(then) = &rule.then_by {
+            let _ = write!(s, ", ties by mean {then} (lowest first)");
+        }
     }
     s
 }

@@ -240,9 +240,24 @@ pub(crate) fn expand_stage(
     let mut cells: Vec<CellPlan> = Vec::new();
     let mut ids: BTreeSet<String> = BTreeSet::new();
     for base in &bases {
+        check_inherited(source, base, &axes)?;
         for combo in product(&axes) {
+            // An axis the `each` input already has is matched, not crossed: the cell takes
+            // its upstream cell's value (an evaluation meets its policy's own setting).
+            let inherited = |v: &AxisValue| base.axes.iter().find(|(k, _)| *k == v.axis);
+            if combo
+                .iter()
+                .any(|v| inherited(v).is_some_and(|(_, shown)| *shown != v.shown))
+            {
+                continue;
+            }
             let mut components = base.components.clone();
-            components.extend(combo.iter().map(|v| v.component.clone()));
+            components.extend(
+                combo
+                    .iter()
+                    .filter(|v| inherited(v).is_none())
+                    .map(|v| v.component.clone()),
+            );
             let rel = if components.is_empty() {
                 "single".to_string()
             } else {
@@ -302,7 +317,12 @@ pub(crate) fn expand_stage(
                 source.error_at(&path, message)
             })?;
             let mut cell_axes = base.axes.clone();
-            cell_axes.extend(combo.iter().map(|v| (v.axis.clone(), v.shown.clone())));
+            cell_axes.extend(
+                combo
+                    .iter()
+                    .filter(|v| inherited(v).is_none())
+                    .map(|v| (v.axis.clone(), v.shown.clone())),
+            );
             let mut axes_table = toml::Table::new();
             for v in &combo {
                 axes_table.insert(v.axis.clone(), v.value.clone());
@@ -355,6 +375,36 @@ pub(crate) fn expand_stage(
         }
     }
     Ok(cells)
+}
+
+/// Refuses an axis that the `each` input's cell also has when none of its values is that
+/// cell's value: the cell would silently drop out of the stage.
+fn check_inherited(
+    source: &SpecSource,
+    base: &Base,
+    axes: &[Vec<AxisValue>],
+) -> Result<(), SpecError> {
+    for values in axes {
+        let Some(first) = values.first() else {
+            continue;
+        };
+        if let Some((_, shown)) = base.axes.iter().find(|(k, _)| *k == first.axis) {
+            if !values.iter().any(|v| v.shown == *shown) {
+                let listed: Vec<&str> = values.iter().map(|v| v.shown.as_str()).collect();
+                return Err(source.error_at(
+                    &first.at,
+                    format!(
+                        "the `each` input's cell {} has {} = {shown}, which this axis does not \
+                         list ([{}]): an inherited axis is matched, not crossed",
+                        base.each_input.as_deref().unwrap_or("?"),
+                        first.axis,
+                        listed.join(", ")
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The Cartesian product of the axes, the last axis varying fastest.

@@ -1,7 +1,9 @@
 //! Choosing a stage's inputs from complete upstream cells by its rules: filter by
-//! condition, rank by the mean of a table column (e.g. `scenarios.success`), keep the top
-//! k — "the three best curriculum push policies by evaluation success" (SPEC §3).
-//! Ties keep plan order, so the choice is deterministic.
+//! condition, rank by the mean of a table column (e.g. `scenarios.success`, ties by a
+//! second one, `then_by`), keep the upstream cells that agree with the cell on every
+//! parameter axis both have, then the top k — "the three best curriculum push policies by
+//! evaluation success, ties broken by fewer mean steps" (SPEC §3). Remaining ties keep
+//! plan order, so the choice is deterministic.
 
 use crate::manifest::{InputRef, ManifestInput};
 use crate::plan::{CellPlan, Plan, StagePlan};
@@ -14,7 +16,8 @@ use crate::tables::column_mean;
 pub struct RuleChoice<'p> {
     /// The rule.
     pub rule: &'p InputRule,
-    /// The chosen cells with their scores, best first when ranked.
+    /// The candidate cells with their scores, best first when ranked (before the per-cell
+    /// narrowing and `top`).
     pub cells: Vec<(&'p CellPlan, Option<f64>)>,
 }
 
@@ -38,31 +41,41 @@ pub fn choose<'p>(
                 .map(|c| (c, None))
                 .collect();
             if let Some(rank_by) = &rule.rank_by {
-                let (table, column) = rank_by.split_once('.').expect("checked by the planner");
-                for (cell, score) in cells.iter_mut() {
+                let mean_of = |cell: &CellPlan, by: &str| {
+                    let (table, column) = by.split_once('.').expect("checked by the planner");
                     let path = store.cell_dir(cell).join(format!("{table}.parquet"));
-                    *score = Some(column_mean(&path, column)?);
-                }
-                // Best first; NaN (an empty table) last; ties in plan order (stable sort).
-                cells.sort_by(|(_, a), (_, b)| {
-                    let key = |s: &Option<f64>| {
-                        let v = s.unwrap_or(f64::NAN);
-                        let v = if rule.order == RankOrder::Highest {
-                            -v
-                        } else {
-                            v
-                        };
-                        if v.is_nan() {
-                            f64::INFINITY
-                        } else {
-                            v
-                        }
+                    column_mean(&path, column)
+                };
+                let mut keys = Vec::with_capacity(cells.len());
+                for (cell, score) in cells.iter_mut() {
+                    let s = mean_of(cell, rank_by)?;
+                    *score = Some(s);
+                    // Best first; NaN (an empty table) last.
+                    let primary = if rule.order == RankOrder::Highest {
+                        -s
+                    } else {
+                        s
                     };
-                    key(a).total_cmp(&key(b))
+                    let primary = if primary.is_nan() {
+                        f64::INFINITY
+                    } else {
+                        primary
+                    };
+                    let tie = match &rule.then_by {
+                        Some(by) => mean_of(cell, by)?,
+                        None => 0.0,
+                    };
+                    keys.push((primary, if tie.is_nan() { f64::INFINITY } else { tie }));
+                }
+                // Ties of both keys keep plan order (a stable sort).
+                let mut order: Vec<usize> = (0..cells.len()).collect();
+                order.sort_by(|&a, &b| {
+                    keys[a]
+                        .0
+                        .total_cmp(&keys[b].0)
+                        .then(keys[a].1.total_cmp(&keys[b].1))
                 });
-            }
-            if let Some(top) = rule.top {
-                cells.truncate(top);
+                cells = order.into_iter().map(|i| cells[i]).collect();
             }
             Ok(RuleChoice { rule, cells })
         })
@@ -80,10 +93,15 @@ pub fn cell_inputs(
     let mut given = Vec::new();
     let mut recorded = Vec::new();
     for choice in choices {
+        let rule = choice.rule;
         let chosen: Vec<&(&CellPlan, Option<f64>)> = choice
             .cells
             .iter()
-            .filter(|(c, _)| !choice.rule.each || cell.each_input.as_deref() == Some(&c.id))
+            .filter(|(c, _)| match rule.each {
+                true => cell.each_input.as_deref() == Some(&c.id),
+                false => axes_agree(cell, c),
+            })
+            .take(rule.top.unwrap_or(usize::MAX))
             .collect();
         let mut cells = Vec::new();
         let mut refs = Vec::new();
@@ -105,6 +123,17 @@ pub fn cell_inputs(
         });
     }
     Ok((given, recorded))
+}
+
+/// Whether an upstream cell agrees with `cell` on every parameter axis both have (the
+/// `sheep.preset` of a readings study): a cell reads the upstream cells of its own world.
+/// Conditions are chosen by the rule and replicates never pair.
+fn axes_agree(cell: &CellPlan, upstream: &CellPlan) -> bool {
+    upstream
+        .axes
+        .iter()
+        .filter(|(k, _)| k != "condition" && k != "seed")
+        .all(|(k, v)| cell.axes.iter().all(|(k2, v2)| k2 != k || v2 == v))
 }
 
 /// A complete cell as an input, with its own inputs read from its manifest.
@@ -236,8 +265,7 @@ each = true
         let best = plan.stage("best").unwrap();
         let choices = choose(&plan, best, &store).unwrap();
         let baseline = &plan.stage("baseline").unwrap().cells;
-        let chosen: Vec<(&str, f64)> = choices[0]
-            .cells
+        let chosen: Vec<(&str, f64)> = choices[0].cells[..2]
             .iter()
             .map(|(c, s)| (c.id.as_str(), s.unwrap()))
             .collect();
@@ -250,7 +278,12 @@ each = true
         // What a cell is given and what its manifest records.
         let (given, recorded) = cell_inputs(&plan, &store, &choices, &best.cells[0]).unwrap();
         assert_eq!(given[0].0, "push_policy");
-        assert_eq!(given[0].1[0].id, expected[0].0);
+        let given_ids: Vec<&str> = given[0].1.iter().map(|c| c.id.as_str()).collect();
+        assert_eq!(
+            given_ids,
+            [expected[0].0, expected[1].0],
+            "the top 2, best first"
+        );
         assert!(given[0].1[0].file("scenarios.parquet").exists());
         let upstream = baseline.iter().find(|c| c.id == expected[0].0).unwrap();
         assert_eq!(

@@ -183,7 +183,9 @@ impl Condition {
 ///
 /// Without `each`, every cell of the stage gets the selected cells as the input `name`
 /// (ranked, best first, when `rank_by` is given). With `each = true`, the stage has one
-/// cell per selected upstream cell (inheriting its id and axes), and that cell is its input.
+/// cell per selected upstream cell (inheriting its id and axes), and that cell is its input;
+/// a `grid.params` axis the upstream cell also has is matched, not crossed (the cell takes
+/// the upstream value, e.g. an evaluation its training cell's `options.drive_offset`).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputRule {
@@ -204,6 +206,10 @@ pub struct InputRule {
     /// Which end of the ranking is best.
     #[serde(default)]
     pub order: RankOrder,
+    /// Ties of `rank_by` are broken by the lowest mean of this `"<table>.<column>"` (e.g.
+    /// `"scenarios.length"`: fewer mean steps), then by plan order.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub then_by: Option<String>,
     /// Keep only the best `top` cells (requires `rank_by`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub top: Option<usize>,

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
-use shepherd_sim::params::{SheepParams, SheepPreset};
+use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
 
 /// The shepherding environment: a row of Table 3, fields overridable
 /// (e.g. `env = { preset = "main", n_sheep = 30 }`).
@@ -104,7 +104,8 @@ pub struct SheepConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct SheepInput {
-    /// `"paper"` (default), `"paper-literal"` or `"paper-4-55"` (SPEC §1; see `SheepPreset`).
+    /// `"paper"` (default, reading B), `"paper-45-5"`, `"paper-044-5-5"` or
+    /// `"paper-literal"` (SPEC §1; see `SheepPreset`).
     #[serde(default)]
     pub preset: SheepPreset,
     /// R_ππ: separation radius.
@@ -123,6 +124,10 @@ pub struct SheepInput {
     pub v_sheep: Option<f64>,
     /// V_β: dog speed.
     pub v_dog: Option<f64>,
+    /// When a sheep moves: `"always"` (Eq. 2, default) or `"dog-in-range"` (Strömbom).
+    pub respond: Option<Respond>,
+    /// The `"dog-in-range"` detection range; 0 (default) means R_πβ.
+    pub respond_range: Option<f64>,
 }
 
 impl From<SheepInput> for SheepConfig {
@@ -139,6 +144,8 @@ impl From<SheepInput> for SheepConfig {
                 w_cohesion: i.w_cohesion.unwrap_or(p.w_cohesion),
                 v_sheep: i.v_sheep.unwrap_or(p.v_sheep),
                 v_dog: i.v_dog.unwrap_or(p.v_dog),
+                respond: i.respond.unwrap_or(p.respond),
+                respond_range: i.respond_range.unwrap_or(p.respond_range),
             },
         }
     }
@@ -157,6 +164,8 @@ impl From<SheepConfig> for SheepInput {
             w_cohesion: Some(p.w_cohesion),
             v_sheep: Some(p.v_sheep),
             v_dog: Some(p.v_dog),
+            respond: Some(p.respond),
+            respond_range: Some(p.respond_range),
         }
     }
 }

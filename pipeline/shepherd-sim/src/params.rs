@@ -1,25 +1,89 @@
 //! Table 1: the sheep and sheepdog parameters, with the two readings of SPEC §1.
 
 use crate::error::{non_negative, positive, ParamError};
+use crate::geometry::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// Which reading of Table 1 to use (SPEC §1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+/// Which reading of Table 1 to use (SPEC §1). The extraction prints the row's first three
+/// values as the digits `0.4455`; the presets name the three ways to split them. Every
+/// preset takes the weights and speeds in Strömbom's order (separation outweighs cohesion,
+/// the dog is faster than the sheep) but `paper-literal`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SheepPreset {
-    /// Separation outweighs cohesion and the dog (1.5) is faster than the sheep (1.0), as in
-    /// Strömbom et al. and the paper's premise of the dog's physical superiority.
+    /// Reading B, `0.4 4 55` (the default, decided 2026-12-14): the dog is felt within
+    /// R_πβ = 4 and sheep attract within R_Λ = 55. Algorithm 1 then starts the dog just
+    /// outside R_πβ (`D⁰_aβ = R_πβ + d₀` = 5) and the main env is solvable in the paper's
+    /// order of task time.
     #[default]
     Paper,
-    /// Table 1 as the text extraction reads it: the dog (1.0) slower than the sheep (1.5).
+    /// Reading A, `0.4 45 5`: R_πβ = 45, R_Λ = 5 (this project's default before
+    /// 2026-12-14, then called `paper`).
+    #[serde(rename = "paper-45-5")]
+    Paper45_5,
+    /// Reading C, `0.44 5 5`: R_ππ = 0.44, R_πβ = 5, R_Λ = 5.
+    #[serde(rename = "paper-044-5-5")]
+    Paper044_5_5,
+    /// Reading B with the weights and speeds in the header's order: the dog (1.0) slower
+    /// than the sheep (1.5) and cohesion outweighing separation.
     PaperLiteral,
-    /// `paper` with the extraction's digits `0.4 45 5` split the other way, `0.4 4 55`:
-    /// the dog is felt within R_πβ = 4 and sheep attract within R_Λ = 55. This reading fits
-    /// two of the paper's findings that the `paper` reading contradicts: Algorithm 1 starts
-    /// the dog just outside the sheep's R_πβ (`D⁰_aβ = R_πβ + d₀` is 5 in a 60-wide field,
-    /// not 46), and the main env is solved in about the paper's 1,710 steps.
-    #[serde(rename = "paper-4-55")]
-    Paper4_55,
+}
+
+impl SheepPreset {
+    /// Every preset by its configuration name.
+    pub const ALL: [(SheepPreset, &'static str); 4] = [
+        (SheepPreset::Paper, "paper"),
+        (SheepPreset::Paper45_5, "paper-45-5"),
+        (SheepPreset::Paper044_5_5, "paper-044-5-5"),
+        (SheepPreset::PaperLiteral, "paper-literal"),
+    ];
+
+    /// The configuration name.
+    pub fn name(self) -> &'static str {
+        SheepPreset::ALL
+            .iter()
+            .find(|(p, _)| *p == self)
+            .map(|(_, n)| *n)
+            .expect("every preset is listed")
+    }
+
+    /// The preset called `name`; a name retired on 2026-12-14 is refused with the preset
+    /// that now holds its values.
+    pub fn from_name(name: &str) -> Result<SheepPreset, String> {
+        if let Some((p, _)) = SheepPreset::ALL.iter().find(|(_, n)| *n == name) {
+            return Ok(*p);
+        }
+        let known: Vec<&str> = SheepPreset::ALL.iter().map(|(_, n)| *n).collect();
+        Err(match name {
+            "paper-4-55" => "the sheep preset \"paper-4-55\" was renamed: reading B \
+                             (R_πβ = 4, R_Λ = 55) is now the default preset \"paper\" \
+                             (SPEC §1); the old \"paper\" (R_πβ = 45, R_Λ = 5) is \"paper-45-5\""
+                .to_string(),
+            _ => format!(
+                "unknown sheep preset {name:?}; expected one of: {}",
+                known.join(", ")
+            ),
+        })
+    }
+}
+
+impl<'de> Deserialize<'de> for SheepPreset {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let name = String::deserialize(deserializer)?;
+        SheepPreset::from_name(&name).map_err(serde::de::Error::custom)
+    }
+}
+
+/// When a sheep moves (SPEC §1, "When sheep respond").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Respond {
+    /// Eq. 2 as written: cohesion and separation act at every step (the default).
+    #[default]
+    Always,
+    /// As in Strömbom's model: a sheep moves only while the dog is within range
+    /// ([`SheepParams::respond_range`], R_πβ when 0).
+    DogInRange,
 }
 
 /// Sheep (Eq. 2) and dog parameters of Table 1.
@@ -42,6 +106,12 @@ pub struct SheepParams {
     pub v_sheep: f64,
     /// V_β: maximum dog speed per step.
     pub v_dog: f64,
+    /// When a sheep moves: `"always"` (Eq. 2 as written) or `"dog-in-range"`.
+    #[serde(default)]
+    pub respond: Respond,
+    /// With `respond = "dog-in-range"`: the dog's detection range; 0 means R_πβ.
+    #[serde(default)]
+    pub respond_range: f64,
 }
 
 impl SheepParams {
@@ -49,28 +119,33 @@ impl SheepParams {
         match preset {
             SheepPreset::Paper => SheepParams {
                 r_separation: 0.4,
-                r_dog: 45.0,
-                r_cohesion: 5.0,
+                r_dog: 4.0,
+                r_cohesion: 55.0,
                 w_separation: 2.0,
                 w_dog: 1.0,
                 w_cohesion: 1.05,
                 v_sheep: 1.0,
                 v_dog: 1.5,
+                respond: Respond::Always,
+                respond_range: 0.0,
             },
-            SheepPreset::Paper4_55 => SheepParams {
-                r_dog: 4.0,
-                r_cohesion: 55.0,
+            SheepPreset::Paper45_5 => SheepParams {
+                r_dog: 45.0,
+                r_cohesion: 5.0,
+                ..SheepParams::preset(SheepPreset::Paper)
+            },
+            SheepPreset::Paper044_5_5 => SheepParams {
+                r_separation: 0.44,
+                r_dog: 5.0,
+                r_cohesion: 5.0,
                 ..SheepParams::preset(SheepPreset::Paper)
             },
             SheepPreset::PaperLiteral => SheepParams {
-                r_separation: 0.4,
-                r_dog: 45.0,
-                r_cohesion: 5.0,
                 w_separation: 1.05,
-                w_dog: 1.0,
                 w_cohesion: 2.0,
                 v_sheep: 1.5,
                 v_dog: 1.0,
+                ..SheepParams::preset(SheepPreset::Paper)
             },
         }
     }
@@ -85,7 +160,23 @@ impl SheepParams {
         non_negative("sheep.w_cohesion", self.w_cohesion)?;
         positive("sheep.v_sheep", self.v_sheep)?;
         positive("sheep.v_dog", self.v_dog)?;
+        non_negative("sheep.respond_range", self.respond_range)?;
         Ok(())
+    }
+
+    /// Whether a sheep at `sheep` moves this step, the dog standing at `dog`.
+    pub fn responds(&self, sheep: Vec2, dog: Vec2) -> bool {
+        match self.respond {
+            Respond::Always => true,
+            Respond::DogInRange => {
+                let range = if self.respond_range > 0.0 {
+                    self.respond_range
+                } else {
+                    self.r_dog
+                };
+                (sheep - dog).norm() < range
+            }
+        }
     }
 }
 
@@ -100,25 +191,64 @@ mod tests {
     use super::*;
 
     #[test]
-    fn presets_are_valid_and_differ_as_spec_says() {
-        let p = SheepParams::preset(SheepPreset::Paper);
-        let l = SheepParams::preset(SheepPreset::PaperLiteral);
-        p.validate().unwrap();
-        l.validate().unwrap();
-        assert!(p.v_dog > p.v_sheep);
-        assert!(l.v_dog < l.v_sheep);
-        assert!(p.w_separation > p.w_cohesion);
-        let alt = SheepParams::preset(SheepPreset::Paper4_55);
-        alt.validate().unwrap();
-        assert_eq!((alt.r_dog, alt.r_cohesion), (4.0, 55.0));
+    fn presets_are_the_readings_of_spec_section_1() {
+        let row = |p: SheepPreset| {
+            let s = SheepParams::preset(p);
+            s.validate().unwrap();
+            [
+                s.r_separation,
+                s.r_dog,
+                s.r_cohesion,
+                s.w_separation,
+                s.w_dog,
+                s.w_cohesion,
+                s.v_sheep,
+                s.v_dog,
+            ]
+        };
         assert_eq!(
-            SheepParams {
-                r_dog: 45.0,
-                r_cohesion: 5.0,
-                ..alt
-            },
-            p
+            row(SheepPreset::Paper),
+            [0.4, 4.0, 55.0, 2.0, 1.0, 1.05, 1.0, 1.5]
         );
+        assert_eq!(
+            row(SheepPreset::Paper45_5),
+            [0.4, 45.0, 5.0, 2.0, 1.0, 1.05, 1.0, 1.5]
+        );
+        assert_eq!(
+            row(SheepPreset::Paper044_5_5),
+            [0.44, 5.0, 5.0, 2.0, 1.0, 1.05, 1.0, 1.5]
+        );
+        assert_eq!(
+            row(SheepPreset::PaperLiteral),
+            [0.4, 4.0, 55.0, 1.05, 1.0, 2.0, 1.5, 1.0]
+        );
+        assert_eq!(SheepPreset::default(), SheepPreset::Paper);
+        for (p, name) in SheepPreset::ALL {
+            assert_eq!(SheepPreset::from_name(name), Ok(p));
+            assert_eq!(p.name(), name);
+        }
+    }
+
+    #[test]
+    fn a_retired_preset_name_is_refused_naming_its_successor() {
+        let e = SheepPreset::from_name("paper-4-55").unwrap_err();
+        assert!(e.contains("\"paper\"") && e.contains("paper-45-5"), "{e}");
+        let e = SheepPreset::from_name("papr").unwrap_err();
+        assert!(e.contains("paper-044-5-5"), "{e}");
+    }
+
+    #[test]
+    fn dog_in_range_gates_on_the_range_or_r_dog() {
+        let mut p = SheepParams {
+            respond: Respond::DogInRange,
+            ..SheepParams::default()
+        };
+        let (sheep, dog) = (Vec2::new(0.0, 0.0), Vec2::new(3.0, 0.0));
+        assert!(p.responds(sheep, dog));
+        assert!(!p.responds(sheep, Vec2::new(5.0, 0.0)));
+        p.respond_range = 6.0;
+        assert!(p.responds(sheep, Vec2::new(5.0, 0.0)));
+        assert!(SheepParams::default().responds(sheep, Vec2::new(500.0, 0.0)));
     }
 
     #[test]

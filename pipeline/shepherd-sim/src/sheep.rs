@@ -86,6 +86,9 @@ impl SheepKernel {
         for (slot, &i) in order.iter().enumerate() {
             let i = i as usize;
             let p = sheep[i];
+            if !params.responds(p, dog) {
+                continue;
+            }
             let f_cohesion = Vec2::new(cohesion_x[slot], cohesion_y[slot]).unit_or_zero();
             let f_separation = separation[slot].unit_or_zero();
             let f_dog = dog_repulsion(p, dog, params.r_dog, i, n);
@@ -414,10 +417,11 @@ pub fn dog_step(params: &SheepParams, field: &Field, dog: Vec2, action: Vec2) ->
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::SheepPreset;
+    use crate::params::{Respond, SheepPreset};
 
+    /// The hand-made geometries below are sized for reading A's R_Λ = 5 and R_πβ = 45.
     fn params() -> SheepParams {
-        SheepParams::preset(SheepPreset::Paper)
+        SheepParams::preset(SheepPreset::Paper45_5)
     }
 
     fn field() -> Field {
@@ -512,6 +516,9 @@ mod tests {
         let n = sheep.len();
         (0..n)
             .map(|i| {
+                if !p.responds(sheep[i], dog) {
+                    return sheep[i];
+                }
                 let (mut offsets, mut away) = (Vec2::ZERO, Vec2::ZERO);
                 for j in (0..n).filter(|&j| j != i) {
                     let d = sheep[i].distance(sheep[j]);
@@ -537,8 +544,15 @@ mod tests {
             pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..260),
             spread in proptest::sample::select(vec![2.0, 8.0, 40.0, 100.0]),
             dog in (0.0f64..100.0, 0.0f64..100.0),
+            gated in proptest::bool::ANY,
+            preset in proptest::sample::select(vec![SheepPreset::Paper45_5, SheepPreset::Paper]),
         ) {
-            let (p, f) = (params(), field());
+            let f = field();
+            let p = SheepParams {
+                respond: if gated { Respond::DogInRange } else { Respond::Always },
+                respond_range: 30.0,
+                ..SheepParams::preset(preset)
+            };
             let start: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(10.0 + x * spread, 10.0 + y * spread)).collect();
             let dog = Vec2::new(dog.0, dog.1);
             let expected = reference_step(&p, &f, &start, dog);

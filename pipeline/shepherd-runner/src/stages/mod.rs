@@ -3,12 +3,14 @@
 //! (replacing its `Planned` line if it has one).
 
 pub mod mode_eval;
+pub mod mode_tables;
 pub mod mode_train;
 pub mod planned;
 pub mod push_eval;
 pub mod push_train;
 pub mod recording;
 pub mod report;
+pub mod selector_eval;
 pub mod strombom_eval;
 pub mod trained_world;
 
@@ -23,6 +25,7 @@ pub fn registry() -> &'static [&'static dyn DynStageKind] {
         &Registered::<push_eval::PushStrombom>::new(),
         &Registered::<mode_train::ModeTrain>::new(),
         &Registered::<mode_eval::ModeEval>::new(),
+        &Registered::<selector_eval::SelectorEval>::new(),
         &Registered::<report::Report>::new(),
     ];
     KINDS

@@ -1,23 +1,24 @@
-//! `mode-eval`: each trained mode policy of its `policy` input (a `mode-train` cell), greedy,
-//! on the shared shepherding scenarios of the main env, with the push policy it was trained
+//! `mode-eval`: each trained mode policy of its `policy` input (a `mode-train` cell), its
+//! modes sampled from the frozen softmax (`actions = "sample"`, the default) or greedy, on
+//! the shared shepherding scenarios of the main env, with the push policy it was trained
 //! on; curriculum policies as they stood after the simplified episodes also on the same
-//! scenarios of the simplified env (Fig 4, upper part). Writes `evaluation.parquet`
-//! (`scenario, scenario_seed, env, success, steps, decisions`) and `decisions.parquet` (`scenario, env,
-//! index, start_step, mode, tau`), every decision of every episode, and the trajectories of the
-//! first `record` main-env scenarios as they are evaluated ([`super::recording`]).
+//! scenarios of the simplified env (Fig 4, upper part). Writes the tables of
+//! [`super::mode_tables`], every decision of every episode, and the trajectories of the
+//! first `record` main-env scenarios as they are evaluated ([`super::recording`]). The
+//! sampling stream of scenario k derives from its seed and the training cell's id.
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::mode_tables::ModeTables;
 use crate::stages::mode_train::prefixed;
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
 use anyhow::Context;
-use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
 use shepherd_mode::{
-    evaluate_mode_observed, EvalObserver, ModeDecisionRow, ModeEvalRow, ModePolicy,
+    evaluate_mode_observed, Actions, EvalObserver, ModeEvaluation, ModePolicy, Selector,
 };
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
@@ -31,6 +32,9 @@ pub struct ModeEval;
 pub struct ModeEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
     pub eval_set: String,
+    /// `"sample"` (default: modes drawn from the frozen softmax) or `"greedy"`.
+    #[serde(default)]
+    pub actions: Actions,
     /// Table 3, main row.
     #[serde(default)]
     pub main: HerdingEnvConfig,
@@ -114,8 +118,7 @@ impl StageKind for ModeEval {
             trained_side: side,
             options: p.options,
         };
-        let (mut rows, mut decisions): (Vec<ModeEvalRow>, Vec<ModeDecisionRow>) =
-            (Vec::new(), Vec::new());
+        let mut tables = ModeTables::default();
         let mut recorder = recording::ModeRecorder::new(p.record, "main", |k| {
             let scenario = (k, seeds[k as usize]);
             recording::meta(cell, scenario, &trained.id, p.record_every)
@@ -138,37 +141,21 @@ impl StageKind for ModeEval {
             } else {
                 &mut ()
             };
-            let (r, d) = evaluate_mode_observed(
-                &policy,
-                &mut pusher,
-                env,
+            let label = format!("{}/{file}", trained.id);
+            let eval = ModeEvaluation {
+                selector: Selector::Learned(&policy, p.actions),
+                stream_label: &label,
+                env_params: env,
                 env_name,
-                &p.sheep.params,
-                &seeds,
-                observer,
-            )?;
-            rows.extend(r);
-            decisions.extend(d);
+                sheep: &p.sheep.params,
+            };
+            tables.extend(
+                evaluate_mode_observed(&eval, &mut pusher, &seeds, observer)?,
+                None,
+            );
             cell.advance(seeds.len() as u64);
         }
-        let mut evaluation = df!(
-            "scenario" => rows.iter().map(|r| r.scenario).collect::<Vec<_>>(),
-            "scenario_seed" => rows.iter().map(|r| seeds[r.scenario as usize]).collect::<Vec<_>>(),
-            "env" => rows.iter().map(|r| r.env.as_str()).collect::<Vec<_>>(),
-            "success" => rows.iter().map(|r| r.success).collect::<Vec<_>>(),
-            "steps" => rows.iter().map(|r| r.steps).collect::<Vec<_>>(),
-            "decisions" => rows.iter().map(|r| r.decisions).collect::<Vec<_>>(),
-        )?;
-        cell.write_table("evaluation", &mut evaluation)?;
-        let mut log = df!(
-            "scenario" => decisions.iter().map(|d| d.scenario).collect::<Vec<_>>(),
-            "env" => decisions.iter().map(|d| d.env.as_str()).collect::<Vec<_>>(),
-            "index" => decisions.iter().map(|d| d.index).collect::<Vec<_>>(),
-            "start_step" => decisions.iter().map(|d| d.start_step).collect::<Vec<_>>(),
-            "mode" => decisions.iter().map(|d| d.mode).collect::<Vec<_>>(),
-            "tau" => decisions.iter().map(|d| d.tau).collect::<Vec<_>>(),
-        )?;
-        cell.write_table("decisions", &mut log)?;
+        tables.write(cell, &seeds)?;
         recording::write(cell, &recorder.trajectories)
     }
 }

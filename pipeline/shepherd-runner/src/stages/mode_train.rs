@@ -7,7 +7,7 @@
 //! `episode, env, reward, success, decisions, steps, collect, drive`.
 
 use crate::spec::Condition;
-use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stage::{CellRun, CellWork, InputCell, PlanContext, StageKind};
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::push_train::config_error;
 use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
@@ -114,11 +114,7 @@ impl StageKind for ModeTrain {
         );
         // Run k uses the (k mod 3)-th best push policy (SPEC §3); replicates count from 0.
         let k = cell.replicate.unwrap_or(0) as usize % candidates.len();
-        let evaluated = &candidates[k];
-        let trained = evaluated.inputs.first().ok_or_else(|| {
-            anyhow::anyhow!("push-eval cell {} lists no trained policy", evaluated.id)
-        })?;
-        let path = trained.file("policy.bin");
+        let path = push_training_cell(&candidates[k])?.file("policy.bin");
         let mut push = read_push_policy(&path)?;
         let side = push.meta.layout.scale;
         let config = p.config(cell.condition);
@@ -144,6 +140,14 @@ impl StageKind for ModeTrain {
         )?;
         cell.write_table("episodes", &mut table)
     }
+}
+
+/// The push-train cell behind a `push_policy` input (a push-eval cell).
+pub fn push_training_cell(evaluated: &InputCell) -> anyhow::Result<&InputCell> {
+    evaluated
+        .inputs
+        .first()
+        .ok_or_else(|| anyhow::anyhow!("push-eval cell {} lists no trained policy", evaluated.id))
 }
 
 /// `e` with its parameter name under `prefix` (e.g. `main.env.side`).

@@ -1,7 +1,9 @@
 //! `strombom-eval`: the Strömbom et al. (2014) dog (SPEC §5) on a shared, seeded set of
 //! shepherding scenarios — the baseline every learned policy is compared with, paired
 //! scenario by scenario. One row per scenario in `scenarios.parquet`:
-//! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`;
+//! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`,
+//! `ended_by` (`success` or `steps`: the budget ran out), `initial_clusters` (clusters of
+//! the start, SPEC §3);
 //! and the trajectories of the first `record` scenarios as they are evaluated
 //! ([`super::recording`]).
 
@@ -11,6 +13,7 @@ use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_record::record_strombom_episode;
+use shepherd_sim::clusters::{Flock, FlockKernel};
 use shepherd_sim::evaluate::{evaluate_on_seeds, scenario_for_seed};
 use shepherd_sim::herding::HerdingEnv;
 use shepherd_sim::strombom::{StrombomDog, StrombomParams};
@@ -62,9 +65,13 @@ impl StageKind for StrombomEval {
         let seeds = cell.eval_set(&p.eval_set)?.scenario_seeds();
         let mut dog = StrombomDog::new(p.strombom)?;
         let env_name = format!("{:?}", p.env.preset).to_lowercase();
-        let (mut success, mut steps) = (Vec::new(), Vec::new());
+        let (mut success, mut steps, mut clusters) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut kernel, mut flock) = (FlockKernel::new(), Flock::default());
         let mut trajectories = Vec::new();
         for (k, &seed) in seeds.iter().enumerate() {
+            let start = scenario_for_seed(&p.env.params, seed);
+            kernel.analyse(&start.sheep, p.sheep.params.r_cohesion, &mut flock);
+            clusters.push(flock.cluster_sizes.len() as u32);
             // A recorded scenario runs the same episode, watched (tested in shepherd-record).
             let outcome = if k < p.record as usize {
                 let scenario = scenario_for_seed(&p.env.params, seed);
@@ -82,11 +89,17 @@ impl StageKind for StrombomEval {
             cell.advance(1);
         }
         let scenario: Vec<u32> = (0..seeds.len() as u32).collect();
+        let ended_by: Vec<&str> = success
+            .iter()
+            .map(|&s| if s { "success" } else { "steps" })
+            .collect();
         let mut table = df!(
             "scenario" => scenario,
             "scenario_seed" => seeds,
-            "success" => success,
+            "success" => &success,
             "steps" => steps,
+            "ended_by" => ended_by,
+            "initial_clusters" => clusters,
         )?;
         cell.write_table("scenarios", &mut table)?;
         recording::write(cell, &trajectories)

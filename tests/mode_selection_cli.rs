@@ -1,0 +1,228 @@
+//! Integration tests of the mode-selection protocol of SPEC §3 over the real binary:
+//! sampled and greedy evaluation as a grid axis, the drive offset inherited (matched, not
+//! crossed) from the training cell, the reference selectors on the same push policies, and
+//! the refusals of bad values (exit 2, file:line:col, the accepted values) before anything
+//! is written.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
+
+fn text(out: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+struct Case {
+    dir: tempfile::TempDir,
+    spec: PathBuf,
+}
+
+impl Case {
+    fn new(spec: &str) -> Case {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("spec.toml");
+        fs::write(&path, spec).unwrap();
+        Case { dir, spec: path }
+    }
+
+    fn artifacts(&self) -> PathBuf {
+        self.dir.path().join("artifacts")
+    }
+
+    fn shepherd(&self, command: &str) -> Output {
+        let mut cmd = Command::new(BIN);
+        cmd.arg(command).arg(&self.spec).stdin(Stdio::null());
+        if command != "expand" {
+            cmd.arg("--artifacts").arg(self.artifacts());
+        }
+        cmd.current_dir(self.dir.path()).output().unwrap()
+    }
+
+    fn cell(&self, id: &str) -> PathBuf {
+        self.artifacts().join("modes").join(id)
+    }
+}
+
+/// Push training and evaluation, mode training over a drive-offset axis, its evaluation
+/// over `actions`, and the reference selectors: all tiny. `extra` is appended.
+fn spec(mode_eval_grid: &str, selector: &str) -> String {
+    format!(
+        r#"experiment = "modes"
+[eval_sets.push]
+scenarios = 3
+[eval_sets.herding]
+scenarios = 3
+
+[[stage]]
+name = "push-train"
+kind = "push-train"
+grid = {{ seeds = 2, conditions = ["curriculum"] }}
+params = {{ episodes = 20 }}
+
+[[stage]]
+name = "push-eval"
+kind = "push-eval"
+params = {{ eval_set = "push" }}
+[[stage.inputs]]
+name = "policy"
+from = "push-train"
+each = true
+
+[[stage]]
+name = "mode-train"
+kind = "mode-train"
+grid = {{ seeds = 1, conditions = ["non-curriculum"], params = {{ "options.drive_offset" = [0.0, 0.5] }} }}
+params = {{ main_episodes = 2, main = {{ preset = "simplified", t_max_decisions = 6 }} }}
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+condition = "curriculum"
+rank_by = "scenarios.success"
+then_by = "scenarios.length"
+top = 2
+
+[[stage]]
+name = "mode-eval"
+kind = "mode-eval"
+grid = {{ params = {{ {mode_eval_grid} }} }}
+params = {{ eval_set = "herding", record = 0, main = {{ preset = "simplified", t_max_decisions = 6 }} }}
+[[stage.inputs]]
+name = "policy"
+from = "mode-train"
+each = true
+
+[[stage]]
+name = "selector-eval"
+kind = "selector-eval"
+grid = {{ params = {{ selector = [{selector}], "options.drive_offset" = [0.0, 0.5] }} }}
+params = {{ eval_set = "herding", record = 0, main = {{ preset = "simplified", t_max_decisions = 6 }} }}
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+condition = "curriculum"
+rank_by = "scenarios.success"
+then_by = "scenarios.length"
+top = 2
+"#
+    )
+}
+
+const MODE_EVAL_GRID: &str =
+    r#"actions = ["sample", "greedy"], "options.drive_offset" = [0.0, 0.5]"#;
+
+fn parquet_columns(path: &Path) -> String {
+    // The column names stand in the Parquet footer as plain text.
+    String::from_utf8_lossy(&fs::read(path).unwrap()).into_owned()
+}
+
+#[test]
+fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_policies() {
+    let case = Case::new(&spec(MODE_EVAL_GRID, r#""drive-only", "uniform""#));
+    let expand = case.shepherd("expand");
+    assert!(expand.status.success(), "{}", text(&expand));
+    let listing = String::from_utf8_lossy(&expand.stdout);
+    // 2 offsets × 2 actions, not 2 × 2 × 2: the offset comes from the training cell.
+    assert!(
+        listing
+            .lines()
+            .any(|l| l.split_whitespace().take(2).eq(["mode-eval", "4"])),
+        "{listing}"
+    );
+    let out = case.shepherd("run");
+    assert!(out.status.success(), "{}", text(&out));
+    for offset in ["0.0", "0.5"] {
+        let train = format!("mode-train/non-curriculum/options.drive_offset-{offset}/seed-00");
+        for actions in ["sample", "greedy"] {
+            let dir = case.cell(&format!(
+                "mode-eval/non-curriculum/options.drive_offset-{offset}/seed-00/actions-{actions}"
+            ));
+            let config = fs::read_to_string(dir.join("config.toml")).unwrap();
+            assert!(
+                config.contains(&format!("drive_offset = {offset}")),
+                "{config}"
+            );
+            assert!(
+                config.contains(&format!("actions = \"{actions}\"")),
+                "{config}"
+            );
+            assert!(config.contains(&train), "{config}");
+            let evaluation = parquet_columns(&dir.join("evaluation.parquet"));
+            for column in ["ended_by", "initial_clusters"] {
+                assert!(evaluation.contains(column), "{column} in {}", dir.display());
+            }
+            assert!(parquet_columns(&dir.join("decisions.parquet")).contains("held_at_start"));
+        }
+        for selector in ["drive-only", "uniform"] {
+            let dir = case.cell(&format!(
+                "selector-eval/selector-{selector}/options.drive_offset-{offset}"
+            ));
+            let manifest = fs::read_to_string(dir.join("manifest.json")).unwrap();
+            // The same two push policies, in the same order, as mode training's.
+            let train_manifest =
+                fs::read_to_string(case.cell(&train).join("manifest.json")).unwrap();
+            let inputs = |m: &str| {
+                m.match_indices("push-eval/curriculum/seed-0")
+                    .map(|(i, _)| m[i..i + 29].to_string())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(inputs(&manifest), inputs(&train_manifest), "{manifest}");
+            assert_eq!(inputs(&manifest).len(), 2);
+            assert!(parquet_columns(&dir.join("evaluation.parquet")).contains("push_policy"));
+        }
+    }
+    // A second run recomputes nothing and the tables stay.
+    let again = case.shepherd("run");
+    assert!(again.status.success(), "{}", text(&again));
+}
+
+#[test]
+fn an_inherited_axis_without_the_upstream_value_is_refused() {
+    let case = Case::new(&spec(
+        r#"actions = ["sample"], "options.drive_offset" = [0.0]"#,
+        r#""drive-only""#,
+    ));
+    let out = case.shepherd("expand");
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("spec.toml:"), "{err}");
+    assert!(err.contains("options.drive_offset = 0.5"), "{err}");
+}
+
+#[test]
+fn unknown_selector_actions_and_preset_are_spec_errors_listing_the_values() {
+    let bad_selector = Case::new(&spec(MODE_EVAL_GRID, r#""drive-first""#));
+    let bad_actions = Case::new(&spec(
+        r#"actions = ["softmax"], "options.drive_offset" = [0.0, 0.5]"#,
+        r#""uniform""#,
+    ));
+    let retired = Case::new(&spec(MODE_EVAL_GRID, r#""uniform""#).replace(
+        "params = { episodes = 20 }",
+        r#"params = { episodes = 20, sheep = { preset = "paper-4-55" } }"#,
+    ));
+    for (case, needles) in [
+        (
+            &bad_selector,
+            vec!["drive-first", "drive-only", "collect-only", "uniform"],
+        ),
+        (&bad_actions, vec!["softmax", "sample", "greedy"]),
+        (&retired, vec!["paper-4-55", "\"paper\"", "paper-45-5"]),
+    ] {
+        for command in ["expand", "run"] {
+            let out = case.shepherd(command);
+            assert_eq!(out.status.code(), Some(2), "{command}: {}", text(&out));
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(err.contains("spec.toml:"), "file:line:col: {err}");
+            for needle in &needles {
+                assert!(err.contains(needle), "{needle:?} in {err}");
+            }
+            assert!(!case.artifacts().exists(), "{command} wrote artifacts");
+        }
+    }
+}
