@@ -53,7 +53,8 @@ impl Who {
 
 /// The parameter axes (and, where needed, the stage) that set a group's runs apart.
 /// Variants sort by stage, then axis by axis: numbers by value, `actions` with `sample`
-/// (the paper's) before `greedy`, other text alphabetically.
+/// (the paper's) before `greedy`, `sheep.preset` in SPEC §1's order of readings (A, B, C),
+/// other text alphabetically.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
 pub struct Variant {
     /// The stage's name, when the experiment has several stages of this kind for this who.
@@ -135,9 +136,10 @@ impl Ord for Variant {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
         fn key<'a>(k: &'a str, v: &'a str) -> (&'a str, u8, f64, &'a str) {
             let rank = match (k, v) {
-                ("actions", "sample") => 0,
-                ("actions", "greedy") => 1,
-                _ => 2,
+                ("actions", "sample") | ("sheep.preset", "paper-45-5") => 0,
+                ("actions", "greedy") | ("sheep.preset", "paper") => 1,
+                ("sheep.preset", "paper-044-5-5") => 2,
+                _ => 3,
             };
             (k, rank, v.parse().unwrap_or(f64::NAN), v)
         }

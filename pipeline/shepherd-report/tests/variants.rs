@@ -296,7 +296,12 @@ fn variants_selectors_and_greedy_are_reported_apart() {
     assert_eq!(sample["failed episodes"], sample["failed: step budget"]);
     assert!(md.contains("Why greedy fails"));
     assert!(md.contains(
-        "main env, curriculum · actions=greedy · options.drive_offset=0.0: greedy, 83.3 % one-step options"
+        "main env, curriculum · actions=greedy · options.drive_offset=0.0: greedy, one-step \
+         options (Eq. 4 held at the start) 83.3 % of 240 options; longest run of identical \
+         choices 6.0 decisions per episode on average, 6 at most; decisions repeating the \
+         previous one 100.0 %; failed episodes 29, ended at T_max decisions 29, on the step \
+         budget 0; sampled (curriculum · actions=sample · options.drive_offset=0.0), one-step \
+         options (Eq. 4 held at the start) 0.0 % of 200 options"
     ));
     assert!(dir.path().join("figures/fig4_mode_decisions.svg").exists());
 }
@@ -378,7 +383,8 @@ fn unknown_kinds_are_not_analysed_and_absent_columns_not_recorded() {
         "{md}"
     );
     // The old tables have no held_at_start / ended_by: said, not invented.
-    assert!(md.contains("not recorded one-step options"));
+    assert!(md.contains("one-step options (Eq. 4 held at the start) not recorded of"));
+    assert!(md.contains("on the step budget not recorded"));
     let choices = table(dir.path(), "mode_choices");
     assert!(choices.iter().all(|r| r["one-step options (%)"].is_empty()));
     // No selector-eval cell: not a missing stage of the protocol, but said in its section.

@@ -22,9 +22,19 @@ pub struct PairedScatter {
     pub panels: Vec<PairedPanel>,
 }
 
+impl PairedScatter {
+    /// Panels side by side up to three, else in rows of two.
+    fn grid(&self) -> (usize, usize) {
+        let n = self.panels.len().max(1);
+        let columns = if n <= 3 { n } else { 2 };
+        (n.div_ceil(columns), columns)
+    }
+}
+
 impl Plot for PairedScatter {
     fn size(&self) -> (u32, u32) {
-        (1000, 560)
+        let (rows, _) = self.grid();
+        (1000, 60 + 500 * rows as u32)
     }
 
     fn draw<DB: DrawingBackend>(
@@ -35,7 +45,7 @@ impl Plot for PairedScatter {
             "Learned policies against the Strömbom dog, per scenario",
             title_font(22),
         )?;
-        let areas = root.split_evenly((1, self.panels.len().max(1)));
+        let areas = root.split_evenly(self.grid());
         for (panel, area) in self.panels.iter().zip(areas) {
             draw_panel(&area, panel)?;
         }
@@ -56,8 +66,14 @@ fn draw_panel<DB: DrawingBackend>(
         * 1.05;
     // Head room for the legend above the highest point.
     let y_top = top * 1.25;
+    // Variant labels make long titles: a smaller font keeps them inside the panel.
+    let size = if panel.title.chars().count() > 50 {
+        13
+    } else {
+        18
+    };
     let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, font(18))
+        .caption(&panel.title, font(size))
         .margin(14)
         .margin_right(28)
         .x_label_area_size(50)
@@ -83,6 +99,8 @@ fn draw_panel<DB: DrawingBackend>(
     let mut groups: Vec<Group> = panel.points.iter().map(|p| p.0.clone()).collect();
     groups.sort();
     groups.dedup();
+    // The panel's title names a variant all its groups share; the legend then names who.
+    let one_variant = groups.iter().all(|g| g.variant == groups[0].variant);
     for group in groups.iter().cloned() {
         let colour = shade(&group, &groups);
         chart
@@ -93,7 +111,11 @@ fn draw_panel<DB: DrawingBackend>(
                     .filter(|p| p.0 == group)
                     .map(|(_, x, y)| Circle::new((*x, *y), 4, colour.mix(0.75).filled())),
             )?
-            .label(group.label())
+            .label(if one_variant {
+                group.who.label()
+            } else {
+                group.label()
+            })
             .legend(move |(x, y)| Circle::new((x + 8, y), 5, colour.filled()));
     }
     chart

@@ -329,7 +329,11 @@ fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), Rep
 }
 
 fn percent_or_not_recorded(x: Option<f64>) -> String {
-    x.map_or("not recorded".to_string(), |v| format!("{v:.1} %"))
+    match x {
+        None => "not recorded".to_string(),
+        Some(v) if v.is_nan() => "–".to_string(),
+        Some(v) => format!("{v:.1} %"),
+    }
 }
 
 fn count_or_not_recorded(x: Option<usize>) -> String {
@@ -339,15 +343,15 @@ fn count_or_not_recorded(x: Option<usize>) -> String {
 /// One factual sentence on a group's choices.
 fn choices_sentence(c: &ChoiceStats) -> String {
     format!(
-        "{} one-step options (Eq. 4 held at the start) among {} options; the longest run of \
-         identical choices averages {:.1} decisions per episode (at most {}); {:.1} % of \
-         decisions repeat the previous one; of {} failed episodes, {} ended at T_max \
-         decisions and {} on the step budget",
+        "one-step options (Eq. 4 held at the start) {} of {} options; longest run of \
+         identical choices {:.1} decisions per episode on average, {} at most; decisions \
+         repeating the previous one {}; failed episodes {}, ended at T_max decisions {}, on \
+         the step budget {}",
         percent_or_not_recorded(c.one_step_share),
         c.decisions,
         c.longest_run_mean,
         c.longest_run_max,
-        c.repeat_share,
+        percent_or_not_recorded(Some(c.repeat_share)),
         c.failed,
         count_or_not_recorded(c.failed_by("decisions")),
         count_or_not_recorded(c.failed_by("steps")),

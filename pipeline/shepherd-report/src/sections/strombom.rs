@@ -105,11 +105,11 @@ pub fn write(
         .filter(|r| r.group.is_learned())
         .collect();
     if !push_reference.is_empty() && !push_learned.is_empty() {
-        panels.push(PairedPanel {
-            title: "pushing: episode length".to_string(),
-            axis_unit: "steps".to_string(),
-            points: paired(&push_learned, &push_reference),
-        });
+        panels.extend(by_variant(
+            "pushing: episode length",
+            "push",
+            paired(&push_learned, &push_reference),
+        ));
     }
     for env in runs.mode_envs() {
         let reference: Vec<&EvalRun> = runs
@@ -123,11 +123,11 @@ pub fn write(
             .filter(|r| r.env.as_deref() == Some(env.as_str()))
             .collect();
         if !reference.is_empty() && !learned.is_empty() {
-            panels.push(PairedPanel {
-                title: format!("mode selection, {env} env: task time"),
-                axis_unit: "steps".to_string(),
-                points: paired(&learned, &reference),
-            });
+            panels.extend(by_variant(
+                &format!("mode selection, {env} env: task time"),
+                &format!("mode, {env} env"),
+                paired(&learned, &reference),
+            ));
         }
     }
     if panels.is_empty() {
@@ -175,12 +175,38 @@ pub fn write(
         "fig6_learned_vs_strombom",
         "Learned policies against the Strömbom dog: each point is one shared evaluation \
          scenario, the Strömbom dog's steps on x, the learned group's mean steps over its \
-         runs on y; points below the diagonal are scenarios where the learned policy is \
+         runs on y (episode length for pushing, task time for mode selection; one panel per \
+         variant); points below the diagonal are scenarios where the learned policy is \
          faster. Failed scenarios count at the steps they ran."
             .to_string(),
     )?;
     b.table(counts);
     Ok(())
+}
+
+/// One panel per variant of the learned groups (curriculum and non-curriculum of a variant
+/// share it), so many variants stay readable; one panel when there is no variant. A
+/// variant's panel is titled `short · variant` to fit.
+fn by_variant(title: &str, short: &str, points: Vec<(Group, f64, f64)>) -> Vec<PairedPanel> {
+    let mut variants: Vec<&crate::group::Variant> = points.iter().map(|p| &p.0.variant).collect();
+    variants.sort();
+    variants.dedup();
+    variants
+        .into_iter()
+        .map(|v| PairedPanel {
+            title: if v.is_empty() {
+                title.to_string()
+            } else {
+                format!("{short} · {}", v.label())
+            },
+            axis_unit: "steps".to_string(),
+            points: points
+                .iter()
+                .filter(|p| &p.0.variant == v)
+                .cloned()
+                .collect(),
+        })
+        .collect()
 }
 
 /// Per scenario: (learned group, Strömbom mean steps, learned group's mean steps), each
