@@ -3,7 +3,7 @@
 use crate::{record_strombom_episode, Trajectory, TrajectoryMeta};
 use shepherd_sim::evaluate::scenario_for_seed;
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams, HerdingPreset};
-use shepherd_sim::params::SheepParams;
+use shepherd_sim::params::{SheepParams, SheepPreset};
 use shepherd_sim::strombom::StrombomDog;
 
 /// The simplified env with a step budget of `max_steps` (decisions of one step each).
@@ -15,11 +15,13 @@ pub fn small_env(max_steps: u32) -> HerdingEnvParams {
     }
 }
 
-/// One recorded Strömbom episode per seed, scenario indices 0, 1, …
+/// One recorded Strömbom episode per seed, scenario indices 0, 1, …, with reading A's
+/// sheep (R_Λ = 5), among which the dog seldom finishes early: the episodes run about their
+/// whole length, so tests get long trajectories.
 pub fn strombom_trajectories(params: HerdingEnvParams, seeds: &[u64]) -> Vec<Trajectory> {
     let mut env = HerdingEnv::new(
         params,
-        SheepParams::default(),
+        SheepParams::preset(SheepPreset::Paper45_5),
         &scenario_for_seed(&params, seeds[0]),
     )
     .unwrap();
