@@ -1,16 +1,16 @@
 //! The table contract between the stages and the report: which kind writes which table with
 //! which columns, and typed reading of those columns out of a polars DataFrame.
 //!
-//! | kind | table | columns (optional ones in brackets) |
+//! | kind | table | columns (optional ones marked `?`) |
 //! |---|---|---|
 //! | `push-train` | `episodes` | episode, reward, normalized_reward, success, length, d_ab, d_a_dog, bound_d_ab, bound_d_a_dog |
 //! | `push-eval` | `evaluation` (or `scenarios`) | scenario, success, length |
 //! | `mode-train` | `episodes` | episode, env, reward, success, decisions, steps, collect, drive |
-//! | `mode-eval` | `evaluation` (or `scenarios`) | scenario, env, success, steps, decisions, [ended_by], [initial_clusters] |
-//! | `mode-eval` | `decisions` | scenario, env, index, start_step, mode, tau, [held_at_start] |
+//! | `mode-eval` | `evaluation` (or `scenarios`) | scenario, env, success, steps, decisions, ended_by?, initial_clusters? |
+//! | `mode-eval` | `decisions` | scenario, env, index, start_step, mode, tau, held_at_start? |
 //! | `selector-eval` | `evaluation` (or `scenarios`) | the mode-eval columns and push_policy |
 //! | `selector-eval` | `decisions` | the mode-eval decision columns and push_policy |
-//! | `strombom-eval` | `evaluation` (or `scenarios`) | scenario, success, steps, [ended_by], [initial_clusters] |
+//! | `strombom-eval` | `evaluation` (or `scenarios`) | scenario, success, steps, ended_by?, initial_clusters? |
 //!
 //! `ended_by` is `success`, `decisions` (T_max decisions reached) or `steps` (the
 //! 3,500-step budget ran out); `initial_clusters` counts the clusters (connected components
@@ -24,7 +24,14 @@
 //! `options.drive_offset`, `selector`, `sheep.preset`, `sheep.respond`, `basis.kind`,
 //! `env.preset`, ...), values as strings; an `each` stage inherits its upstream cell's
 //! axes. How axes make groups is in [`crate::group`]. A kind not listed here is named in
-//! the report as not analysed.
+//! the report as not analysed. `selector-eval`'s env is `main`; a `scenario_seed` (or
+//! `seed`) column may sit beside `scenario` and is not read (the report pairs by
+//! `scenario`).
+//!
+//! Besides the tables, the report reads a few keys of a cell's `config_summary` where the
+//! cell has no axis of that name: `sheep.preset`, `sheep.respond`, `basis.kind` and
+//! `selector`; and, of push-train cells, `sheep.r_dog` and `curriculum.d0` (Algorithm 1's
+//! start `D⁰_aβ = R_πβ + d₀`, for the readings table).
 //!
 //! Integer columns may arrive as any integer type (Parquet round trips keep u32 but a
 //! producer may write i64); they are read as f64. Booleans must be Boolean and text

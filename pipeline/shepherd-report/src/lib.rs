@@ -26,7 +26,7 @@
 //! Reading order: [`inventory`] sorts the cells, [`group`] names their groups, [`runs`]
 //! reads them into typed runs, [`evaluation`], [`training`], [`mode_shares`] and
 //! [`choices`] compute, [`stats`] holds the statistics (paired ones included),
-//! [`sections`] writes the report through [`document`], [`figures`] draws.
+//! `sections` writes the report through [`document`], [`figures`] draws.
 
 pub mod choices;
 pub mod contract;
