@@ -495,6 +495,50 @@ fn resume_recomputes_corrupted_truncated_and_changed_cells() {
 }
 
 #[test]
+fn cells_record_the_binary_s_revision_and_run_and_verify_name_other_revisions() {
+    let case = Case::new(&small_spec("revision", ""));
+    case.run(&[]);
+    let manifest_path = case
+        .artifacts()
+        .join("revision/strombom/single/manifest.json");
+    let manifest = fs::read_to_string(&manifest_path).unwrap();
+    // The revision embedded at build time: this checkout's HEAD (the tests run in it).
+    let head = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let head = String::from_utf8_lossy(&head.stdout).trim().to_string();
+    if !head.is_empty() {
+        assert!(manifest.contains(&head), "{manifest}");
+    }
+    // A cell made by another binary stays complete, and both commands say so.
+    let other = "0123456789abcdef0123456789abcdef01234567";
+    let edited = manifest.replace(
+        &manifest[manifest.find("\"git_revision\"").unwrap()..]
+            .split_once(',')
+            .unwrap()
+            .0
+            .to_string(),
+        &format!("\"git_revision\": \"{other}\""),
+    );
+    assert_ne!(edited, manifest);
+    fs::write(&manifest_path, edited).unwrap();
+    let out = case.run(&[]);
+    let said = text(&out);
+    assert!(said.contains("skipped 1 complete"), "{said}");
+    assert!(said.contains("made by revision 0123456789ab"), "{said}");
+    let verify = case.shepherd(&["verify"]);
+    assert!(verify.status.success(), "{}", text(&verify));
+    let said = text(&verify);
+    assert!(said.contains("made by revision 0123456789ab"), "{said}");
+    assert!(
+        said.contains("1 verified cells were made by another revision"),
+        "{said}"
+    );
+}
+
+#[test]
 fn cells_hold_config_tables_and_a_verified_manifest() {
     let case = Case::new(&small_spec(
         "layout",

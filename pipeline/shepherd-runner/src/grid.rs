@@ -8,7 +8,7 @@ use crate::names::{check_component, check_name};
 use crate::plan::{CellPlan, StagePlan};
 use crate::source::{KeyPath, Segment, SpecSource};
 use crate::spec::{Condition, ExperimentSpec, InputRule, StageSpec};
-use crate::stage::{seed_string, DynStageKind, EvalSet, PlanContext};
+use crate::stage::{seed_string, CodeVersions, DynStageKind, EvalSet, PlanContext};
 use serde::Serialize;
 use shepherd_sim::streams::derive_seed;
 use std::collections::BTreeSet;
@@ -32,6 +32,8 @@ struct CellConfig<'a> {
     inputs: &'a [InputRule],
     #[serde(skip_serializing_if = "Vec::is_empty")]
     eval_sets: Vec<EvalSet>,
+    /// The code versions behind the result (this kind's and every upstream kind's).
+    code: &'a CodeVersions,
     params: toml::Table,
 }
 
@@ -109,6 +111,7 @@ pub(crate) fn expand_stage(
     root_seed: u64,
     eval_sets: &[EvalSet],
     planned: &[StagePlan],
+    code: &CodeVersions,
 ) -> Result<Vec<CellPlan>, SpecError> {
     // Bases: one empty base, or one per upstream cell of the `each` input.
     let mut bases = vec![Base {
@@ -344,6 +347,7 @@ pub(crate) fn expand_stage(
                 axes: axes_table,
                 inputs: &stage.inputs,
                 eval_sets: used_sets,
+                code,
                 params: params.clone(),
             };
             let body = toml::to_string(&config).map_err(|e| {

@@ -130,7 +130,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             if jobs == 0 {
                 return Err(RunnerError::BadInput("--jobs must be at least 1".into()));
             }
-            let provenance = provenance::current(spec.parent().unwrap_or(Path::new(".")));
+            let provenance = provenance::current();
             let options = RunOptions { jobs, force, shard };
             let summary = run(&plan, &store, &options, &provenance)?;
             println!(

@@ -80,9 +80,10 @@ pub struct FileEntry {
 pub struct Provenance {
     /// `shepherd-runner`'s version.
     pub package_version: String,
-    /// `git rev-parse HEAD` where the runner ran, if in a repository.
+    /// The git revision the runner binary was built from (embedded at build time), if it
+    /// was built in a repository.
     pub git_revision: Option<String>,
-    /// Whether tracked files had uncommitted changes.
+    /// Whether tracked files differed from that revision when the binary was built.
     pub git_dirty: Option<bool>,
 }
 

@@ -9,7 +9,7 @@ use crate::grid::expand_stage;
 use crate::names::check_name;
 use crate::source::{KeyPath, SpecSource};
 use crate::spec::{Condition, ExperimentSpec, InputRule};
-use crate::stage::{CellWork, DynStageKind, EvalSet};
+use crate::stage::{CellWork, CodeVersions, DynStageKind, EvalSet};
 use shepherd_sim::streams::derive_seed;
 
 /// An expanded experiment.
@@ -38,6 +38,9 @@ pub struct StagePlan {
     pub inputs: Vec<InputRule>,
     /// Its cells, in grid order.
     pub cells: Vec<CellPlan>,
+    /// The code versions its results depend on: its kind's and those of every stage
+    /// upstream (each cell's `[code]` table).
+    pub code: CodeVersions,
 }
 
 /// One cell: a self-contained unit of work.
@@ -83,6 +86,15 @@ impl Plan {
 
 /// Checks and expands a spec.
 pub fn plan(source: &SpecSource, spec: &ExperimentSpec) -> Result<Plan, SpecError> {
+    plan_with_code(source, spec, &|kind| kind.code())
+}
+
+/// [`plan`], with the code versions of each kind given by `code_of` (a test changes one).
+pub fn plan_with_code(
+    source: &SpecSource,
+    spec: &ExperimentSpec,
+    code_of: &dyn Fn(&dyn DynStageKind) -> CodeVersions,
+) -> Result<Plan, SpecError> {
     let root = KeyPath::root();
     check_name(&spec.experiment).map_err(|m| source.error_at(&root.key("experiment"), m))?;
     let root_seed = derive_seed(spec.seed, &spec.experiment);
@@ -108,6 +120,12 @@ pub fn plan(source: &SpecSource, spec: &ExperimentSpec) -> Result<Plan, SpecErro
     for index in order {
         let stage = &spec.stages[index];
         let at = root.key("stage").index(index);
+        // The stage's own code versions and those of every stage upstream of it.
+        let depends = depends_on(stage);
+        let mut code = code_of(kinds[index]);
+        for upstream in stages.iter().filter(|s| depends.contains(&s.name)) {
+            code.extend(upstream.code.iter().map(|(k, v)| (k.clone(), *v)));
+        }
         let cells = expand_stage(
             source,
             spec,
@@ -117,13 +135,15 @@ pub fn plan(source: &SpecSource, spec: &ExperimentSpec) -> Result<Plan, SpecErro
             root_seed,
             &eval_sets,
             &stages,
+            &code,
         )?;
         stages.push(StagePlan {
             name: stage.name.clone(),
             kind: kinds[index],
-            depends_on: depends_on(stage),
+            depends_on: depends,
             inputs: stage.inputs.clone(),
             cells,
+            code,
         });
     }
     Ok(Plan {
@@ -171,6 +191,62 @@ kind = "strombom-eval"
 grid.params."env.n_sheep" = [10, 20]
 params.eval_set = "herding"
 "#;
+
+    #[test]
+    fn a_changed_kind_version_changes_exactly_its_cells_and_their_dependants() {
+        let source = SpecSource {
+            file: "t.toml".into(),
+            text: SPEC.into(),
+        };
+        let spec = crate::load::load(&source).unwrap();
+        let hashes = |bump: Option<&str>| -> Vec<(String, String)> {
+            let code_of = |kind: &dyn DynStageKind| {
+                let mut code = kind.code();
+                if Some(kind.name()) == bump {
+                    *code.get_mut(kind.name()).unwrap() += 1;
+                }
+                code
+            };
+            let plan = plan_with_code(&source, &spec, &code_of).unwrap();
+            plan.cells()
+                .map(|c| (c.id.clone(), c.config_hash.clone()))
+                .collect()
+        };
+        let before = hashes(None);
+        for (bumped, expected) in [
+            ("push-train", ["push/", "eval/"].as_slice()),
+            ("push-eval", ["eval/"].as_slice()),
+            ("strombom-eval", ["baseline/"].as_slice()),
+        ] {
+            let after = hashes(Some(bumped));
+            let changed: BTreeSet<&str> = before
+                .iter()
+                .zip(&after)
+                .filter(|(b, a)| b.1 != a.1)
+                .map(|(b, _)| b.0.split('/').next().unwrap())
+                .collect();
+            let expected: BTreeSet<&str> =
+                expected.iter().map(|s| s.trim_end_matches('/')).collect();
+            assert_eq!(changed, expected, "bumping {bumped}");
+            // Every cell of a changed stage changed.
+            for ((id, b), (_, a)) in before.iter().zip(&after) {
+                let stage = id.split('/').next().unwrap();
+                assert_eq!(
+                    b != a,
+                    expected.contains(stage),
+                    "{id} after bumping {bumped}"
+                );
+            }
+        }
+        // The versions are written into each cell's resolved config.
+        let plan = plan_with_code(&source, &spec, &|k| k.code()).unwrap();
+        let eval = &plan.stage("eval").unwrap().cells[0].config_text;
+        assert!(
+            eval.contains("[code]") && eval.contains("push-train = 1"),
+            "{eval}"
+        );
+        assert!(eval.contains("policy-format = "), "{eval}");
+    }
 
     #[test]
     fn cells_get_readable_ids_and_seeds_from_experiment_stage_and_cell() {

@@ -1,30 +1,39 @@
-//! The code a run comes from: the package version and the git revision, looked up once
-//! per command.
+//! The code a run comes from: the package version and the git revision the binary was
+//! built from (embedded by `build.rs`; `None` for a build outside git), with whether
+//! tracked files differed from that revision.
 
 use crate::manifest::Provenance;
-use std::path::Path;
-use std::process::Command;
 
-/// The provenance of cells computed now, with git asked in `dir`.
-pub fn current(dir: &Path) -> Provenance {
-    let git = |args: &[&str]| {
-        Command::new("git")
-            .arg("-C")
-            .arg(dir)
-            .args(args)
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    let git_revision = git(&["rev-parse", "HEAD"]);
-    let git_dirty = git_revision
-        .as_ref()
-        .and_then(|_| git(&["status", "--porcelain", "--untracked-files=no"]))
-        .map(|s| !s.is_empty());
+/// The revision this binary was built from.
+pub const BUILD_REVISION: &str = env!("SHEPHERD_BUILD_REVISION");
+
+/// `"true"`, `"false"` or `"unknown"`.
+const BUILD_DIRTY: &str = env!("SHEPHERD_BUILD_DIRTY");
+
+/// The provenance of cells computed by this binary.
+pub fn current() -> Provenance {
+    let known = BUILD_REVISION != "unknown";
     Provenance {
         package_version: env!("CARGO_PKG_VERSION").to_string(),
-        git_revision,
-        git_dirty,
+        git_revision: known.then(|| BUILD_REVISION.to_string()),
+        git_dirty: match BUILD_DIRTY {
+            "true" => Some(true),
+            "false" => Some(false),
+            _ => None,
+        },
     }
+}
+
+/// How a provenance reads in a note: the short revision, `(dirty)` if so.
+pub fn shown(p: &Provenance) -> String {
+    match (&p.git_revision, p.git_dirty) {
+        (Some(r), Some(true)) => format!("{} (dirty)", &r[..12.min(r.len())]),
+        (Some(r), _) => r[..12.min(r.len())].to_string(),
+        (None, _) => "unknown".to_string(),
+    }
+}
+
+/// Whether a cell made under `made` came from other code than this binary's.
+pub fn differs(made: &Provenance, now: &Provenance) -> bool {
+    made.git_revision != now.git_revision || made.git_dirty != now.git_dirty
 }

@@ -10,6 +10,7 @@ use crate::lock::{self, Access};
 use crate::manifest::{self, Manifest, ManifestInput, Provenance, Timings};
 use crate::plan::{CellPlan, Plan};
 use crate::progress::Reporter;
+use crate::provenance;
 use crate::select::{self, RuleChoice};
 use crate::shard::Shard;
 use crate::stage::{CellRun, EvalSet, GivenInputs};
@@ -237,8 +238,12 @@ fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usiz
             Ok(x) => x,
             Err(e) => return fail(format!("stage {}", stage.name), e),
         };
+        let mut made_by = None;
         let reason = match shared.store.check(cell) {
             CellState::Complete(m) if m.inputs == recorded => {
+                if provenance::differs(&m.provenance, shared.provenance) {
+                    made_by = Some(provenance::shown(&m.provenance));
+                }
                 (mine && shared.opts.force).then(|| "--force".to_string())
             }
             CellState::Complete(_) => Some("its inputs changed".to_string()),
@@ -251,9 +256,15 @@ fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usiz
                 if mine {
                     shared.reporter.skipped(cell.work.episodes);
                 }
+                let by = made_by.map_or_else(String::new, |r| {
+                    format!(
+                        ", made by revision {r}; this binary: {}",
+                        provenance::shown(shared.provenance)
+                    )
+                });
                 shared
                     .reporter
-                    .note(&format!("skip     {} (complete)", cell.id));
+                    .note(&format!("skip     {} (complete{by})", cell.id));
             }
             Some(_) if !mine => others += 1,
             Some(why) => {

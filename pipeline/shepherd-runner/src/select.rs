@@ -231,7 +231,7 @@ each = true
             &baseline_plan,
             &store,
             &options,
-            &crate::provenance::current(dir.path()),
+            &crate::provenance::current(),
         )
         .unwrap();
         assert_eq!(summary.computed, 4);

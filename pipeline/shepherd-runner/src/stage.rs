@@ -25,6 +25,13 @@ pub trait StageKind: Send + Sync + 'static {
     const TAKES_CONDITION: bool = false;
     /// The names of the `[[stage.inputs]]` the kind reads; each is required.
     const INPUTS: &'static [&'static str] = &[];
+    /// The kind's algorithm version: bump it with any change that alters the kind's
+    /// results. It enters the config hash of the kind's cells and of every cell downstream
+    /// of them, so `run` recomputes exactly those, saying why.
+    const VERSION: u32 = 1;
+    /// Whether the kind reads or writes policy files: then their format version
+    /// (`shepherd_learn::policy_bytes::FORMAT_VERSION`) enters the hash too.
+    const POLICIES: bool = false;
     /// The `[stage.params]` table: `#[serde(deny_unknown_fields)]`, every default in the
     /// type's `Default` (or a `#[serde(default = …)]`), serialising every field.
     type Params: Serialize + DeserializeOwned + Send + Sync;
@@ -206,6 +213,9 @@ pub trait DynStageKind: Send + Sync {
     fn takes_condition(&self) -> bool;
     /// [`StageKind::INPUTS`].
     fn inputs(&self) -> &'static [&'static str];
+    /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
+    /// its name, and the policy format under `policy-format` if it uses policies.
+    fn code(&self) -> CodeVersions;
     /// The issue that will implement a planned kind; `None` for a kind that runs.
     fn planned_in_issue(&self) -> Option<u32> {
         None
@@ -220,6 +230,12 @@ pub trait DynStageKind: Send + Sync {
     /// Runs a cell from its resolved params.
     fn run(&self, params: &toml::Table, cell: &CellRun<'_>) -> anyhow::Result<()>;
 }
+
+/// Code versions by name (a stage kind's, `policy-format`): a cell's `[code]` table.
+pub type CodeVersions = std::collections::BTreeMap<String, u32>;
+
+/// The name of the policy format's version in [`CodeVersions`].
+pub const POLICY_FORMAT: &str = "policy-format";
 
 /// Why a stage's params were refused: the field (relative to `params`) and the reason.
 #[derive(Debug, Clone, PartialEq)]
@@ -257,6 +273,18 @@ impl<K: StageKind> DynStageKind for Registered<K> {
 
     fn inputs(&self) -> &'static [&'static str] {
         K::INPUTS
+    }
+
+    fn code(&self) -> CodeVersions {
+        let mut code = CodeVersions::new();
+        code.insert(K::NAME.to_string(), K::VERSION);
+        if K::POLICIES {
+            code.insert(
+                POLICY_FORMAT.to_string(),
+                shepherd_learn::policy_bytes::FORMAT_VERSION,
+            );
+        }
+        code
     }
 
     fn resolve(

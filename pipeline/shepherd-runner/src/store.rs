@@ -53,9 +53,17 @@ impl Store {
         self.root.join(".partial").join(&cell.stage).join(&cell.rel)
     }
 
-    /// Reads and verifies what is on disk for `cell`.
+    /// Reads and verifies what is on disk for `cell`. A stale cell made by other code
+    /// versions says which.
     pub fn check(&self, cell: &CellPlan) -> CellState {
-        check_dir(&self.cell_dir(cell), &cell.config_hash)
+        let dir = self.cell_dir(cell);
+        match check_dir(&dir, &cell.config_hash) {
+            CellState::Stale(why) => {
+                let old = std::fs::read_to_string(dir.join(CONFIG)).unwrap_or_default();
+                CellState::Stale(code_changes(&old, &cell.config_text).unwrap_or(why))
+            }
+            state => state,
+        }
     }
 
     /// Reads a complete cell's manifest.
@@ -94,6 +102,31 @@ impl Store {
         std::fs::rename(partial, &target)?;
         Ok(manifest)
     }
+}
+
+/// The `[code]` versions that differ between two resolved configs, as a reason to
+/// recompute (`None` when they agree, so something else changed).
+fn code_changes(old: &str, new: &str) -> Option<String> {
+    let code = |text: &str| -> BTreeMap<String, String> {
+        toml::from_str::<toml::Table>(text)
+            .ok()
+            .and_then(|t| t.get("code").and_then(|c| c.as_table()).cloned())
+            .map(|c| c.iter().map(|(k, v)| (k.clone(), v.to_string())).collect())
+            .unwrap_or_default()
+    };
+    let (old, new) = (code(old), code(new));
+    let changed: Vec<String> = old
+        .keys()
+        .chain(new.keys())
+        .collect::<std::collections::BTreeSet<_>>()
+        .into_iter()
+        .filter(|k| old.get(*k) != new.get(*k))
+        .map(|k| {
+            let shown = |v: Option<&String>| v.map_or("none", String::as_str).to_string();
+            format!("{k} {} → {}", shown(old.get(k)), shown(new.get(k)))
+        })
+        .collect();
+    (!changed.is_empty()).then(|| format!("made by other code (version {})", changed.join(", ")))
 }
 
 /// Writes `name` in `dir` through a temporary file and a rename.

@@ -4,6 +4,7 @@
 use crate::error::RunnerError;
 use crate::lock::{self, Access};
 use crate::plan::Plan;
+use crate::provenance;
 use crate::store::{CellState, Store};
 
 /// Verifies the plan's cells; `Ok` with the report when everything that can run is
@@ -18,6 +19,7 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
     let _lock = lock::acquire(&store.root, Access::Read)?;
     let mut report = String::new();
     let (mut ok, mut bad, mut missing, mut planned) = (0, 0, 0, 0);
+    let (now, mut other_code) = (provenance::current(), 0);
     for stage in &plan.stages {
         for cell in &stage.cells {
             let line = match store.check(cell) {
@@ -35,7 +37,17 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
                         }
                         None => {
                             ok += 1;
-                            format!("ok       {}", cell.id)
+                            if provenance::differs(&m.provenance, &now) {
+                                other_code += 1;
+                                format!(
+                                    "ok       {} (made by revision {}; this binary: {})",
+                                    cell.id,
+                                    provenance::shown(&m.provenance),
+                                    provenance::shown(&now)
+                                )
+                            } else {
+                                format!("ok       {}", cell.id)
+                            }
                         }
                     }
                 }
@@ -59,6 +71,12 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
     report.push_str(&format!(
         "{ok} verified, {bad} mismatched, {missing} missing, {planned} of planned kinds\n"
     ));
+    if other_code > 0 {
+        report.push_str(&format!(
+            "{other_code} verified cells were made by another revision than this binary's ({})\n",
+            provenance::shown(&now)
+        ));
+    }
     if bad > 0 || missing > 0 {
         Err(RunnerError::VerifyFailed(report))
     } else {

@@ -83,6 +83,7 @@ impl ModeTrainParams {
 
 impl StageKind for ModeTrain {
     const NAME: &'static str = "mode-train";
+    const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];
     type Params = ModeTrainParams;

@@ -30,6 +30,10 @@ impl DynStageKind for Planned {
         &[]
     }
 
+    fn code(&self) -> crate::stage::CodeVersions {
+        crate::stage::CodeVersions::new()
+    }
+
     fn planned_in_issue(&self) -> Option<u32> {
         Some(self.issue)
     }

@@ -92,6 +92,7 @@ pub fn read_push_policy(path: &std::path::Path) -> anyhow::Result<PushPolicy> {
 
 impl StageKind for PushEval {
     const NAME: &'static str = "push-eval";
+    const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["policy"];
     type Params = PushEvalParams;

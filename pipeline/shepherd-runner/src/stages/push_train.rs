@@ -73,6 +73,7 @@ impl PushTrainParams {
 
 impl StageKind for PushTrain {
     const NAME: &'static str = "push-train";
+    const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     type Params = PushTrainParams;
 

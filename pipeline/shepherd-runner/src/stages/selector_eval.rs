@@ -51,6 +51,7 @@ pub struct SelectorEvalParams {
 
 impl StageKind for SelectorEval {
     const NAME: &'static str = "selector-eval";
+    const POLICIES: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];
     type Params = SelectorEvalParams;
 
