@@ -6,52 +6,18 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
 
-const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
+mod common;
+use common::{text, Case};
 
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
-
-struct Case {
-    dir: tempfile::TempDir,
-    spec: PathBuf,
-}
-
-impl Case {
-    fn new(spec: &str) -> Case {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("spec.toml");
-        fs::write(&path, spec).unwrap();
-        Case { dir, spec: path }
-    }
-
-    fn artifacts(&self) -> PathBuf {
-        self.dir.path().join("artifacts")
-    }
-
-    fn shepherd(&self, command: &str) -> Output {
-        let mut cmd = Command::new(BIN);
-        cmd.arg(command).arg(&self.spec).stdin(Stdio::null());
-        if command != "expand" {
-            cmd.arg("--artifacts").arg(self.artifacts());
-        }
-        cmd.current_dir(self.dir.path()).output().unwrap()
-    }
-
-    fn cell(&self, id: &str) -> PathBuf {
-        self.artifacts().join("modes").join(id)
-    }
+/// A cell's directory in the `modes` experiment.
+fn cell(case: &Case, id: &str) -> PathBuf {
+    case.artifacts().join("modes").join(id)
 }
 
 /// Push training and evaluation, mode training over a drive-offset axis, its evaluation
-/// over `actions`, and the reference selectors: all tiny. `extra` is appended.
+/// over `actions` (its grid given), and the reference selectors (`selector` lists them):
+/// all tiny.
 fn spec(mode_eval_grid: &str, selector: &str) -> String {
     format!(
         r#"experiment = "modes"
@@ -125,7 +91,7 @@ fn parquet_columns(path: &Path) -> String {
 #[test]
 fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_policies() {
     let case = Case::new(&spec(MODE_EVAL_GRID, r#""drive-only", "uniform""#));
-    let expand = case.shepherd("expand");
+    let expand = case.shepherd(&["expand"]);
     assert!(expand.status.success(), "{}", text(&expand));
     let listing = String::from_utf8_lossy(&expand.stdout);
     // 2 offsets × 2 actions, not 2 × 2 × 2: the offset comes from the training cell.
@@ -135,14 +101,17 @@ fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_
             .any(|l| l.split_whitespace().take(2).eq(["mode-eval", "4"])),
         "{listing}"
     );
-    let out = case.shepherd("run");
+    let out = case.shepherd(&["run"]);
     assert!(out.status.success(), "{}", text(&out));
     for offset in ["0.0", "0.5"] {
         let train = format!("mode-train/non-curriculum/options.drive_offset-{offset}/seed-00");
         for actions in ["sample", "greedy"] {
-            let dir = case.cell(&format!(
+            let dir = cell(
+                &case,
+                &format!(
                 "mode-eval/non-curriculum/options.drive_offset-{offset}/seed-00/actions-{actions}"
-            ));
+            ),
+            );
             let config = fs::read_to_string(dir.join("config.toml")).unwrap();
             assert!(
                 config.contains(&format!("drive_offset = {offset}")),
@@ -160,13 +129,14 @@ fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_
             assert!(parquet_columns(&dir.join("decisions.parquet")).contains("held_at_start"));
         }
         for selector in ["drive-only", "uniform"] {
-            let dir = case.cell(&format!(
-                "selector-eval/selector-{selector}/options.drive_offset-{offset}"
-            ));
+            let dir = cell(
+                &case,
+                &format!("selector-eval/selector-{selector}/options.drive_offset-{offset}"),
+            );
             let manifest = fs::read_to_string(dir.join("manifest.json")).unwrap();
             // The same two push policies, in the same order, as mode training's.
             let train_manifest =
-                fs::read_to_string(case.cell(&train).join("manifest.json")).unwrap();
+                fs::read_to_string(cell(&case, &train).join("manifest.json")).unwrap();
             let inputs = |m: &str| {
                 m.match_indices("push-eval/curriculum/seed-0")
                     .map(|(i, _)| m[i..i + 29].to_string())
@@ -178,7 +148,7 @@ fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_
         }
     }
     // A second run recomputes nothing and the tables stay.
-    let again = case.shepherd("run");
+    let again = case.shepherd(&["run"]);
     assert!(again.status.success(), "{}", text(&again));
 }
 
@@ -188,7 +158,7 @@ fn an_inherited_axis_without_the_upstream_value_is_refused() {
         r#"actions = ["sample"], "options.drive_offset" = [0.0]"#,
         r#""drive-only""#,
     ));
-    let out = case.shepherd("expand");
+    let out = case.shepherd(&["expand"]);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("spec.toml:"), "{err}");
@@ -215,7 +185,7 @@ fn unknown_selector_actions_and_preset_are_spec_errors_listing_the_values() {
         (&retired, vec!["paper-4-55", "\"paper\"", "paper-45-5"]),
     ] {
         for command in ["expand", "run"] {
-            let out = case.shepherd(command);
+            let out = case.shepherd(&[command]);
             assert_eq!(out.status.code(), Some(2), "{command}: {}", text(&out));
             let err = String::from_utf8_lossy(&out.stderr);
             assert!(err.contains("spec.toml:"), "file:line:col: {err}");

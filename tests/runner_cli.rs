@@ -5,77 +5,12 @@
 
 use std::collections::BTreeMap;
 use std::fs::{self, TryLockError};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
-
-/// A temporary directory with a spec file in it.
-struct Case {
-    dir: tempfile::TempDir,
-    spec: PathBuf,
-}
-
-impl Case {
-    fn new(spec_text: &str) -> Self {
-        let dir = tempfile::tempdir().unwrap();
-        let spec = dir.path().join("spec.toml");
-        fs::write(&spec, spec_text).unwrap();
-        Case { dir, spec }
-    }
-
-    fn artifacts(&self) -> PathBuf {
-        self.dir.path().join("artifacts")
-    }
-
-    fn shepherd(&self, args: &[&str]) -> Output {
-        let mut cmd = Command::new(BIN);
-        cmd.args(args)
-            .arg(&self.spec)
-            .current_dir(self.dir.path())
-            .stdin(Stdio::null());
-        if args[0] != "expand" {
-            cmd.arg("--artifacts").arg(self.artifacts());
-        }
-        cmd.output().unwrap()
-    }
-
-    fn run(&self, extra: &[&str]) -> Output {
-        let mut args = vec!["run"];
-        args.extend_from_slice(extra);
-        let out = self.shepherd(&args);
-        assert!(out.status.success(), "run failed: {}", text(&out));
-        out
-    }
-
-    /// Runs the spec and expects a bad-input refusal mentioning every one of `needles`.
-    fn refused(&self, needles: &[&str]) -> String {
-        for command in ["expand", "run"] {
-            let out = self.shepherd(&[command]);
-            let err = String::from_utf8_lossy(&out.stderr).into_owned();
-            assert_eq!(out.status.code(), Some(2), "{command}: {}", text(&out));
-            assert!(err.contains("spec.toml"), "names the file: {err}");
-            for needle in needles {
-                assert!(
-                    err.contains(needle),
-                    "{command}: expected {needle:?} in: {err}"
-                );
-            }
-            assert!(!self.artifacts().exists(), "{command} wrote artifacts");
-        }
-        String::from_utf8_lossy(&self.shepherd(&["run"]).stderr).into_owned()
-    }
-}
-
-fn text(out: &Output) -> String {
-    format!(
-        "status {:?}\nstdout:\n{}\nstderr:\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+mod common;
+use common::{text, Case, BIN};
 
 /// Every file under `dir`, relative path → bytes.
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {

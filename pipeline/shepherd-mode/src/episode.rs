@@ -205,8 +205,13 @@ mod tests {
     use shepherd_sim::params::SheepParams;
     use shepherd_sim::streams::stream;
 
-    #[test]
-    fn decision_log_sums_to_the_step_count() {
+    /// Runs `choose(seed)`'s chooser on simplified-env scenarios of seeds 0..n with the
+    /// Strömbom pushing behaviour; `check` sees each episode, its env and its step count.
+    fn episodes(
+        n: u64,
+        mut choose: impl FnMut(u64, &mut Stream) -> Chooser<'_>,
+        mut check: impl FnMut(&ModeEpisode, &HerdingEnv, u32),
+    ) {
         let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
         let mut push = StrombomPush {
             offset: 1.0,
@@ -218,7 +223,7 @@ mod tests {
             options: OptionConfig::default(),
         };
         let mut runner = OptionRunner::default();
-        for seed in 0..6 {
+        for seed in 0..n {
             let scenario = scenario_for_seed(&params, seed);
             let mut env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
             let mut rng = stream(seed);
@@ -227,69 +232,63 @@ mod tests {
                 &mut env,
                 &scenario,
                 &mut pusher,
-                Chooser::Uniform(&mut rng),
+                choose(seed, &mut rng),
                 &mut runner,
                 |_, _, _, _, _, _| observed += 1,
             );
-            let taus: u32 = ep.options.iter().map(|o| o.tau).sum();
-            assert_eq!(taus, ep.steps);
-            assert_eq!(observed, ep.steps);
-            assert!(ep.options.len() as u32 <= params.t_max_decisions);
-            assert!(ep
-                .options
-                .iter()
-                .all(|o| (1..=params.tau_max).contains(&o.tau)));
-            // Options follow each other without gaps.
-            let mut next = 0;
-            for o in &ep.options {
-                assert_eq!(o.start_step, next);
-                next += o.tau;
-            }
-            assert_eq!(ep.success, env.success());
-            let ended = if ep.success {
-                EndedBy::Success
-            } else if ep.steps >= params.step_limit() {
-                EndedBy::Steps
-            } else {
-                EndedBy::Decisions
-            };
-            assert_eq!(ep.ended_by, ended);
-            assert!(ep.initial_clusters >= 1);
+            check(&ep, &env, observed);
         }
     }
 
     #[test]
-    fn drive_only_drives_and_a_held_goal_is_a_one_step_option() {
+    fn decision_log_sums_to_the_step_count() {
         let params = HerdingEnvParams::preset(HerdingPreset::Simplified);
-        let mut push = StrombomPush {
-            offset: 1.0,
-            v_dog: 1.5,
-        };
-        let mut pusher = Pusher {
-            policy: &mut push,
-            trained_side: 60.0,
-            options: OptionConfig::default(),
-        };
-        let mut runner = OptionRunner::default();
-        for seed in 0..3 {
-            let scenario = scenario_for_seed(&params, seed);
-            let mut env = HerdingEnv::new(params, SheepParams::default(), &scenario).unwrap();
-            let ep = run_mode_episode(
-                &mut env,
-                &scenario,
-                &mut pusher,
-                Chooser::Only(Mode::Collect),
-                &mut runner,
-                |_, _, _, _, _, _| {},
-            );
-            assert!(ep.options.iter().all(|o| o.mode == Mode::Collect));
-            // Under reading B (R_Λ = 55) the flock is one cluster from the start, so the
-            // straggler is within R_G of its centre soon and collect keeps holding.
-            for o in &ep.options {
-                if o.held_at_start {
+        episodes(
+            6,
+            |_, rng| Chooser::Uniform(rng),
+            |ep, env, observed| {
+                let taus: u32 = ep.options.iter().map(|o| o.tau).sum();
+                assert_eq!(taus, ep.steps);
+                assert_eq!(observed, ep.steps);
+                assert!(ep.options.len() as u32 <= params.t_max_decisions);
+                assert!(ep
+                    .options
+                    .iter()
+                    .all(|o| (1..=params.tau_max).contains(&o.tau)));
+                // Options follow each other without gaps.
+                let mut next = 0;
+                for o in &ep.options {
+                    assert_eq!(o.start_step, next);
+                    next += o.tau;
+                }
+                assert_eq!(ep.success, env.success());
+                let ended = if ep.success {
+                    EndedBy::Success
+                } else if ep.steps >= params.step_limit() {
+                    EndedBy::Steps
+                } else {
+                    EndedBy::Decisions
+                };
+                assert_eq!(ep.ended_by, ended);
+                assert!(ep.initial_clusters >= 1);
+            },
+        );
+    }
+
+    #[test]
+    fn collect_only_collects_and_a_held_goal_is_a_one_step_option() {
+        episodes(
+            3,
+            |_, _| Chooser::Only(Mode::Collect),
+            |ep, _, _| {
+                assert!(ep.options.iter().all(|o| o.mode == Mode::Collect));
+                // Under reading B (R_Λ = 55) the straggler is soon within R_G of the flock's
+                // centre and collect keeps holding: such an option is over after one step.
+                assert!(ep.options.iter().any(|o| o.held_at_start));
+                for o in ep.options.iter().filter(|o| o.held_at_start) {
                     assert_eq!(o.tau, 1);
                 }
-            }
-        }
+            },
+        );
     }
 }
