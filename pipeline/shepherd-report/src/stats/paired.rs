@@ -53,7 +53,8 @@ pub fn wilcoxon_signed_rank(differences: &[f64]) -> Wilcoxon {
         .filter(|(x, _)| **x < 0.0)
         .map(|(_, r)| r)
         .sum();
-    let t = r_plus.min(r_minus);
+    // An empty f64 sum is −0.0; adding 0.0 makes T print as 0 when no difference is negative.
+    let t = r_plus.min(r_minus) + 0.0;
     let nf = n as f64;
     let mean = nf * (nf + 1.0) / 4.0;
     let mut sorted = ranks;
