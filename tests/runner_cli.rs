@@ -178,6 +178,12 @@ fn out_of_range_values_are_refused() {
 }
 
 #[test]
+fn an_experiment_without_stages_is_refused() {
+    let case = Case::new("experiment = \"empty\"\n[eval_sets.herding]\nscenarios = 2\n");
+    case.refused(&["no `[[stage]]`", "nothing to run"]);
+}
+
+#[test]
 fn unknown_stage_kinds_are_refused() {
     let case = Case::new(&format!(
         "{HEADER}[[stage]]\nname = \"a\"\nkind = \"sheep-dance\"\n"

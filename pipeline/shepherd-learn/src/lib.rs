@@ -17,6 +17,8 @@
 //! | Strömbom reference | [`controller::StrombomPush`] |
 //! | policy format | [`policy_bytes`], [`push_policy::PushPolicy::to_bytes`] |
 
+#![forbid(unsafe_code)]
+
 pub mod approx;
 pub mod controller;
 pub mod critic;

@@ -13,6 +13,8 @@
 //! | simplified → main curriculum | [`train::train_mode`] |
 //! | evaluation (`actions`, reference selectors), decision log | [`eval::evaluate_mode`] |
 
+#![forbid(unsafe_code)]
+
 pub mod episode;
 pub mod eval;
 pub mod features;

@@ -14,8 +14,6 @@ pub enum RecordError {
     },
     #[error("while encoding the MCAP recording: {0}")]
     Mcap(#[from] mcap::McapError),
-    #[error("while encoding an MCAP message as JSON: {0}")]
-    Json(#[from] serde_json::Error),
     #[error("while encoding the Rerun recording: {0}")]
     Rerun(String),
 }

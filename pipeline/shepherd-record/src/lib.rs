@@ -13,6 +13,8 @@
 //!
 //! [`top_view`] draws a trajectory as an SVG picture (the README figure).
 
+#![forbid(unsafe_code)]
+
 pub mod atomic;
 pub mod capture;
 pub mod error;

@@ -28,6 +28,8 @@
 //! [`choices`] compute, [`stats`] holds the statistics (paired ones included),
 //! `sections` writes the report through [`document`], [`figures`] draws.
 
+#![forbid(unsafe_code)]
+
 pub mod choices;
 pub mod contract;
 pub mod document;

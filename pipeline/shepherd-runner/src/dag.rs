@@ -29,6 +29,12 @@ pub(crate) fn check_stages(
     source: &SpecSource,
     spec: &ExperimentSpec,
 ) -> Result<Vec<&'static dyn DynStageKind>, SpecError> {
+    if spec.stages.is_empty() {
+        return Err(source.error_at(
+            &KeyPath::root(),
+            "the experiment has no `[[stage]]`: there is nothing to run",
+        ));
+    }
     let mut kinds = Vec::new();
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for (i, stage) in spec.stages.iter().enumerate() {
@@ -108,7 +114,7 @@ pub(crate) fn check_stages(
                     ));
                 }
             }
-            if kind.planned_in_issue().is_none() && !kind.inputs().contains(&rule.name.as_str()) {
+            if !kind.inputs().contains(&rule.name.as_str()) {
                 return Err(source.error_at(
                     &rat.key("name"),
                     format!(

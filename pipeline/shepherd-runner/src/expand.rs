@@ -21,14 +21,9 @@ pub fn render(plan: &Plan, configs: bool) -> String {
         );
     }
     for stage in &plan.stages {
-        let planned = stage
-            .kind
-            .planned_in_issue()
-            .map(|i| format!(", planned: issue {i}, params not checked yet"))
-            .unwrap_or_default();
         let _ = writeln!(
             w,
-            "\nstage {} (kind {}{planned}): {} cells",
+            "\nstage {} (kind {}): {} cells",
             stage.name,
             stage.kind.name(),
             stage.cells.len()

@@ -21,6 +21,8 @@
 //! | `expand` and `verify` | [`expand`], [`verify`] |
 //! | the report: gathering cells for `shepherd-report`, writing it | [`report_input`], [`report`], [`machine`] |
 
+#![forbid(unsafe_code)]
+
 pub mod dag;
 pub mod error;
 pub mod expand;

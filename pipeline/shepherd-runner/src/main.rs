@@ -1,6 +1,8 @@
 //! `shepherd`: the experiment runner's command line — `expand`, `run`, `verify` and
 //! `report` over an experiment spec (see the `shepherd_runner` crate docs for the format).
 
+#![forbid(unsafe_code)]
+
 use clap::{Parser, Subcommand};
 use shepherd_runner::error::RunnerError;
 use shepherd_runner::lock::{self, Access};
@@ -140,9 +142,6 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                 summary.skipped,
                 shard.map(|s| format!(" (shard {s})")).unwrap_or_default()
             );
-            for (stage, why) in &summary.not_runnable {
-                println!("not run: stage {stage}: {why}");
-            }
             for stage in &summary.waiting {
                 println!(
                     "waiting: stage {stage} (cells of other shards or a failed upstream stage)"

@@ -71,13 +71,7 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
                     Some(input) => Err(format!("its input {input} changed since it ran")),
                     None => Ok(m),
                 },
-                CellState::Missing => Err(match stage.kind.planned_in_issue() {
-                    Some(issue) => format!(
-                        "not run: kind {} is planned (issue {issue})",
-                        stage.kind.name()
-                    ),
-                    None => "not run".to_string(),
-                }),
+                CellState::Missing => Err("not run".to_string()),
                 CellState::Stale(why) => Err(format!("stale: {why}")),
                 CellState::Corrupt(why) => Err(format!("corrupt: {why}")),
             };

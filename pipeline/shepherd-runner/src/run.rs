@@ -40,8 +40,6 @@ pub struct RunSummary {
     pub skipped: usize,
     /// Cells (or stages) that failed, with the error.
     pub failed: Vec<(String, String)>,
-    /// Stages not run because their kind is planned (or an upstream stage's is), with why.
-    pub not_runnable: Vec<(String, String)>,
     /// Stages left waiting: on other shards, or on a failed upstream stage.
     pub waiting: Vec<String>,
 }
@@ -66,7 +64,6 @@ struct Shared<'a> {
     provenance: &'a Provenance,
     reporter: &'a Reporter,
     positions: HashMap<&'a str, usize>,
-    runnable: Vec<bool>,
     state: Mutex<State>,
 }
 
@@ -102,30 +99,6 @@ pub fn run(
         }
     }
 
-    // A stage runs only if its kind exists and every stage it depends on runs.
-    let mut runnable: Vec<bool> = Vec::new();
-    let mut not_runnable = Vec::new();
-    for stage in &plan.stages {
-        let why = if let Some(issue) = stage.kind.planned_in_issue() {
-            Some(format!(
-                "kind {} is planned (issue {issue})",
-                stage.kind.name()
-            ))
-        } else {
-            stage
-                .depends_on
-                .iter()
-                .find(|d| {
-                    let i = plan.stages.iter().position(|s| &s.name == *d).unwrap();
-                    !runnable[i]
-                })
-                .map(|d| format!("upstream stage {d} cannot run"))
-        };
-        runnable.push(why.is_none());
-        if let Some(why) = why {
-            not_runnable.push((stage.name.clone(), why));
-        }
-    }
     let positions: HashMap<&str, usize> = plan
         .cells()
         .enumerate()
@@ -134,9 +107,7 @@ pub fn run(
     let total = plan
         .stages
         .iter()
-        .zip(&runnable)
-        .filter(|(_, r)| **r)
-        .flat_map(|(s, _)| s.cells.iter())
+        .flat_map(|s| s.cells.iter())
         .filter(|c| opts.shard.is_none_or(|s| s.owns(positions[c.id.as_str()])))
         .map(|c| c.work.episodes)
         .sum();
@@ -148,13 +119,9 @@ pub fn run(
         provenance,
         reporter: &reporter,
         positions,
-        runnable,
         state: Mutex::new(State {
             status: vec![Status::Waiting; plan.stages.len()],
-            summary: RunSummary {
-                not_runnable,
-                ..RunSummary::default()
-            },
+            summary: RunSummary::default(),
         }),
     };
     let pool = rayon::ThreadPoolBuilder::new()
@@ -170,27 +137,21 @@ pub fn run(
         .into_inner()
         .expect("no thread panicked holding the lock");
     for (stage, status) in plan.stages.iter().zip(&state.status) {
-        let runnable = !state
-            .summary
-            .not_runnable
-            .iter()
-            .any(|(n, _)| n == &stage.name);
-        if runnable && matches!(status, Status::Waiting | Status::OtherShards) {
+        if matches!(status, Status::Waiting | Status::OtherShards) {
             state.summary.waiting.push(stage.name.clone());
         }
     }
     Ok(state.summary)
 }
 
-/// Starts every waiting, runnable stage whose dependencies are all complete.
+/// Starts every waiting stage whose dependencies are all complete.
 fn start_ready<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>) {
     let ready: Vec<usize> = {
         let mut state = shared.state.lock().unwrap();
         let plan = shared.plan;
         let ready: Vec<usize> = (0..plan.stages.len())
             .filter(|&i| {
-                shared.runnable[i]
-                    && state.status[i] == Status::Waiting
+                state.status[i] == Status::Waiting
                     && plan.stages[i].depends_on.iter().all(|d| {
                         let j = plan.stages.iter().position(|s| &s.name == d).unwrap();
                         state.status[j] == Status::Complete

@@ -216,10 +216,6 @@ pub trait DynStageKind: Send + Sync {
     /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
     /// its name, and the policy format under `policy-format` if it uses policies.
     fn code(&self) -> CodeVersions;
-    /// The issue that will implement a planned kind; `None` for a kind that runs.
-    fn planned_in_issue(&self) -> Option<u32> {
-        None
-    }
     /// Deserialises and checks `params`, returning them resolved (every field written) and
     /// the cell's work.
     fn resolve(

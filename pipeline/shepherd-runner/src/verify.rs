@@ -18,7 +18,7 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
     }
     let _lock = lock::acquire(&store.root, Access::Read)?;
     let mut report = String::new();
-    let (mut ok, mut bad, mut missing, mut planned) = (0, 0, 0, 0);
+    let (mut ok, mut bad, mut missing) = (0, 0, 0);
     let (now, mut other_code) = (provenance::current(), 0);
     for stage in &plan.stages {
         for cell in &stage.cells {
@@ -51,10 +51,6 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
                         }
                     }
                 }
-                CellState::Missing if stage.kind.planned_in_issue().is_some() => {
-                    planned += 1;
-                    format!("planned  {} (kind {})", cell.id, stage.kind.name())
-                }
                 CellState::Missing => {
                     missing += 1;
                     format!("missing  {}", cell.id)
@@ -69,7 +65,7 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
         }
     }
     report.push_str(&format!(
-        "{ok} verified, {bad} mismatched, {missing} missing, {planned} of planned kinds\n"
+        "{ok} verified, {bad} mismatched, {missing} missing\n"
     ));
     if other_code > 0 {
         report.push_str(&format!(

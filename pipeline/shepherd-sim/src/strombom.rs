@@ -67,14 +67,12 @@ pub fn push_from_behind(dog: Vec2, a: Vec2, b: Vec2, offset: f64, v_dog: f64) ->
 #[derive(Debug, Clone, Default)]
 pub struct StrombomDog {
     pub params: StrombomParams,
-    /// The behaviour of the last step, for logs.
-    pub mode: Option<StrombomMode>,
 }
 
 impl StrombomDog {
     pub fn new(params: StrombomParams) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(StrombomDog { params, mode: None })
+        Ok(StrombomDog { params })
     }
 
     /// The rule on explicit positions: the mode, and P_a, P_b of the push it makes.
@@ -98,14 +96,11 @@ impl StrombomDog {
 }
 
 impl DogPolicy for StrombomDog {
-    fn reset(&mut self, _env: &HerdingEnv) {
-        self.mode = None;
-    }
+    fn reset(&mut self, _env: &HerdingEnv) {}
 
     fn act(&mut self, env: &HerdingEnv) -> Vec2 {
         let world = &env.world;
-        let (mode, a, b, offset) = self.decide(&world.sheep, env.goal.centre);
-        self.mode = Some(mode);
+        let (_, a, b, offset) = self.decide(&world.sheep, env.goal.centre);
         let r2 = self.params.stop_radius * self.params.stop_radius;
         if r2 > 0.0
             && world

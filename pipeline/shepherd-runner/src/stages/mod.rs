@@ -1,11 +1,9 @@
 //! The registry of stage kinds. Adding a kind: write `stages/<kind>.rs` implementing
-//! [`crate::stage::StageKind`], declare it below, and add its one line to [`registry`]
-//! (replacing its `Planned` line if it has one).
+//! [`crate::stage::StageKind`], declare it below, and add its one line to [`registry`].
 
 pub mod mode_eval;
 pub mod mode_tables;
 pub mod mode_train;
-pub mod planned;
 pub mod push_eval;
 pub mod push_train;
 pub mod recording;
