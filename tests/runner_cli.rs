@@ -598,6 +598,42 @@ fn kill_9_mid_run_then_rerun_gives_identical_outputs() {
 }
 
 #[test]
+fn a_full_disk_names_the_file_leaves_no_complete_cell_and_the_rerun_matches() {
+    // The file-size limit stands in for a full disk: writes past 2 KiB fail with EFBIG
+    // (SIGXFSZ ignored), as they would with ENOSPC.
+    // `record = 0` lands in the trailing `[stage.params]`.
+    let spec = format!("{}record = 0\n", small_spec("full", "grid.seeds = 2"))
+        .replace("scenarios = 4", "scenarios = 60");
+    let case = Case::new(&spec);
+    let limited = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "trap '' XFSZ; ulimit -f 2; exec \"{BIN}\" run \"$0\" --artifacts \"$1\" --jobs 1"
+        ))
+        .arg(&case.spec)
+        .arg(case.artifacts())
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    assert_eq!(limited.status.code(), Some(1), "{}", text(&limited));
+    let err = String::from_utf8_lossy(&limited.stderr);
+    assert!(
+        err.contains("cannot write") && err.contains(".partial/strombom/seed-0"),
+        "names the file: {err}"
+    );
+    let complete: Vec<String> = files(&case.artifacts())
+        .into_keys()
+        .filter(|f| f.ends_with("manifest.json"))
+        .collect();
+    assert!(complete.is_empty(), "no cell looks complete: {complete:?}");
+    // Space is back: the run resumes and writes what an undisturbed run writes.
+    case.run(&[]);
+    let fresh = Case::new(&spec);
+    fresh.run(&[]);
+    assert_same_outputs(&case.artifacts(), &fresh.artifacts());
+}
+
+#[test]
 fn a_second_runner_is_refused_and_nothing_is_corrupted() {
     let case = Case::new(&small_spec("locked", "grid.seeds = 2"));
     case.run(&[]);

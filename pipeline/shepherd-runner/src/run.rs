@@ -305,10 +305,12 @@ fn finish_cell<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, p: Pending<
 fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
     let cell = p.cell;
     let stage = &shared.plan.stages[p.stage];
-    let partial = shared
-        .store
-        .begin(cell)
-        .map_err(|e| format!("cannot create the cell's directory: {e}"))?;
+    let partial = shared.store.begin(cell).map_err(|e| {
+        format!(
+            "cannot set up the cell's directory {} (config.toml): {e}",
+            shared.store.partial_dir(cell).display()
+        )
+    })?;
     let eval_sets: Vec<EvalSet> = shared
         .plan
         .eval_sets

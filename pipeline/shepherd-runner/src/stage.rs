@@ -196,12 +196,15 @@ impl CellRun<'_> {
         );
         let target = self.dir.join(file);
         let tmp = self.dir.join(format!("{file}.tmp"));
-        let mut out = std::fs::File::create(&tmp)?;
-        write(&mut out)?;
-        out.flush()?;
-        out.sync_all()?;
-        std::fs::rename(&tmp, &target)?;
-        Ok(())
+        let written = (|| -> anyhow::Result<()> {
+            let mut out = std::fs::File::create(&tmp)?;
+            write(&mut out)?;
+            out.flush()?;
+            out.sync_all()?;
+            std::fs::rename(&tmp, &target)?;
+            Ok(())
+        })();
+        written.map_err(|e| anyhow::anyhow!("cannot write {}: {e:#}", target.display()))
     }
 }
 

@@ -93,7 +93,12 @@ impl Store {
         let files = checksum_files(partial)?;
         let manifest = manifest(files);
         let json = serde_json::to_vec_pretty(&manifest)?;
-        write_atomic(partial, manifest::FILE, &json)?;
+        write_atomic(partial, manifest::FILE, &json).map_err(|e| {
+            anyhow::anyhow!(
+                "cannot write {}: {e}",
+                partial.join(manifest::FILE).display()
+            )
+        })?;
         let target = self.cell_dir(cell);
         if target.exists() {
             std::fs::remove_dir_all(&target)?;
