@@ -235,6 +235,26 @@ fn missing_upstream_stages_are_refused() {
 }
 
 #[test]
+fn a_ranking_by_a_column_the_upstream_kind_does_not_write_is_refused() {
+    let spec = |rank_by: &str| {
+        format!(
+            "{HEADER}[[stage]]\nname = \"base\"\nkind = \"strombom-eval\"\ngrid.seeds = 2\nparams.eval_set = \"herding\"\n\
+             [[stage]]\nname = \"best\"\nkind = \"mode-train\"\n[[stage.inputs]]\nname = \"push_policy\"\nfrom = \"base\"\n\
+             rank_by = \"{rank_by}\"\ntop = 1\n"
+        )
+    };
+    Case::new(&spec("scenarios.stepz")).refused(&[
+        "spec.toml:15:",
+        "`stage[1].inputs[0].rank_by` = \"scenarios.stepz\"",
+        "writes no such column",
+        "scenarios.steps",
+    ]);
+    let ok = Case::new(&spec("scenarios.steps"));
+    let out = ok.shepherd(&["expand"]);
+    assert!(out.status.success(), "{}", text(&out));
+}
+
+#[test]
 fn duplicate_cell_ids_are_refused() {
     let seeds = Case::new(&format!(
         "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\ngrid.seeds = [1, 2, 1]\nparams.eval_set = \"herding\"\n"

@@ -126,7 +126,7 @@ pub const PUSH_EVALUATION: TableSpec = TableSpec {
         ("success", Bool),
         ("length", Integer),
     ],
-    optional: &[],
+    optional: &[("scenario_seed", Integer)],
 };
 
 /// `mode-train` → `episodes`: one row per training episode, in either env.

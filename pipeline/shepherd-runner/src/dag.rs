@@ -143,7 +143,60 @@ pub(crate) fn check_stages(
             ));
         }
     }
+    check_rankings(source, spec, &kinds)?;
     Ok(kinds)
+}
+
+/// Every `rank_by` and `then_by` names a table and column the upstream kind writes (the
+/// table contract of `shepherd_report::contract`), so a typo stops the plan, not a run.
+fn check_rankings(
+    source: &SpecSource,
+    spec: &ExperimentSpec,
+    kinds: &[&'static dyn DynStageKind],
+) -> Result<(), SpecError> {
+    for (i, stage) in spec.stages.iter().enumerate() {
+        for (j, rule) in stage.inputs.iter().enumerate() {
+            let Some(upstream) = spec.stages.iter().position(|s| s.name == rule.from) else {
+                continue;
+            };
+            let kind = kinds[upstream].name();
+            let tables = shepherd_report::contract::required_tables(kind);
+            for (key, value) in [("rank_by", &rule.rank_by), ("then_by", &rule.then_by)] {
+                let Some((table, column)) = value.as_deref().and_then(|v| v.split_once('.')) else {
+                    continue;
+                };
+                let known: Vec<String> = tables
+                    .iter()
+                    .flat_map(|t| {
+                        let names = [Some(t.table), t.alias].into_iter().flatten();
+                        names.flat_map(move |n| {
+                            t.columns
+                                .iter()
+                                .chain(t.optional)
+                                .map(move |(c, _)| format!("{n}.{c}"))
+                        })
+                    })
+                    .collect();
+                if !known.iter().any(|k| *k == format!("{table}.{column}")) {
+                    let at = KeyPath::root()
+                        .key("stage")
+                        .index(i)
+                        .key("inputs")
+                        .index(j)
+                        .key(key);
+                    return Err(source.error_at(
+                        &at,
+                        format!(
+                            "stage {:?} (kind {kind}) writes no such column; it writes: [{}]",
+                            rule.from,
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Stage indices in dependency order, ties in file order; a cycle is an error naming it.
