@@ -144,6 +144,20 @@ pub(crate) fn check_stages(
         }
     }
     check_rankings(source, spec, &kinds)?;
+    for key in spec.defaults.keys() {
+        if !kinds.iter().any(|k| k.param_keys().contains(&key.as_str())) {
+            let mut known: Vec<&str> = kinds.iter().flat_map(|k| k.param_keys()).copied().collect();
+            known.sort_unstable();
+            known.dedup();
+            return Err(source.error_at(
+                &KeyPath::root().key("defaults").key(key),
+                format!(
+                    "no stage of this experiment takes this parameter (they take: [{}])",
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
     Ok(kinds)
 }
 

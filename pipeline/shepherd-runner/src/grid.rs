@@ -290,12 +290,15 @@ pub(crate) fn expand_stage(
                 set_dotted(&mut params, &v.axis, v.value.clone())
                     .map_err(|m| source.error_at(&at.key("params").dotted(&v.axis), m))?;
             }
+            let own = params.clone();
+            fill_defaults(&mut params, &spec.defaults, kind.param_keys());
             let ctx = PlanContext {
                 eval_sets,
                 condition,
             };
             let (params, work) = kind.resolve(params, &ctx).map_err(|f| {
-                // A field set by an axis is located at that axis's value.
+                // A field set by an axis is located at that axis's value, one filled in
+                // from `[defaults]` there.
                 let from_axis = combo.iter().find(|v| {
                     let axis: Vec<Segment> = KeyPath::root().dotted(&v.axis).0;
                     v.axis != "condition" && v.axis != "seed" && f.field.starts_with(&axis)
@@ -303,7 +306,14 @@ pub(crate) fn expand_stage(
                 let path = match from_axis {
                     Some(v) => v.at.clone(),
                     None => {
-                        let mut p = at.key("params");
+                        let from_defaults = !f.field.is_empty()
+                            && !has_path(&own, &f.field)
+                            && has_path(&spec.defaults, &f.field);
+                        let mut p = if from_defaults {
+                            KeyPath::root().key("defaults")
+                        } else {
+                            at.key("params")
+                        };
                         p.0.extend(f.field.iter().cloned());
                         p
                     }
@@ -379,6 +389,45 @@ pub(crate) fn expand_stage(
         }
     }
     Ok(cells)
+}
+
+/// Fills in every `[defaults]` key the kind takes (`keys`) that `params` does not set,
+/// merging tables key by key (the stage's own values win).
+fn fill_defaults(params: &mut toml::Table, defaults: &toml::Table, keys: &[&str]) {
+    fn merge(into: &mut toml::Table, from: &toml::Table) {
+        for (key, value) in from {
+            match (into.get_mut(key), value) {
+                (None, _) => {
+                    into.insert(key.clone(), value.clone());
+                }
+                (Some(toml::Value::Table(mine)), toml::Value::Table(theirs)) => merge(mine, theirs),
+                (Some(_), _) => {}
+            }
+        }
+    }
+    let applicable: toml::Table = defaults
+        .iter()
+        .filter(|(k, _)| keys.contains(&k.as_str()))
+        .map(|(k, v)| (k.clone(), v.clone()))
+        .collect();
+    merge(params, &applicable);
+}
+
+/// Whether `table` holds a value at `path`.
+fn has_path(table: &toml::Table, path: &[Segment]) -> bool {
+    let mut current = toml::Value::Table(table.clone());
+    for segment in path {
+        let next = match (segment, &current) {
+            (Segment::Key(k), toml::Value::Table(t)) => t.get(k).cloned(),
+            (Segment::Index(i), toml::Value::Array(a)) => a.get(*i).cloned(),
+            _ => None,
+        };
+        match next {
+            Some(v) => current = v,
+            None => return false,
+        }
+    }
+    true
 }
 
 /// Refuses an axis that the `each` input's cell also has when none of its values is that

@@ -192,6 +192,95 @@ grid.params."env.n_sheep" = [10, 20]
 params.eval_set = "herding"
 "#;
 
+    fn hashes_of(text: &str) -> Vec<(String, String)> {
+        plan_of(text)
+            .cells()
+            .map(|c| (c.id.clone(), c.config_hash.clone()))
+            .collect()
+    }
+
+    const STAGES_WITH: &str = r#"
+[[stage]]
+name = "push"
+kind = "push-train"
+grid.seeds = 2
+params = { episodes = 5, sheep = { preset = "paper-45-5" } }
+[[stage]]
+name = "baseline"
+kind = "strombom-eval"
+params = { eval_set = "herding", record = 0, sheep = { preset = "paper-45-5" } }
+"#;
+
+    const STAGES_WITHOUT: &str = r#"
+[[stage]]
+name = "push"
+kind = "push-train"
+grid.seeds = 2
+params = { episodes = 5 }
+[[stage]]
+name = "baseline"
+kind = "strombom-eval"
+"#;
+
+    const HEAD: &str = "experiment = \"d\"\n[eval_sets.herding]\nscenarios = 3\n";
+
+    #[test]
+    fn defaults_reach_the_stages_that_take_them_and_resolve_as_if_written_there() {
+        let explicit = hashes_of(&format!("{HEAD}{STAGES_WITH}"));
+        let defaults = format!(
+            "{HEAD}[defaults]\nsheep = {{ preset = \"paper-45-5\" }}\neval_set = \"herding\"\nrecord = 0\n{STAGES_WITHOUT}"
+        );
+        // push-train takes `sheep` but neither `eval_set` nor `record`.
+        assert_eq!(hashes_of(&defaults), explicit);
+        // A stage's own value wins, table by table.
+        let partial = defaults.replace(
+            "params = { episodes = 5 }",
+            "params = { episodes = 5, sheep = { r_dog = 12.0 } }",
+        );
+        let plan = plan_of(&partial);
+        let push = &plan.stage("push").unwrap().cells[0].config_text;
+        assert!(push.contains("preset = \"paper-45-5\""), "{push}");
+        assert!(push.contains("r_dog = 12.0"), "{push}");
+        // An axis overrides a default too.
+        let axis = defaults.replace(
+            "params = { episodes = 5 }",
+            "grid.params.\"sheep.preset\" = [\"paper\"]\nparams = { episodes = 5 }",
+        );
+        let plan = plan_of(&axis);
+        let push = &plan.stage("push").unwrap().cells[0].config_text;
+        assert!(push.contains("preset = \"paper\"\n"), "{push}");
+    }
+
+    #[test]
+    fn a_default_no_stage_takes_or_with_a_bad_value_is_refused_where_it_is_written() {
+        let refuse = |text: &str| {
+            let source = SpecSource {
+                file: "t.toml".into(),
+                text: text.into(),
+            };
+            let spec = crate::load::load(&source).unwrap();
+            plan(&source, &spec).err().expect("refused").to_string()
+        };
+        let typo = refuse(&format!(
+            "{HEAD}[defaults]\nevalset = \"herding\"\n{STAGES_WITHOUT}"
+        ));
+        assert!(
+            typo.contains("defaults.evalset") && typo.contains("no stage"),
+            "{typo}"
+        );
+        assert!(
+            typo.contains("eval_set"),
+            "lists what the stages take: {typo}"
+        );
+        let bad = refuse(&format!(
+            "{HEAD}[defaults]\neval_set = \"herding\"\nrecord = -1\n{STAGES_WITHOUT}"
+        ));
+        assert!(
+            bad.contains("t.toml:6:") && bad.contains("defaults.record"),
+            "{bad}"
+        );
+    }
+
     #[test]
     fn a_changed_kind_version_changes_exactly_its_cells_and_their_dependants() {
         let source = SpecSource {

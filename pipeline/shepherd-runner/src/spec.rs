@@ -46,6 +46,13 @@ pub struct ExperimentSpec {
     /// Root seed: every random stream of the experiment derives from (seed, experiment, …).
     #[serde(default)]
     pub seed: u64,
+    /// Parameters every stage takes unless it sets them itself (e.g. `sheep = { preset =
+    /// "paper-45-5" }` or `eval_set = "herding"`): each top-level key goes to the stages
+    /// whose kind has that parameter, merged key by key into tables the stage sets in part.
+    /// Resolved `config.toml` files show the merged values, so a cell's config hash does
+    /// not depend on where a value was written.
+    #[serde(default)]
+    pub defaults: toml::Table,
     /// Named evaluation sets, shared by every cell that names them (SPEC §8: paired
     /// comparisons on one fixed set of scenarios).
     #[serde(default)]

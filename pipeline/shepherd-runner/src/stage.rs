@@ -216,6 +216,8 @@ pub trait DynStageKind: Send + Sync {
     fn takes_condition(&self) -> bool;
     /// [`StageKind::INPUTS`].
     fn inputs(&self) -> &'static [&'static str];
+    /// The top-level keys of the kind's params (which `[defaults]` keys apply to it).
+    fn param_keys(&self) -> &'static [&'static str];
     /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
     /// its name, and the policy format under `policy-format` if it uses policies.
     fn code(&self) -> CodeVersions;
@@ -272,6 +274,10 @@ impl<K: StageKind> DynStageKind for Registered<K> {
 
     fn inputs(&self) -> &'static [&'static str] {
         K::INPUTS
+    }
+
+    fn param_keys(&self) -> &'static [&'static str] {
+        serde_aux::serde_introspection::serde_introspect::<K::Params>()
     }
 
     fn code(&self) -> CodeVersions {
