@@ -119,8 +119,8 @@ impl Default for PushBasisConfig {
                 ranges: vec![[0.0, PI], [0.0, 4.5], [0.0, 1.0]],
             },
             // Two tiles per dimension: wide tiles generalise across wall situations, and
-            // the overlapping tilings still tell them apart (measured on the bench's
-            // evaluation scenarios: finer wall tiles learned worse and cost more).
+            // the overlapping tilings still tell them apart (finer wall tiles learned worse
+            // and cost more when tuned on the bench's own scenarios).
             walls: TileCoding {
                 tilings: 2,
                 tiles: vec![2, 2, 2, 2],

@@ -1,4 +1,4 @@
-//! Trajectory logs of shepherding episodes (issue 6). The simulator returns data and knows
+//! Trajectory logs of shepherding episodes. The simulator returns data and knows
 //! nothing of file formats; this crate turns what the runner captured into files that
 //! standard tools open:
 //!

@@ -1,4 +1,4 @@
-//! The report stage of the shepherding reproduction (issue 7): from the tables of an
+//! The report stage of the shepherding reproduction: from the tables of an
 //! experiment's cells to `report.md`, a self-contained `report.html`, `tables/*.csv` and
 //! `figures/*.svg` + `*.png`.
 //!

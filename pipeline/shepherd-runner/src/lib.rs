@@ -1,4 +1,4 @@
-//! The experiment runner of the shepherding reproduction (issue 3).
+//! The experiment runner of the shepherding reproduction.
 //!
 //! An experiment is one TOML file (`experiments/*.toml`) mirroring the type tree in
 //! [`spec`]: named evaluation sets and stages, each stage a *kind* (a module under

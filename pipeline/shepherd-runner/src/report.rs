@@ -1,4 +1,4 @@
-//! The report of an experiment (issue 7), shared by `shepherd report` and the `report`
+//! The report of an experiment, shared by `shepherd report` and the `report`
 //! stage: gather the cells ([`crate::report_input`]), write `report.md`, `report.html`,
 //! `tables/*.csv` and `figures/*` through [`shepherd_report::write_report`], and describe
 //! what was written in a [`ReportRecord`] (the `report` stage's `report.json`).

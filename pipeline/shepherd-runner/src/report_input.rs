@@ -1,4 +1,4 @@
-//! The experiment as the report sees it (issue 7): every planned cell of every stage,
+//! The experiment as the report sees it: every planned cell of every stage,
 //! complete or missing by the store's own verification ([`Store::check`], plus the
 //! recorded-inputs check of `verify`), with its Parquet tables, axes, wall time, config
 //! hash and a flattened summary of its resolved params — the

@@ -1,4 +1,4 @@
-//! Trajectory recordings (issue 6) of an evaluation cell's first K scenarios, captured while
+//! Trajectory recordings of an evaluation cell's first K scenarios, captured while
 //! the cell evaluates them — the recorded episodes are the evaluated ones, simulated once —
 //! and written beside its tables: `trajectories.mcap`, `trajectories.rrd` and the first
 //! trajectory's `top_view.json` (the report's Fig 7), through `shepherd-record`. A cell with
@@ -20,10 +20,9 @@ pub fn default_record() -> u32 {
     3
 }
 
-/// The default frame stride: every 10th step. Measured with the release binary on this
-/// project's 2-core Xeon (README, "Trajectory recordings"): recording every step of the first 3
-/// scenarios adds about 15 % to a `paper.toml` `mode-eval` cell and more to a Strömbom cell;
-/// every 10th step keeps both stages under 5 %.
+/// The default frame stride: every 10th step, which keeps recording a small part of an
+/// evaluation cell's time while every step would not (the measurements are in the README,
+/// "Trajectory recordings").
 pub fn default_record_every() -> u32 {
     10
 }

@@ -1,4 +1,4 @@
-//! `report`: the report of the experiment the cell belongs to (issue 7) — the same as
+//! `report`: the report of the experiment the cell belongs to — the same as
 //! `shepherd report SPEC`, run as the last stage of the DAG (give it `needs` on the
 //! stages it should wait for).
 //!
