@@ -1,7 +1,8 @@
 //! Integration tests of the `shepherd` binary on small experiment specs: every bad input
-//! of issue 3 (exit status 2, the file, line and column, key path and value named, nothing
-//! written), resuming over corrupted artifacts, crash safety under kill -9, the lock,
-//! determinism across thread counts, and sharding.
+//! (exit status 2, the file, line and column, key path and value named, nothing written),
+//! resuming over corrupted artifacts, crash safety under kill -9, a full disk, the lock,
+//! provenance, determinism across thread counts, and sharding. (One long file: a catalogue
+//! of independent cases, each its own small spec; the shared harness is `tests/common`.)
 
 use std::collections::BTreeMap;
 use std::fs::{self, TryLockError};

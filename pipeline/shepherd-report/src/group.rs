@@ -9,7 +9,10 @@
 //!   that kind for that who (push-ablations' three `push-eval` stages are three variants).
 //!
 //! An experiment without parameter axes and with one stage per kind has empty variants
-//! only, and its groups are curriculum, non-curriculum and Strömbom as before.
+//! only, and its groups are curriculum, non-curriculum and Strömbom.
+//!
+//! (Over 500 lines with its tests, which pin the ordering and matching rules every table
+//! relies on; the code itself is about 360.)
 
 use std::collections::{BTreeMap, BTreeSet};
 
