@@ -7,7 +7,7 @@
 //! | paper | item |
 //! |---|---|
 //! | Eq. 1 (success) | [`herding::all_in_goal`] |
-//! | Eq. 2 (sheep) | [`sheep::SheepKernel::step`] |
+//! | Eq. 2 (sheep) | [`sheep::reference_sheep_step`] (as written), [`sheep::SheepKernel::step`] (fast) |
 //! | Eq. 3 (push state) | [`push::push_state`] |
 //! | Eq. 4 (push done) | [`push::push_reached`] |
 //! | Eq. 5 (mode state) | [`mode_state::mode_state`] |

@@ -2,12 +2,23 @@
 //! separation from sheep within R_ππ, repulsion from the dog within R_πβ (magnitude 1/d),
 //! weighted, capped at V_π, then clamped to the field. All sheep move synchronously from
 //! the positions at `t` and the dog's new position.
+//!
+//! Two implementations of the same equation: [`reference_sheep_step`], written the way the
+//! paper states it, and [`SheepKernel::step`], the one the simulator runs, which visits each
+//! pair of nearby sheep once (a neighbour grid for large flocks) and sweeps rows of sheep in
+//! SIMD lanes (`sweeps`). The tests below hold the fast one to the reference.
+
+mod reference;
+mod sweeps;
+
+pub use reference::reference_sheep_step;
 
 use crate::field::Field;
 use crate::geometry::{fallback_direction, unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use std::ops::Range;
+use sweeps::{Sweep, SweepPath, LANES};
 
 /// Below this distance the dog-repulsion magnitude `1/d` is taken at this distance, so a
 /// dog standing on a sheep gives a huge but finite force (the velocity cap then applies).
@@ -25,11 +36,22 @@ pub struct SheepKernel {
     cohesion_y: Vec<f64>,
     separation: Vec<Vec2>,
     close_masks: Vec<u8>,
+    /// The cohesion sweep's implementation: the fastest this CPU runs (all give the same bits).
+    sweep_path: SweepPath,
 }
 
 impl SheepKernel {
     pub fn new() -> Self {
         SheepKernel::default()
+    }
+
+    /// A kernel that runs the cohesion sweep on `path`, to test every path in a full step.
+    #[cfg(test)]
+    fn with_sweep_path(sweep_path: SweepPath) -> Self {
+        SheepKernel {
+            sweep_path,
+            ..SheepKernel::default()
+        }
     }
 
     /// Moves every sheep one step (Eq. 2) given the dog's position (already updated).
@@ -45,6 +67,7 @@ impl SheepKernel {
             cohesion_y,
             separation,
             close_masks,
+            sweep_path,
         } = self;
         let brute_force = n <= BRUTE_FORCE_MAX || radius <= 0.0;
         let (xs, ys, order): (&[f64], &[f64], &[u32]) = if brute_force {
@@ -77,6 +100,7 @@ impl SheepKernel {
             close_masks,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
+            sweep_path: *sweep_path,
         };
         if brute_force {
             pairs.block(0..n, 0..n);
@@ -115,11 +139,8 @@ struct PairForces<'a> {
     close_masks: &'a mut Vec<u8>,
     r_cohesion2: f64,
     r_separation2: f64,
+    sweep_path: SweepPath,
 }
-
-/// Lanes of the cohesion sweep: four independent partial sums in a fixed order, which the
-/// compiler maps to SIMD registers while the result stays the same on every machine.
-const LANES: usize = 4;
 
 impl PairForces<'_> {
     /// All pairs between slots `a` and `b` (`a == b`: the pairs within one block).
@@ -154,18 +175,19 @@ impl PairForces<'_> {
         let masks = &mut *self.close_masks;
         masks.clear();
         masks.resize(chunk_count + 1, 0);
-        let (mut sum_x, mut sum_y) = cohesion_chunks(
+        let tail = chunk_count * LANES;
+        let sweep = Sweep {
             xi,
             yi,
-            &xs[..chunk_count * LANES],
-            &ys[..chunk_count * LANES],
-            &mut cx[..chunk_count * LANES],
-            &mut cy[..chunk_count * LANES],
-            &mut masks[..chunk_count],
+            xs: &xs[..tail],
+            ys: &ys[..tail],
+            cx: &mut cx[..tail],
+            cy: &mut cy[..tail],
+            masks: &mut masks[..chunk_count],
             r_coh2,
             r_sep2,
-        );
-        let tail = chunk_count * LANES;
+        };
+        let (mut sum_x, mut sum_y) = sweep.run(self.sweep_path);
         let mut tail_mask = 0u8;
         for k in tail..xs.len() {
             let (dx, dy) = (xs[k] - xi, ys[k] - yi);
@@ -206,189 +228,6 @@ impl PairForces<'_> {
             }
         }
     }
-}
-
-/// The cohesion sweep over whole chunks of [`LANES`] slots (all slices the same length, a
-/// multiple of `LANES`): per lane, the offsets `P_j − P_i` of slots within R_Λ are added to
-/// the lane's sum and subtracted from slot j; `masks` gets the lanes within R_ππ. Returns
-/// the lane sums. The AVX, SSE2 and portable versions perform the same per-lane operations
-/// in the same order, so they give the same bits (tested below); the fastest available runs.
-#[allow(clippy::too_many_arguments)]
-#[inline]
-fn cohesion_chunks(
-    xi: f64,
-    yi: f64,
-    xs: &[f64],
-    ys: &[f64],
-    cx: &mut [f64],
-    cy: &mut [f64],
-    masks: &mut [u8],
-    r_coh2: f64,
-    r_sep2: f64,
-) -> ([f64; LANES], [f64; LANES]) {
-    let n = masks.len() * LANES;
-    assert!(xs.len() == n && ys.len() == n && cx.len() == n && cy.len() == n);
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU supports AVX (checked just above); lengths asserted above.
-            return unsafe { cohesion_chunks_avx(xi, yi, xs, ys, cx, cy, masks, r_coh2, r_sep2) };
-        }
-        cohesion_chunks_sse2(xi, yi, xs, ys, cx, cy, masks, r_coh2, r_sep2)
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    cohesion_chunks_portable(xi, yi, xs, ys, cx, cy, masks, r_coh2, r_sep2)
-}
-
-/// The reference version of [`cohesion_chunks`] in plain Rust. LLVM leaves it scalar
-/// (seen with perf annotate), and this loop is most of a step for a compact flock, hence
-/// the SIMD versions.
-#[allow(clippy::too_many_arguments, dead_code)]
-fn cohesion_chunks_portable(
-    xi: f64,
-    yi: f64,
-    xs: &[f64],
-    ys: &[f64],
-    cx: &mut [f64],
-    cy: &mut [f64],
-    masks: &mut [u8],
-    r_coh2: f64,
-    r_sep2: f64,
-) -> ([f64; LANES], [f64; LANES]) {
-    let (mut sum_x, mut sum_y) = ([0.0; LANES], [0.0; LANES]);
-    for (c, mask) in masks.iter_mut().enumerate() {
-        let mut m = 0u8;
-        for l in 0..LANES {
-            let k = c * LANES + l;
-            let (dx, dy) = (xs[k] - xi, ys[k] - yi);
-            let d2 = dx * dx + dy * dy;
-            let (mx, my) = if d2 < r_coh2 { (dx, dy) } else { (0.0, 0.0) };
-            sum_x[l] += mx;
-            sum_y[l] += my;
-            cx[k] -= mx;
-            cy[k] -= my;
-            m |= u8::from(d2 < r_sep2) << l;
-        }
-        *mask = m;
-    }
-    (sum_x, sum_y)
-}
-
-/// [`cohesion_chunks`] in SSE2, part of the x86_64 baseline (no detection needed).
-#[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
-fn cohesion_chunks_sse2(
-    xi: f64,
-    yi: f64,
-    xs: &[f64],
-    ys: &[f64],
-    cx: &mut [f64],
-    cy: &mut [f64],
-    masks: &mut [u8],
-    r_coh2: f64,
-    r_sep2: f64,
-) -> ([f64; LANES], [f64; LANES]) {
-    let n = masks.len() * LANES;
-    assert!(xs.len() == n && ys.len() == n && cx.len() == n && cy.len() == n);
-    // SAFETY: SSE2 is statically enabled on every x86_64 target; every load and store
-    // touches indices k..k+4 with k + 3 < n into slices of n elements (asserted above),
-    // or a two-element window of a 4-array.
-    unsafe {
-        use std::arch::x86_64::*;
-        let (xi2, yi2) = (_mm_set1_pd(xi), _mm_set1_pd(yi));
-        let (rc2, rs2) = (_mm_set1_pd(r_coh2), _mm_set1_pd(r_sep2));
-        let (mut sx_lo, mut sx_hi, mut sy_lo, mut sy_hi) = (
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-            _mm_setzero_pd(),
-        );
-        for (c, mask) in masks.iter_mut().enumerate() {
-            let k = c * LANES;
-            {
-                let dx_lo = _mm_sub_pd(_mm_loadu_pd(xs.as_ptr().add(k)), xi2);
-                let dx_hi = _mm_sub_pd(_mm_loadu_pd(xs.as_ptr().add(k + 2)), xi2);
-                let dy_lo = _mm_sub_pd(_mm_loadu_pd(ys.as_ptr().add(k)), yi2);
-                let dy_hi = _mm_sub_pd(_mm_loadu_pd(ys.as_ptr().add(k + 2)), yi2);
-                let d2_lo = _mm_add_pd(_mm_mul_pd(dx_lo, dx_lo), _mm_mul_pd(dy_lo, dy_lo));
-                let d2_hi = _mm_add_pd(_mm_mul_pd(dx_hi, dx_hi), _mm_mul_pd(dy_hi, dy_hi));
-                let in_lo = _mm_cmplt_pd(d2_lo, rc2);
-                let in_hi = _mm_cmplt_pd(d2_hi, rc2);
-                let (mx_lo, mx_hi) = (_mm_and_pd(in_lo, dx_lo), _mm_and_pd(in_hi, dx_hi));
-                let (my_lo, my_hi) = (_mm_and_pd(in_lo, dy_lo), _mm_and_pd(in_hi, dy_hi));
-                sx_lo = _mm_add_pd(sx_lo, mx_lo);
-                sx_hi = _mm_add_pd(sx_hi, mx_hi);
-                sy_lo = _mm_add_pd(sy_lo, my_lo);
-                sy_hi = _mm_add_pd(sy_hi, my_hi);
-                let pcx = cx.as_mut_ptr().add(k);
-                let pcy = cy.as_mut_ptr().add(k);
-                _mm_storeu_pd(pcx, _mm_sub_pd(_mm_loadu_pd(pcx), mx_lo));
-                _mm_storeu_pd(pcx.add(2), _mm_sub_pd(_mm_loadu_pd(pcx.add(2)), mx_hi));
-                _mm_storeu_pd(pcy, _mm_sub_pd(_mm_loadu_pd(pcy), my_lo));
-                _mm_storeu_pd(pcy.add(2), _mm_sub_pd(_mm_loadu_pd(pcy.add(2)), my_hi));
-                let close = _mm_movemask_pd(_mm_cmplt_pd(d2_lo, rs2))
-                    | (_mm_movemask_pd(_mm_cmplt_pd(d2_hi, rs2)) << 2);
-                *mask = close as u8;
-            }
-        }
-        let (mut sum_x, mut sum_y) = ([0.0; LANES], [0.0; LANES]);
-        {
-            _mm_storeu_pd(sum_x.as_mut_ptr(), sx_lo);
-            _mm_storeu_pd(sum_x.as_mut_ptr().add(2), sx_hi);
-            _mm_storeu_pd(sum_y.as_mut_ptr(), sy_lo);
-            _mm_storeu_pd(sum_y.as_mut_ptr().add(2), sy_hi);
-        }
-        (sum_x, sum_y)
-    }
-}
-
-/// [`cohesion_chunks`] with the four lanes in one AVX register: the same per-lane
-/// operations in the same order as the SSE2 and portable versions, so the same bits.
-///
-/// # Safety
-/// The CPU must support AVX, and all slices must hold `masks.len() * LANES` elements.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn cohesion_chunks_avx(
-    xi: f64,
-    yi: f64,
-    xs: &[f64],
-    ys: &[f64],
-    cx: &mut [f64],
-    cy: &mut [f64],
-    masks: &mut [u8],
-    r_coh2: f64,
-    r_sep2: f64,
-) -> ([f64; LANES], [f64; LANES]) {
-    use std::arch::x86_64::*;
-    let (xi4, yi4) = (_mm256_set1_pd(xi), _mm256_set1_pd(yi));
-    let (rc2, rs2) = (_mm256_set1_pd(r_coh2), _mm256_set1_pd(r_sep2));
-    let (mut sx, mut sy) = (_mm256_setzero_pd(), _mm256_setzero_pd());
-    for (c, mask) in masks.iter_mut().enumerate() {
-        let k = c * LANES;
-        // SAFETY: k + 3 < masks.len() * LANES, the length of every slice (caller's contract).
-        unsafe {
-            let dx = _mm256_sub_pd(_mm256_loadu_pd(xs.as_ptr().add(k)), xi4);
-            let dy = _mm256_sub_pd(_mm256_loadu_pd(ys.as_ptr().add(k)), yi4);
-            let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
-            let inside = _mm256_cmp_pd::<_CMP_LT_OQ>(d2, rc2);
-            let (mx, my) = (_mm256_and_pd(inside, dx), _mm256_and_pd(inside, dy));
-            sx = _mm256_add_pd(sx, mx);
-            sy = _mm256_add_pd(sy, my);
-            let (pcx, pcy) = (cx.as_mut_ptr().add(k), cy.as_mut_ptr().add(k));
-            _mm256_storeu_pd(pcx, _mm256_sub_pd(_mm256_loadu_pd(pcx), mx));
-            _mm256_storeu_pd(pcy, _mm256_sub_pd(_mm256_loadu_pd(pcy), my));
-            *mask = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, rs2)) as u8;
-        }
-    }
-    let (mut sum_x, mut sum_y) = ([0.0; LANES], [0.0; LANES]);
-    // SAFETY: each store writes four f64 into a 4-array.
-    unsafe {
-        _mm256_storeu_pd(sum_x.as_mut_ptr(), sx);
-        _mm256_storeu_pd(sum_y.as_mut_ptr(), sy);
-    }
-    (sum_x, sum_y)
 }
 
 /// `F_πβ = unit(P_i − P_β) / d` when `d = ‖P_i − P_β‖ < R_πβ`, else 0 (Eq. 2). The dog counts
@@ -507,34 +346,70 @@ mod tests {
         );
     }
 
-    /// A cohesion sweep over (cx, cy, masks), returning the lane sums.
-    type Sweep<'a> = dyn Fn(&mut [f64], &mut [f64], &mut [u8]) -> ([f64; LANES], [f64; LANES]) + 'a;
+    /// FNV-1a over the bits of every sheep and the dog after a seeded Strömbom episode of
+    /// 300 steps: the simulator's output, pinned to the bit.
+    fn strombom_episode_bits(n_sheep: usize) -> u64 {
+        use crate::evaluate::DogPolicy;
+        use crate::herding::{draw_herding_scenario, HerdingEnv, HerdingEnvParams, HerdingPreset};
+        use crate::strombom::StrombomDog;
+        let env_params = HerdingEnvParams {
+            n_sheep,
+            ..HerdingEnvParams::preset(HerdingPreset::Main)
+        };
+        let scenario = draw_herding_scenario(&env_params, &mut crate::streams::stream(2022));
+        let mut env = HerdingEnv::new(env_params, SheepParams::default(), &scenario).unwrap();
+        let mut dog = StrombomDog::default();
+        dog.reset(&env);
+        for _ in 0..300 {
+            let action = dog.act(&env);
+            env.step(action);
+        }
+        let world = &env.world;
+        let words = world
+            .sheep
+            .iter()
+            .chain([&world.dog])
+            .flat_map(|p| [p.x, p.y]);
+        words.fold(0xcbf2_9ce4_8422_2325, |h, v| {
+            v.to_bits()
+                .to_le_bytes()
+                .iter()
+                .fold(h, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+        })
+    }
 
-    /// Eq. 2 written the obvious way, per sheep over every other sheep: the reference the
-    /// fast kernel is checked against.
-    fn reference_step(p: &SheepParams, field: &Field, sheep: &[Vec2], dog: Vec2) -> Vec<Vec2> {
-        let n = sheep.len();
-        (0..n)
-            .map(|i| {
-                if !p.responds(sheep[i], dog) {
-                    return sheep[i];
-                }
-                let (mut offsets, mut away) = (Vec2::ZERO, Vec2::ZERO);
-                for j in (0..n).filter(|&j| j != i) {
-                    let d = sheep[i].distance(sheep[j]);
-                    if d < p.r_cohesion {
-                        offsets += sheep[j] - sheep[i];
-                    }
-                    if d < p.r_separation {
-                        away += unit_away(sheep[i], sheep[j], i, j);
-                    }
-                }
-                let v = offsets.unit_or_zero() * p.w_cohesion
-                    + away.unit_or_zero() * p.w_separation
-                    + dog_repulsion(sheep[i], dog, p.r_dog, i, n) * p.w_dog;
-                field.clamp(sheep[i] + v.clamp_norm(p.v_sheep))
-            })
-            .collect()
+    /// The project's reference results depend on the simulator's exact bits, so a change to
+    /// the kernel must leave these episodes identical (a 50-sheep flock takes the
+    /// brute-force pairs, a 300-sheep one the neighbour grid).
+    #[test]
+    fn a_seeded_strombom_episode_keeps_its_bits() {
+        assert_eq!(strombom_episode_bits(50), 0x4606_eee9_54f4_a009);
+        assert_eq!(strombom_episode_bits(300), 0x0421_f47b_0a5a_359d);
+    }
+
+    /// A flock of `pts` (unit square) spread over `spread` units, the dog, and the sheep
+    /// parameters: the inputs both kernel-vs-reference properties draw.
+    fn drawn_step(
+        pts: &[(f64, f64)],
+        spread: f64,
+        dog: (f64, f64),
+        gated: bool,
+        preset: SheepPreset,
+    ) -> (SheepParams, Vec<Vec2>, Vec2) {
+        let p = SheepParams {
+            respond: if gated {
+                Respond::DogInRange
+            } else {
+                Respond::Always
+            },
+            respond_range: 30.0,
+            ..SheepParams::preset(preset)
+        };
+        let start = pts
+            .iter()
+            .map(|&(x, y)| Vec2::new(10.0 + x * spread, 10.0 + y * spread))
+            .collect();
+        (p, start, Vec2::new(dog.0, dog.1))
     }
 
     proptest::proptest! {
@@ -548,14 +423,8 @@ mod tests {
             preset in proptest::sample::select(vec![SheepPreset::Paper45_5, SheepPreset::Paper]),
         ) {
             let f = field();
-            let p = SheepParams {
-                respond: if gated { Respond::DogInRange } else { Respond::Always },
-                respond_range: 30.0,
-                ..SheepParams::preset(preset)
-            };
-            let start: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(10.0 + x * spread, 10.0 + y * spread)).collect();
-            let dog = Vec2::new(dog.0, dog.1);
-            let expected = reference_step(&p, &f, &start, dog);
+            let (p, start, dog) = drawn_step(&pts, spread, dog, gated, preset);
+            let expected = reference_sheep_step(&p, &f, &start, dog);
             let mut fast = start.clone();
             SheepKernel::new().step(&p, &f, &mut fast, dog);
             for (a, b) in fast.iter().zip(&expected) {
@@ -563,34 +432,29 @@ mod tests {
             }
         }
 
+        /// Each sweep path this CPU runs (portable, SSE2, AVX when detected), in a full step:
+        /// close to the reference, and bit-identical to the dispatched kernel.
         #[test]
-        fn simd_and_portable_sweeps_give_the_same_bits(
-            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 4..200),
-            centre in (0.0f64..12.0, 0.0f64..12.0),
+        fn every_sweep_path_matches_the_reference_in_a_full_step(
+            pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..260),
+            spread in proptest::sample::select(vec![2.0, 8.0, 40.0, 100.0]),
+            dog in (0.0f64..100.0, 0.0f64..100.0),
+            gated in proptest::bool::ANY,
+            preset in proptest::sample::select(vec![SheepPreset::Paper45_5, SheepPreset::Paper]),
         ) {
-            let n = pts.len() / LANES * LANES;
-            let xs: Vec<f64> = pts[..n].iter().map(|p| p.0).collect();
-            let ys: Vec<f64> = pts[..n].iter().map(|p| p.1).collect();
-            let run = |f: &Sweep<'_>| {
-                let (mut cx, mut cy, mut m) = (vec![0.5; n], vec![-0.25; n], vec![0u8; n / LANES]);
-                let sums = f(&mut cx, &mut cy, &mut m);
-                (sums, cx, cy, m)
-            };
-            let (xi, yi) = centre;
-            let portable = run(&|cx, cy, m| cohesion_chunks_portable(xi, yi, &xs, &ys, cx, cy, m, 25.0, 0.16));
-            let dispatched = run(&|cx, cy, m| cohesion_chunks(xi, yi, &xs, &ys, cx, cy, m, 25.0, 0.16));
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            proptest::prop_assert_eq!(bits(&portable.0 .0), bits(&dispatched.0 .0));
-            proptest::prop_assert_eq!(bits(&portable.0 .1), bits(&dispatched.0 .1));
-            proptest::prop_assert_eq!(bits(&portable.1), bits(&dispatched.1));
-            proptest::prop_assert_eq!(bits(&portable.2), bits(&dispatched.2));
-            proptest::prop_assert_eq!(&portable.3, &dispatched.3);
-            #[cfg(target_arch = "x86_64")]
-            {
-                let sse2 = run(&|cx, cy, m| cohesion_chunks_sse2(xi, yi, &xs, &ys, cx, cy, m, 25.0, 0.16));
-                proptest::prop_assert_eq!(bits(&portable.1), bits(&sse2.1));
-                proptest::prop_assert_eq!(bits(&portable.0 .0), bits(&sse2.0 .0));
-                proptest::prop_assert_eq!(&portable.3, &sse2.3);
+            let f = field();
+            let (p, start, dog) = drawn_step(&pts, spread, dog, gated, preset);
+            let expected = reference_sheep_step(&p, &f, &start, dog);
+            let mut dispatched = start.clone();
+            SheepKernel::new().step(&p, &f, &mut dispatched, dog);
+            let bits = |v: &[Vec2]| v.iter().map(|q| (q.x.to_bits(), q.y.to_bits())).collect::<Vec<_>>();
+            for path in SweepPath::available() {
+                let mut moved = start.clone();
+                SheepKernel::with_sweep_path(path).step(&p, &f, &mut moved, dog);
+                for (a, b) in moved.iter().zip(&expected) {
+                    proptest::prop_assert!((*a - *b).norm() < 1e-9, "{path:?}: {a:?} vs {b:?}");
+                }
+                proptest::prop_assert_eq!(bits(&moved), bits(&dispatched), "{:?}", path);
             }
         }
     }
