@@ -9,7 +9,7 @@
 //! ```
 
 use shepherd_record::{
-    record_strombom_episode, write_cell_recordings, RecordingFiles, Trajectory, TrajectoryMeta,
+    encode_cell_recordings, record_strombom_episode, Trajectory, TrajectoryMeta,
 };
 use shepherd_sim::evaluate::{run_episode, scenario_for_seed, EpisodeOutcome};
 use shepherd_sim::herding::{HerdingEnv, HerdingEnvParams, HerdingPreset, HerdingScenario};
@@ -47,7 +47,7 @@ fn evaluate(
         }
     }
     if k > 0 {
-        write_cell_recordings(out, &trajectories)?;
+        write_recordings(out, &trajectories)?;
     }
     Ok((outcomes, trajectories))
 }
@@ -168,7 +168,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let (fixed_mcap, fixed_rrd) = encoding(&stubs)?;
     let fixed_write = timed(&mut || {
-        write_cell_recordings(&out.join("single"), &stubs)?;
+        write_recordings(&out.join("single"), &stubs)?;
         Ok(())
     })?;
     println!(
@@ -185,9 +185,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let files = RecordingFiles {
         mcap: out.join(shepherd_record::MCAP_FILE),
         rrd: out.join(shepherd_record::RRD_FILE),
-        top_view: None,
     };
-    let single = write_cell_recordings(&out.join("single"), &trajectories[..1])?;
+    let single = write_recordings(&out.join("single"), &trajectories[..1])?;
     let single_write = start.elapsed().as_secs_f64();
 
     let frames: usize = trajectories.iter().map(|t| t.frames.len()).sum();
@@ -217,4 +216,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         size(&single.rrd)
     );
     Ok(())
+}
+
+/// Where [`write_recordings`] put a cell's files.
+struct RecordingFiles {
+    mcap: PathBuf,
+    rrd: PathBuf,
+}
+
+/// Writes a cell's recordings into `dir` (the runner does this inside a cell; here a plain
+/// write is enough to time and size them).
+fn write_recordings(
+    dir: &Path,
+    trajectories: &[Trajectory],
+) -> Result<RecordingFiles, Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    for (name, bytes) in encode_cell_recordings(trajectories)? {
+        std::fs::write(dir.join(name), bytes)?;
+    }
+    Ok(RecordingFiles {
+        mcap: dir.join(shepherd_record::MCAP_FILE),
+        rrd: dir.join(shepherd_record::RRD_FILE),
+    })
 }

@@ -1,17 +1,8 @@
-//! What can go wrong while recording: encoding (a bug or an unrepresentable value) and, more
-//! likely, writing the file (permissions, disk full). Every I/O error names the path.
-
-use std::path::PathBuf;
+//! What can go wrong while encoding a recording (a bug or an unrepresentable value); the
+//! runner writes the bytes and names the file when that fails.
 
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    /// Writing, syncing or renaming the file failed; nothing was left under `path`.
-    #[error("could not write the recording {}: {source}", path.display())]
-    Write {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
     #[error("while encoding the MCAP recording: {0}")]
     Mcap(#[from] mcap::McapError),
     #[error("while encoding the Rerun recording: {0}")]

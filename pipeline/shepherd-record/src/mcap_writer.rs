@@ -22,7 +22,6 @@
 //! starts at 0 and each next one starts one step after the previous one's last frame. Every
 //! `shepherd.scenario` metadata record gives its scenario's start and end time.
 
-use crate::atomic::write_atomically;
 use crate::error::RecordError;
 use crate::json::JsonObject;
 use crate::trajectory::Trajectory;
@@ -30,7 +29,6 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use std::collections::BTreeMap;
 use std::io::Cursor;
-use std::path::Path;
 
 /// Simulation time of one low-level step, in nanoseconds.
 pub const STEP_NANOS: u64 = 100_000_000;
@@ -194,11 +192,6 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
     }
     writer.finish()?;
     Ok(writer.into_inner().into_inner())
-}
-
-/// Encodes `trajectories` and writes them to `path` atomically.
-pub fn write_mcap(path: &Path, trajectories: &[Trajectory]) -> Result<(), RecordError> {
-    write_atomically(path, &encode_mcap(trajectories)?)
 }
 
 fn write_metadata(

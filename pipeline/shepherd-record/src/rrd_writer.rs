@@ -26,7 +26,6 @@
 //! The data is sent in columns (one chunk per entity and recording) and encoded in memory, then
 //! written atomically, so every I/O error comes back to the caller.
 
-use crate::atomic::write_atomically;
 use crate::error::RecordError;
 use crate::trajectory::{OptionMode, Trajectory};
 use re_sdk::log::TimeColumn;
@@ -34,7 +33,6 @@ use re_sdk::sink::MemorySinkStorage;
 use re_sdk::{RecordingStream, RecordingStreamBuilder};
 use re_sdk_types::archetypes::{Arrows2D, Boxes2D, Ellipses2D, Points2D, Scalars};
 use re_sdk_types::components::Color;
-use std::path::Path;
 
 /// The application id of every recording (the viewer groups recordings by it).
 pub const APP_ID: &str = "shepherd";
@@ -109,11 +107,6 @@ pub fn encode_rrd(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
     }
     let sinks: Vec<&MemorySinkStorage> = storages.iter().collect();
     MemorySinkStorage::concat_memory_sinks_as_bytes(&sinks).map_err(rerun_error)
-}
-
-/// Encodes `trajectories` and writes them to `path` atomically.
-pub fn write_rrd(path: &Path, trajectories: &[Trajectory]) -> Result<(), RecordError> {
-    write_atomically(path, &encode_rrd(trajectories)?)
 }
 
 fn log_trajectory(rec: &RecordingStream, t: &Trajectory) -> Result<(), RecordError> {

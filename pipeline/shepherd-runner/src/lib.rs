@@ -15,7 +15,7 @@
 //! | the plan: cells, seeds, resolved configs | [`plan`], [`dag`], [`grid`] |
 //! | the stage-kind trait and the registry | [`stage`], [`stages`] |
 //! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
-//! | the artifact store, manifests, the lock | [`store`], [`manifest`], [`lock`] |
+//! | the artifact store, manifests, the lock, the one atomic writer | [`store`], [`manifest`], [`lock`], [`atomic`] |
 //! | Parquet tables | [`tables`] |
 //! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
 //! | `expand` and `verify` | [`expand`], [`verify`] |
@@ -23,6 +23,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod atomic;
 pub mod dag;
 pub mod error;
 pub mod expand;

@@ -14,7 +14,6 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use shepherd_sim::streams::derive_indexed;
 use shepherd_sim::ParamError;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// A kind of stage.
@@ -194,17 +193,7 @@ impl CellRun<'_> {
             file != "manifest.json" && file != "config.toml" && !file.ends_with(".tmp"),
             "{file:?} is reserved by the runner"
         );
-        let target = self.dir.join(file);
-        let tmp = self.dir.join(format!("{file}.tmp"));
-        let written = (|| -> anyhow::Result<()> {
-            let mut out = std::fs::File::create(&tmp)?;
-            write(&mut out)?;
-            out.flush()?;
-            out.sync_all()?;
-            std::fs::rename(&tmp, &target)?;
-            Ok(())
-        })();
-        written.map_err(|e| anyhow::anyhow!("cannot write {}: {e:#}", target.display()))
+        crate::atomic::write_file(self.dir, file, write).map(|_| ())
     }
 }
 

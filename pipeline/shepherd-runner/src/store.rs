@@ -9,7 +9,6 @@ use crate::hash::sha256_file;
 use crate::manifest::{self, FileEntry, Manifest};
 use crate::plan::CellPlan;
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// The resolved config's file name.
@@ -78,7 +77,8 @@ impl Store {
             std::fs::remove_dir_all(&dir)?;
         }
         std::fs::create_dir_all(&dir)?;
-        write_atomic(&dir, CONFIG, cell.config_text.as_bytes())?;
+        crate::atomic::write_bytes(&dir, CONFIG, cell.config_text.as_bytes())
+            .map_err(std::io::Error::other)?;
         Ok(dir)
     }
 
@@ -93,12 +93,7 @@ impl Store {
         let files = checksum_files(partial)?;
         let manifest = manifest(files);
         let json = serde_json::to_vec_pretty(&manifest)?;
-        write_atomic(partial, manifest::FILE, &json).map_err(|e| {
-            anyhow::anyhow!(
-                "cannot write {}: {e}",
-                partial.join(manifest::FILE).display()
-            )
-        })?;
+        crate::atomic::write_bytes(partial, manifest::FILE, &json)?;
         let target = self.cell_dir(cell);
         if target.exists() {
             std::fs::remove_dir_all(&target)?;
@@ -132,15 +127,6 @@ fn code_changes(old: &str, new: &str) -> Option<String> {
         })
         .collect();
     (!changed.is_empty()).then(|| format!("made by other code (version {})", changed.join(", ")))
-}
-
-/// Writes `name` in `dir` through a temporary file and a rename.
-pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = dir.join(format!("{name}.tmp"));
-    let mut file = std::fs::File::create(&tmp)?;
-    file.write_all(bytes)?;
-    file.sync_all()?;
-    std::fs::rename(tmp, dir.join(name))
 }
 
 /// Size and SHA-256 of every file in `dir` except the manifest; a subdirectory or a

@@ -14,6 +14,7 @@ use shepherd_record::{ActiveOption, OptionMode, Trajectory, TrajectoryMeta, Traj
 use shepherd_sim::herding::HerdingEnv;
 use shepherd_sim::mode_state::option_reward;
 use shepherd_sim::ParamError;
+use std::io::Write;
 
 /// K by default: the first 3 evaluated scenarios of every cell.
 pub fn default_record() -> u32 {
@@ -57,8 +58,11 @@ pub fn write(cell: &CellRun<'_>, trajectories: &[Trajectory]) -> anyhow::Result<
     if trajectories.is_empty() {
         return Ok(());
     }
-    shepherd_record::write_cell_recordings(cell.dir, trajectories)
+    let files = shepherd_record::encode_cell_recordings(trajectories)
         .with_context(|| format!("cell {}", cell.id))?;
+    for (name, bytes) in files {
+        cell.write_with(name, |f| Ok(f.write_all(&bytes)?))?;
+    }
     Ok(())
 }
 
