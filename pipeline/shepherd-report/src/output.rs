@@ -1,23 +1,18 @@
-//! Writing files so that a crash never leaves a half-written one under its final name.
+//! Writing the report's files (through the pipeline's one atomic writer) and naming them.
 
 use std::fs;
 use std::path::Path;
 
 use crate::error::ReportError;
 
-/// Writes `bytes` to a temporary sibling of `path`, then renames it into place.
+/// Writes `bytes` to `path` through the pipeline's one atomic writer (`shepherd_files`).
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
-    let io = |source| ReportError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp"));
-    fs::write(&tmp, bytes).map_err(io)?;
-    fs::rename(&tmp, path).map_err(io)
+    shepherd_files::write_bytes(path, bytes)
+        .map(|_| ())
+        .map_err(|source| ReportError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// Creates a directory and its parents.

@@ -15,7 +15,7 @@
 //! | the plan: cells, seeds, resolved configs | [`plan`], [`dag`], [`grid`] |
 //! | the stage-kind trait and the registry | [`stage`], [`stages`] |
 //! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
-//! | the artifact store, manifests, the lock, the one atomic writer | [`store`], [`manifest`], [`lock`], [`atomic`] |
+//! | the artifact store, manifests, the lock | [`store`], [`manifest`], [`lock`] (files written by `shepherd_files`) |
 //! | Parquet tables | [`tables`] |
 //! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
 //! | `expand` and `verify` | [`expand`], [`verify`] |
@@ -23,7 +23,6 @@
 
 #![forbid(unsafe_code)]
 
-pub mod atomic;
 pub mod dag;
 pub mod error;
 pub mod expand;

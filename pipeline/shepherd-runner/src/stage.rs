@@ -193,7 +193,20 @@ impl CellRun<'_> {
             file != "manifest.json" && file != "config.toml" && !file.ends_with(".tmp"),
             "{file:?} is reserved by the runner"
         );
-        crate::atomic::write_file(self.dir, file, write).map(|_| ())
+        let mut failed = None;
+        shepherd_files::write_file(self.dir, file, |f| {
+            write(f).map_err(|e| {
+                let message = format!("{e:#}");
+                failed = Some(e);
+                std::io::Error::other(message)
+            })
+        })
+        .map_err(|io| match failed.take() {
+            // The writer's own error, with the file named.
+            Some(e) => e.context(format!("cannot write {}", self.dir.join(file).display())),
+            None => io.into(),
+        })
+        .map(|_| ())
     }
 }
 

@@ -77,8 +77,7 @@ impl Store {
             std::fs::remove_dir_all(&dir)?;
         }
         std::fs::create_dir_all(&dir)?;
-        crate::atomic::write_bytes(&dir, CONFIG, cell.config_text.as_bytes())
-            .map_err(std::io::Error::other)?;
+        shepherd_files::write_bytes(&dir.join(CONFIG), cell.config_text.as_bytes())?;
         Ok(dir)
     }
 
@@ -93,7 +92,7 @@ impl Store {
         let files = checksum_files(partial)?;
         let manifest = manifest(files);
         let json = serde_json::to_vec_pretty(&manifest)?;
-        crate::atomic::write_bytes(partial, manifest::FILE, &json)?;
+        shepherd_files::write_bytes(&partial.join(manifest::FILE), &json)?;
         let target = self.cell_dir(cell);
         if target.exists() {
             std::fs::remove_dir_all(&target)?;
