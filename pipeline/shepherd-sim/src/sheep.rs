@@ -414,28 +414,11 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(150))]
+        /// The kernel as dispatched, and each sweep path this CPU runs (portable, SSE2, AVX
+        /// when detected), in a full step: close to the reference, and the paths
+        /// bit-identical to the dispatched kernel.
         #[test]
-        fn fast_kernel_matches_the_reference(
-            pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..260),
-            spread in proptest::sample::select(vec![2.0, 8.0, 40.0, 100.0]),
-            dog in (0.0f64..100.0, 0.0f64..100.0),
-            gated in proptest::bool::ANY,
-            preset in proptest::sample::select(vec![SheepPreset::Paper45_5, SheepPreset::Paper]),
-        ) {
-            let f = field();
-            let (p, start, dog) = drawn_step(&pts, spread, dog, gated, preset);
-            let expected = reference_sheep_step(&p, &f, &start, dog);
-            let mut fast = start.clone();
-            SheepKernel::new().step(&p, &f, &mut fast, dog);
-            for (a, b) in fast.iter().zip(&expected) {
-                proptest::prop_assert!((*a - *b).norm() < 1e-9, "{a:?} vs {b:?}");
-            }
-        }
-
-        /// Each sweep path this CPU runs (portable, SSE2, AVX when detected), in a full step:
-        /// close to the reference, and bit-identical to the dispatched kernel.
-        #[test]
-        fn every_sweep_path_matches_the_reference_in_a_full_step(
+        fn fast_kernel_and_every_sweep_path_match_the_reference(
             pts in proptest::collection::vec((0.0f64..1.0, 0.0f64..1.0), 1..260),
             spread in proptest::sample::select(vec![2.0, 8.0, 40.0, 100.0]),
             dog in (0.0f64..100.0, 0.0f64..100.0),
@@ -447,6 +430,9 @@ mod tests {
             let expected = reference_sheep_step(&p, &f, &start, dog);
             let mut dispatched = start.clone();
             SheepKernel::new().step(&p, &f, &mut dispatched, dog);
+            for (a, b) in dispatched.iter().zip(&expected) {
+                proptest::prop_assert!((*a - *b).norm() < 1e-9, "{a:?} vs {b:?}");
+            }
             let bits = |v: &[Vec2]| v.iter().map(|q| (q.x.to_bits(), q.y.to_bits())).collect::<Vec<_>>();
             for path in SweepPath::available() {
                 let mut moved = start.clone();
