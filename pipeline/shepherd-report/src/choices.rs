@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 
 use crate::group::Group;
-use crate::runs::{env_rank, DecisionLog};
+use crate::runs::{logs_by_env_and_group, DecisionLog};
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChoiceStats {
@@ -57,20 +57,9 @@ pub fn longest_run(choices: &[bool]) -> usize {
 
 /// Statistics for every (env, group) among `logs`, in report order.
 pub fn choice_stats(logs: &[DecisionLog]) -> Vec<ChoiceStats> {
-    let mut keys: Vec<(u8, String, Group)> = logs
-        .iter()
-        .map(|l| (env_rank(&l.env), l.env.clone(), l.group.clone()))
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys.into_iter()
-        .map(|(_, env, group)| {
-            let members: Vec<&DecisionLog> = logs
-                .iter()
-                .filter(|l| l.env == env && l.group == group)
-                .collect();
-            stats_of(group, env, &members)
-        })
+    logs_by_env_and_group(logs)
+        .into_iter()
+        .map(|(env, group, members)| stats_of(group, env, &members))
         .collect()
 }
 

@@ -12,7 +12,7 @@
 use std::collections::BTreeMap;
 
 use crate::group::Group;
-use crate::runs::DecisionLog;
+use crate::runs::{logs_by_env_and_group, DecisionLog};
 
 /// One interval of scenario time.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,24 +48,9 @@ pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
         let h = horizon.entry(log.env.as_str()).or_insert(0.0);
         *h = h.max(longest);
     }
-    let mut keys: Vec<(u8, String, Group)> = logs
-        .iter()
-        .map(|l| {
-            (
-                crate::runs::env_rank(&l.env),
-                l.env.clone(),
-                l.group.clone(),
-            )
-        })
-        .collect();
-    keys.sort();
-    keys.dedup();
-    keys.into_iter()
-        .map(|(_, env, group)| {
-            let members: Vec<&DecisionLog> = logs
-                .iter()
-                .filter(|l| l.env == env && l.group == group)
-                .collect();
+    logs_by_env_and_group(logs)
+        .into_iter()
+        .map(|(env, group, members)| {
             shares_of(
                 group,
                 env.clone(),

@@ -220,6 +220,25 @@ impl Runs {
     }
 }
 
+/// The decision logs grouped by (env, group): envs in report order, groups in theirs.
+pub fn logs_by_env_and_group(logs: &[DecisionLog]) -> Vec<(String, Group, Vec<&DecisionLog>)> {
+    let mut keys: Vec<(u8, String, Group)> = logs
+        .iter()
+        .map(|l| (env_rank(&l.env), l.env.clone(), l.group.clone()))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .map(|(_, env, group)| {
+            let members = logs
+                .iter()
+                .filter(|l| l.env == env && l.group == group)
+                .collect();
+            (env, group, members)
+        })
+        .collect()
+}
+
 /// Report order of the mode-selection envs (SPEC §3, Table 3).
 pub fn env_rank(env: &str) -> u8 {
     match env {
