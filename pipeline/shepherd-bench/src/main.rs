@@ -1,6 +1,7 @@
 //! `shepherd-bench <benchmark>`: throughput measurements, printed as tables. Run in release:
 //! `cargo run --release -p shepherd-bench -- sim`. These are measurements, not tests: they
-//! never fail on a number, they report it.
+//! never fail on a number, they report it. `shepherd-bench <benchmark> --help` lists each
+//! benchmark's options.
 
 mod clock;
 mod mode;
@@ -8,31 +9,105 @@ mod push;
 mod sim;
 mod strombom;
 
+use clap::builder::{PossibleValue, RangedI64ValueParser, TypedValueParser};
+use clap::{Parser, Subcommand};
 use shepherd_sim::params::SheepPreset;
+use std::ffi::OsStr;
 use std::process::ExitCode;
 
-/// A sheep preset (SPEC §1) by its configuration name: `paper`, `paper-45-5`, `paper-044-5-5`, `paper-literal`.
-fn sheep_preset(name: Option<&String>) -> Option<SheepPreset> {
-    name.and_then(|n| serde_json::from_value(serde_json::Value::String(n.clone())).ok())
+#[derive(Parser)]
+#[command(
+    name = "shepherd-bench",
+    about = "Throughput benchmarks of the shepherding simulator and learners (run in --release).",
+    // As the hand-written parser did: a repeated option takes its last value.
+    args_override_self = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    benchmark: Benchmark,
 }
 
-const USAGE: &str = "usage: shepherd-bench <benchmark>\n\nbenchmarks:\n  sim       simulator steps per second on one thread, N in {1, 15, 50, 200, 1000, 10000}\n  strombom  the Strömbom dog on 100 evaluation scenarios [--simplified] [--grid] [--scenarios K] [--decisions K] [--sheep PRESET]\n  mode      mode-selection training + evaluation on one seed [--simplified K] [--main K] [--seed S] [--push-policy FILE] [--drive-offset X] [--sheep PRESET]\n  push      push training steps per CPU-second (learning included) [--episodes K] [--seeds S] [--condition C] [--config JSON]\n  push-protocol  15 seeds × 2 conditions of push training + greedy evaluation on 2 threads, per-seed table and wall time [--seeds S] [--threads T] [--episodes K] [--scenarios K] [--condition C] [--config JSON]";
+#[derive(Subcommand)]
+enum Benchmark {
+    /// Simulator steps per second on one thread, N in {1, 15, 50, 200, 1000, 10000}.
+    Sim(sim::Args),
+    /// The Strömbom dog on 100 evaluation scenarios.
+    Strombom(strombom::Args),
+    /// Mode-selection training + evaluation on one seed.
+    Mode(mode::Args),
+    /// Push training steps per CPU-second (learning included).
+    Push(push::ThroughputArgs),
+    /// 15 seeds × 2 conditions of push training + greedy evaluation on 2 threads, per-seed
+    /// table and wall time.
+    PushProtocol(push::ProtocolArgs),
+}
+
+/// Parses `--sheep PRESET`, a sheep preset (SPEC §1) by its configuration name, with
+/// [`SheepPreset::from_name`]; `--help` lists the names.
+#[derive(Clone)]
+struct SheepPresetParser;
+
+impl TypedValueParser for SheepPresetParser {
+    type Value = SheepPreset;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<SheepPreset, clap::Error> {
+        // A function parser formats the error with the flag's name.
+        SheepPreset::from_name.parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(
+            SheepPreset::ALL.iter().map(|(_, n)| PossibleValue::new(*n)),
+        ))
+    }
+}
+
+/// Parses a count option, a positive integer.
+fn positive() -> RangedI64ValueParser<usize> {
+    RangedI64ValueParser::new().range(1..)
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        Some("sim") => sim::run(&args[1..]),
-        Some("strombom") => strombom::run(&args[1..]),
-        Some("mode") => mode::run(&args[1..]),
-        Some("push") => push::run_throughput(&args[1..]),
-        Some("push-protocol") => push::run_protocol(&args[1..]),
-        Some("-h" | "--help") => {
-            println!("{USAGE}");
-            ExitCode::SUCCESS
-        }
-        other => {
-            eprintln!("shepherd-bench: unknown benchmark {other:?}\n\n{USAGE}");
-            ExitCode::from(2)
+    match Cli::parse().benchmark {
+        Benchmark::Sim(args) => sim::run(&args),
+        Benchmark::Strombom(args) => strombom::run(&args),
+        Benchmark::Mode(args) => mode::run(&args),
+        Benchmark::Push(args) => push::run_throughput(&args),
+        Benchmark::PushProtocol(args) => push::run_protocol(&args),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("shepherd-bench").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn the_command_line_is_well_formed() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn bad_arguments_exit_2_naming_the_flag() {
+        for (args, flag) in [
+            (&["sim", "0"][..], "[N]"),
+            (&["strombom", "--sheep", "nope"], "--sheep"),
+            (&["mode", "--main", "x"], "--main"),
+            (&["push", "--condition", "x"], "--condition"),
+            (&["push-protocol", "--threads", "0"], "--threads"),
+        ] {
+            let err = parse(args).err().expect("rejected");
+            assert_eq!(err.exit_code(), 2, "{args:?}");
+            assert!(err.to_string().contains(flag), "{args:?}: {err}");
         }
     }
 }

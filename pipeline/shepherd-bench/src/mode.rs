@@ -1,69 +1,80 @@
 //! Mode-selection training and evaluation on one seed, to measure speed and quality while
 //! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]
-//! [--drive-offset X] [--sheep PRESET]`. Without a
-//! push policy file the Strömbom pushing behaviour executes the options. Prints the learned
+//! [--drive-offset X] [--sheep PRESET]` (`--simplified 0`: no curriculum). Without a push
+//! policy file the Strömbom pushing behaviour executes the options. Prints the learned
 //! policy's results on 100 scenarios of each env, its modes sampled and greedy, beside the
 //! drive-only and uniform reference selectors.
 
 use crate::clock::cpu_seconds_of;
-use crate::sheep_preset;
 use shepherd_learn::{PushController, PushPolicy, StrombomPush};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::{
     evaluate_mode, train_mode, Actions, ModeCondition, ModeEvaluation, ModeTrainConfig,
     ReferenceSelector, Selector,
 };
-use shepherd_sim::params::SheepParams;
+use shepherd_sim::params::{SheepParams, SheepPreset};
 use shepherd_sim::streams::{derive_indexed, derive_seed};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-fn bad_argument(a: &str, value: Option<&String>) -> ExitCode {
-    eprintln!("shepherd-bench mode: bad argument {a:?} {value:?} (known: --simplified K, --main K, --seed S, --push-policy FILE, --drive-offset X, --sheep paper|paper-45-5|paper-044-5-5|paper-literal)");
-    ExitCode::from(2)
+/// `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE] [--drive-offset X]
+/// [--sheep PRESET]`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Training episodes on the simplified env; 0 trains on the main env only
+    /// (non-curriculum).
+    #[arg(long, value_name = "K", default_value_t = ModeTrainConfig::default().simplified_episodes)]
+    simplified: usize,
+    /// Training episodes on the main env.
+    #[arg(long, value_name = "K", default_value_t = ModeTrainConfig::default().main_episodes)]
+    main: usize,
+    /// The training seed.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// A push policy file to execute the options (default: the Strömbom pushing behaviour).
+    #[arg(long, value_name = "FILE")]
+    push_policy: Option<PathBuf>,
+    /// The drive option's offset k (≥ 0): its push policy is shown a point k·√n behind the
+    /// LCCM.
+    #[arg(
+        long,
+        value_name = "X",
+        allow_negative_numbers = true,
+        default_value_t = ModeTrainConfig::default().options.drive_offset
+    )]
+    drive_offset: f64,
+    /// The sheep preset, a reading of Table 1.
+    #[arg(long, value_name = "PRESET", default_value = "paper", value_parser = crate::SheepPresetParser)]
+    sheep: SheepPreset,
 }
 
-pub fn run(args: &[String]) -> ExitCode {
-    let mut config = ModeTrainConfig::default();
-    let (mut seed, mut push_file) = (0u64, None::<String>);
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let value = it.next();
-        let count = value.and_then(|v| v.parse::<usize>().ok());
-        match (a.as_str(), count) {
-            ("--simplified", Some(k)) => config.simplified_episodes = k,
-            ("--main", Some(k)) => config.main_episodes = k,
-            ("--seed", Some(k)) => seed = k as u64,
-            ("--push-policy", _) if value.is_some() => push_file = value.cloned(),
-            ("--drive-offset", _) => match value.and_then(|v| v.parse::<f64>().ok()) {
-                Some(x) => config.options.drive_offset = x,
-                None => return bad_argument(a, value),
-            },
-            ("--sheep", _) => match sheep_preset(value) {
-                Some(p) => config.sheep = SheepParams::preset(p),
-                None => return bad_argument(a, value),
-            },
-            _ => return bad_argument(a, value),
-        }
-    }
+pub fn run(args: &Args) -> ExitCode {
+    let mut config = ModeTrainConfig {
+        simplified_episodes: args.simplified,
+        main_episodes: args.main,
+        sheep: SheepParams::preset(args.sheep),
+        ..ModeTrainConfig::default()
+    };
+    config.options.drive_offset = args.drive_offset;
     if config.simplified_episodes == 0 {
         config.condition = ModeCondition::NonCurriculum;
     }
-    match push_file {
+    match &args.push_policy {
         Some(path) => {
-            let bytes = match std::fs::read(&path) {
+            let bytes = match std::fs::read(path) {
                 Ok(b) => b,
                 Err(e) => {
-                    eprintln!("shepherd-bench mode: cannot read {path}: {e}");
+                    eprintln!("shepherd-bench mode: cannot read {}: {e}", path.display());
                     return ExitCode::from(2);
                 }
             };
             match PushPolicy::from_bytes(&bytes) {
                 Ok(mut p) => {
                     let side = p.meta.layout.scale;
-                    measure(&config, &mut p, side, seed)
+                    measure(&config, &mut p, side, args.seed)
                 }
                 Err(e) => {
-                    eprintln!("shepherd-bench mode: {path}: {e}");
+                    eprintln!("shepherd-bench mode: {}: {e}", path.display());
                     ExitCode::from(2)
                 }
             }
@@ -75,7 +86,7 @@ pub fn run(args: &[String]) -> ExitCode {
                 v_dog: config.sheep.v_dog,
             },
             60.0,
-            seed,
+            args.seed,
         ),
     }
 }

@@ -3,8 +3,11 @@
 //! 15-seed × 2-condition protocol (10,000 training episodes per run, then greedy
 //! evaluation on 100 unrestricted scenarios) on 2 threads and prints the per-seed table,
 //! the mean and SD over seeds, the Strömbom reference on the same scenarios, and the wall
-//! time. Run seeds: `derive_indexed(derive_seed(0, "bench-push/<condition>"), k)`;
-//! evaluation scenarios: `evaluation_seeds(0, 100)`.
+//! time. Both take `--seeds S` runs per condition (`push`: 1, `push-protocol`: 15),
+//! `--episodes K`, `--condition curriculum|non-curriculum|both` (default both) and
+//! `--config JSON`, a `PushTrainConfig` patch; `push-protocol` also `--threads T` and
+//! `--scenarios K`. Run seeds: `derive_indexed(derive_seed(0, "bench-push/<condition>"), k)`;
+//! evaluation scenarios: `evaluation_seeds(0, K)`.
 
 use crate::clock::thread_cpu_seconds;
 use shepherd_learn::push_eval::summarise;
@@ -18,92 +21,102 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Options shared by both benchmarks.
-struct Options {
-    config: PushTrainConfig,
+/// `push [--seeds S] [--episodes K] [--condition C] [--config JSON]`.
+#[derive(clap::Args)]
+pub struct ThroughputArgs {
+    /// Training runs per condition.
+    #[arg(long, value_name = "S", default_value_t = 1, value_parser = crate::positive())]
     seeds: usize,
-    threads: usize,
-    scenarios: usize,
-    conditions: Vec<PushCondition>,
+    #[command(flatten)]
+    training: TrainingArgs,
 }
 
-const USAGE: &str = "options: [--episodes K] [--seeds S] [--threads T] [--scenarios K] [--condition curriculum|non-curriculum|both] [--config JSON] (JSON: a PushTrainConfig patch, e.g. '{\"basis\":{\"kind\":\"raw-eq3\"}}')";
+/// `push-protocol [--seeds S] [--threads T] [--scenarios K] [--episodes K] [--condition C]
+/// [--config JSON]`.
+#[derive(clap::Args)]
+pub struct ProtocolArgs {
+    /// Training runs per condition.
+    #[arg(long, value_name = "S", default_value_t = 15, value_parser = crate::positive())]
+    seeds: usize,
+    /// Runs trained and evaluated at once, one per thread.
+    #[arg(long, value_name = "T", default_value_t = 2, value_parser = crate::positive())]
+    threads: usize,
+    /// Unrestricted evaluation scenarios per run.
+    #[arg(long, value_name = "K", default_value_t = 100, value_parser = crate::positive())]
+    scenarios: usize,
+    #[command(flatten)]
+    training: TrainingArgs,
+}
 
-fn parse(args: &[String], name: &str) -> Result<Options, ExitCode> {
-    let fail = |m: String| {
-        eprintln!("shepherd-bench {name}: {m}\n{USAGE}");
-        ExitCode::from(2)
-    };
-    let mut o = Options {
-        config: PushTrainConfig::default(),
-        seeds: 15,
-        threads: 2,
-        scenarios: 100,
-        conditions: vec![PushCondition::Curriculum, PushCondition::NonCurriculum],
-    };
-    let mut episodes = None;
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        let mut value = |what: &str| {
-            it.next()
-                .cloned()
-                .ok_or_else(|| fail(format!("{a} takes {what}")))
-        };
-        let count = |v: String| -> Result<usize, ExitCode> {
-            v.parse()
-                .ok()
-                .filter(|&n: &usize| n > 0)
-                .ok_or_else(|| fail(format!("{a} takes a positive integer, got {v:?}")))
-        };
-        match a.as_str() {
-            "--episodes" => episodes = Some(count(value("a count")?)?),
-            "--seeds" => o.seeds = count(value("a count")?)?,
-            "--threads" => o.threads = count(value("a count")?)?,
-            "--scenarios" => o.scenarios = count(value("a count")?)?,
-            "--condition" => {
-                o.conditions = match value("a condition")?.as_str() {
-                    "curriculum" => vec![PushCondition::Curriculum],
-                    "non-curriculum" => vec![PushCondition::NonCurriculum],
-                    "both" => vec![PushCondition::Curriculum, PushCondition::NonCurriculum],
-                    other => return Err(fail(format!("unknown condition {other:?}"))),
-                }
-            }
-            "--config" => {
-                o.config = serde_json::from_str(&value("a JSON object")?)
-                    .map_err(|e| fail(format!("--config: {e}")))?
-            }
-            other => return Err(fail(format!("unknown argument {other:?}"))),
+/// How both benchmarks train.
+#[derive(clap::Args)]
+struct TrainingArgs {
+    /// Training episodes per run (default: the configuration's, 10,000); overrides the
+    /// `episodes` of --config.
+    #[arg(long, value_name = "K", value_parser = crate::positive())]
+    episodes: Option<usize>,
+    /// The conditions trained.
+    #[arg(long, value_name = "C", value_enum, default_value_t = Conditions::Both)]
+    condition: Conditions,
+    /// A PushTrainConfig patch in JSON, e.g. '{"basis":{"kind":"raw-eq3"}}'; fields it
+    /// leaves out keep their defaults.
+    #[arg(long, value_name = "JSON", value_parser = push_config)]
+    config: Option<PushTrainConfig>,
+}
+
+impl TrainingArgs {
+    /// The configuration of every run, before its condition is set.
+    fn config(&self) -> PushTrainConfig {
+        let mut config = self.config.clone().unwrap_or_default();
+        if let Some(k) = self.episodes {
+            config.episodes = k;
+        }
+        config
+    }
+}
+
+fn push_config(json: &str) -> Result<PushTrainConfig, serde_json::Error> {
+    serde_json::from_str(json)
+}
+
+/// `--condition`: which of the two training conditions run.
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum Conditions {
+    /// Algorithm 1's curriculum only.
+    Curriculum,
+    /// Unrestricted scenarios only.
+    NonCurriculum,
+    /// Curriculum, then non-curriculum.
+    Both,
+}
+
+impl Conditions {
+    fn list(self) -> Vec<PushCondition> {
+        match self {
+            Conditions::Curriculum => vec![PushCondition::Curriculum],
+            Conditions::NonCurriculum => vec![PushCondition::NonCurriculum],
+            Conditions::Both => vec![PushCondition::Curriculum, PushCondition::NonCurriculum],
         }
     }
-    if let Some(k) = episodes {
-        o.config.episodes = k;
-    }
-    Ok(o)
 }
 
-/// `push`: one curriculum training run per seed, timed on its own thread's CPU clock.
-pub fn run_throughput(args: &[String]) -> ExitCode {
-    let mut o = match parse(args, "push") {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
-    if !args.iter().any(|a| a == "--seeds") {
-        o.seeds = 1;
-    }
+/// `push`: one training run per (condition, seed), timed on its own thread's CPU clock.
+pub fn run_throughput(args: &ThroughputArgs) -> ExitCode {
+    let (base, conditions) = (args.training.config(), args.training.condition.list());
     println!(
         "push training throughput, one thread: {} episodes per run, basis {:?}",
-        o.config.episodes, o.config.basis.kind
+        base.episodes, base.basis.kind
     );
     println!(
         "{:>15} {:>5} {:>10} {:>8} {:>16} {:>9}",
         "condition", "seed", "steps", "cpu s", "steps / cpu-s", "success"
     );
-    for &condition in &o.conditions {
+    for &condition in &conditions {
         let config = PushTrainConfig {
             condition,
-            ..o.config.clone()
+            ..base.clone()
         };
-        for k in 0..o.seeds {
+        for k in 0..args.seeds {
             let start = thread_cpu_seconds();
             let out = match train_push(&config, run_seed(condition, k)) {
                 Ok(out) => out,
@@ -142,23 +155,19 @@ struct RunResult {
 }
 
 /// `push-protocol`: every (condition, seed) run, two at a time by default.
-pub fn run_protocol(args: &[String]) -> ExitCode {
-    let o = match parse(args, "push-protocol") {
-        Ok(o) => o,
-        Err(code) => return code,
-    };
+pub fn run_protocol(args: &ProtocolArgs) -> ExitCode {
+    let (base, conditions) = (args.training.config(), args.training.condition.list());
     let wall = Instant::now();
-    let eval_seeds = evaluation_seeds(0, o.scenarios);
-    let jobs: Vec<(PushCondition, usize)> = o
-        .conditions
+    let eval_seeds = evaluation_seeds(0, args.scenarios);
+    let jobs: Vec<(PushCondition, usize)> = conditions
         .iter()
-        .flat_map(|&c| (0..o.seeds).map(move |k| (c, k)))
+        .flat_map(|&c| (0..args.seeds).map(move |k| (c, k)))
         .collect();
     let next = AtomicUsize::new(0);
     let results = Mutex::new(Vec::new());
     let failure = Mutex::new(None);
     std::thread::scope(|scope| {
-        for _ in 0..o.threads {
+        for _ in 0..args.threads {
             scope.spawn(|| loop {
                 let j = next.fetch_add(1, Ordering::Relaxed);
                 let Some(&(condition, k)) = jobs.get(j) else {
@@ -166,7 +175,7 @@ pub fn run_protocol(args: &[String]) -> ExitCode {
                 };
                 let config = PushTrainConfig {
                     condition,
-                    ..o.config.clone()
+                    ..base.clone()
                 };
                 match protocol_run(&config, k, &eval_seeds) {
                     Ok(r) => results.lock().unwrap().push(r),
@@ -185,11 +194,11 @@ pub fn run_protocol(args: &[String]) -> ExitCode {
 
     println!(
         "push protocol: {} seeds × {:?}, {} training episodes each, greedy evaluation on {} unrestricted scenarios, {} threads",
-        o.seeds,
-        o.conditions.iter().map(|&c| condition_name(c)).collect::<Vec<_>>(),
-        o.config.episodes,
-        o.scenarios,
-        o.threads
+        args.seeds,
+        conditions.iter().map(|&c| condition_name(c)).collect::<Vec<_>>(),
+        base.episodes,
+        args.scenarios,
+        args.threads
     );
     println!(
         "{:>15} {:>5} {:>9} {:>11} {:>14} {:>12} {:>16} {:>8}",
@@ -216,7 +225,7 @@ pub fn run_protocol(args: &[String]) -> ExitCode {
         );
     }
     println!("summary over seeds (mean ± SD; mean length counts failures as T_max):");
-    for &condition in &o.conditions {
+    for &condition in &conditions {
         let rows: Vec<&RunResult> = results
             .iter()
             .filter(|r| r.condition == condition)
@@ -232,13 +241,8 @@ pub fn run_protocol(args: &[String]) -> ExitCode {
             steps as f64 / cpu
         );
     }
-    let strombom = StrombomPush::for_one_sheep(&StrombomParams::default(), &o.config.sheep);
-    match evaluate_push(
-        &mut strombom.clone(),
-        &o.config.env,
-        &o.config.sheep,
-        &eval_seeds,
-    ) {
+    let strombom = StrombomPush::for_one_sheep(&StrombomParams::default(), &base.sheep);
+    match evaluate_push(&mut strombom.clone(), &base.env, &base.sheep, &eval_seeds) {
         Ok(rows) => {
             let (s, l) = summarise(&rows);
             println!(
@@ -303,4 +307,45 @@ fn mean_sd(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let mean = v.iter().sum::<f64>() / n.max(1.0);
     let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
     (mean, var.sqrt())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Push {
+        #[command(flatten)]
+        args: ThroughputArgs,
+    }
+
+    #[derive(Parser)]
+    struct PushProtocol {
+        #[command(flatten)]
+        args: ProtocolArgs,
+    }
+
+    #[test]
+    fn push_runs_one_seed_and_the_protocol_fifteen_by_default() {
+        let push = Push::parse_from(["push"]).args;
+        let protocol = PushProtocol::parse_from(["push-protocol"]).args;
+        assert_eq!((push.seeds, protocol.seeds), (1, 15));
+        assert_eq!(protocol.training.condition.list().len(), 2);
+    }
+
+    #[test]
+    fn episodes_override_the_config_patch() {
+        let push = Push::parse_from([
+            "push",
+            "--config",
+            r#"{"episodes": 7, "basis": {"kind": "raw-eq3"}}"#,
+            "--episodes",
+            "5",
+        ])
+        .args;
+        let config = push.training.config();
+        assert_eq!(config.episodes, 5);
+        assert_ne!(config.basis, PushTrainConfig::default().basis);
+    }
 }

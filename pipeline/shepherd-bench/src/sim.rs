@@ -5,7 +5,8 @@
 //! the sheep update alone (Eq. 2 plus the dog's move), a full step with the Strömbom dog
 //! deciding, and the sheep update plus the cluster analysis (clusters, LCCM, Eq. 5 counts).
 //! "neighbours" is the mean number of sheep within R_Λ of a sheep over the trajectory: the
-//! cost of Eq. 2 grows with it, whatever the kernel.
+//! cost of Eq. 2 grows with it, whatever the kernel. `sim N…` measures only the given
+//! sizes.
 
 use crate::clock::cpu_seconds_of;
 use shepherd_sim::clusters::{Flock, FlockKernel};
@@ -19,28 +20,25 @@ use std::process::ExitCode;
 
 const SIZES: [usize; 6] = [1, 15, 50, 200, 1000, 10_000];
 
-pub fn run(args: &[String]) -> ExitCode {
-    let sizes: Vec<usize> = if args.is_empty() {
-        SIZES.to_vec()
-    } else {
-        match args
-            .iter()
-            .map(|a| a.parse())
-            .collect::<Result<Vec<usize>, _>>()
-        {
-            Ok(v) if v.iter().all(|&n| n > 0) => v,
-            _ => {
-                eprintln!("shepherd-bench sim: sizes must be positive integers, got {args:?}");
-                return ExitCode::from(2);
-            }
-        }
-    };
+/// `sim [N…]`: the swarm sizes to measure.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Swarm sizes N to measure, each a positive integer.
+    #[arg(
+        value_name = "N",
+        default_values_t = SIZES,
+        value_parser = crate::positive()
+    )]
+    sizes: Vec<usize>,
+}
+
+pub fn run(args: &Args) -> ExitCode {
     println!("simulator throughput, one thread, Strömbom dog (steps per CPU-second of the thread; ns per sheep-step in brackets)");
     println!(
         "{:>6} {:>8} {:>8} {:>10} {:>22} {:>22} {:>22}",
         "N", "L", "steps", "neighbours", "sheep update", "step + Strömbom dog", "update + clusters"
     );
-    for n in sizes {
+    for &n in &args.sizes {
         let r = measure(n);
         let cell = |s: f64| {
             format!(

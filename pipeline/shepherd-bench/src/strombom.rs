@@ -1,60 +1,52 @@
-//! The Strömbom dog on the first K scenarios of an evaluation set (default: 100 main-env
-//! scenarios, seeds `derive_indexed(derive_seed(0, "bench-eval"), k)`): success rate and
-//! mean task time. `--decisions K` changes T_max (the step budget is T_max·τ_max); `--sheep PRESET` the reading of Table 1. `--grid` sweeps r_a (hence f(N)) and the rule's offsets, to show their effect.
+//! The Strömbom dog on the first K scenarios of an evaluation set (`--scenarios K`, default
+//! 100; main-env scenarios, or simplified-env ones with `--simplified`; seeds
+//! `derive_indexed(derive_seed(0, "bench-eval"), k)`): success rate and mean task time.
+//! `--decisions K` changes T_max (the step budget is T_max·τ_max); `--sheep PRESET` the
+//! reading of Table 1. `--grid` sweeps r_a (hence f(N)) and the rule's offsets, to show
+//! their effect.
 
 use crate::clock::cpu_seconds_of;
 use shepherd_sim::evaluate::evaluate_on_seeds;
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
-use shepherd_sim::params::SheepParams;
+use shepherd_sim::params::{SheepParams, SheepPreset};
 use shepherd_sim::streams::{derive_indexed, derive_seed};
 use shepherd_sim::strombom::{StrombomDog, StrombomParams};
 use std::process::ExitCode;
 
-pub fn run(args: &[String]) -> ExitCode {
-    let mut preset = HerdingPreset::Main;
-    let mut scenarios = 100u64;
-    let mut grid = false;
-    let mut decisions = None;
-    let mut sheep = SheepParams::default();
-    let mut it = args.iter();
-    while let Some(a) = it.next() {
-        match a.as_str() {
-            "--simplified" => preset = HerdingPreset::Simplified,
-            "--grid" => grid = true,
-            "--decisions" => match it.next().and_then(|v| v.parse().ok()) {
-                Some(k) if k > 0 => decisions = Some(k),
-                _ => {
-                    eprintln!("shepherd-bench strombom: --decisions takes a positive integer");
-                    return ExitCode::from(2);
-                }
-            },
-            "--scenarios" => match it.next().and_then(|v| v.parse().ok()) {
-                Some(k) if k > 0 => scenarios = k,
-                _ => {
-                    eprintln!("shepherd-bench strombom: --scenarios takes a positive integer");
-                    return ExitCode::from(2);
-                }
-            },
-            "--sheep" => match crate::sheep_preset(it.next()) {
-                Some(p) => sheep = SheepParams::preset(p),
-                None => {
-                    eprintln!("shepherd-bench strombom: --sheep takes paper, paper-45-5, paper-044-5-5 or paper-literal");
-                    return ExitCode::from(2);
-                }
-            },
-            other => {
-                eprintln!("shepherd-bench strombom: unknown argument {other:?} (known: --simplified, --grid, --scenarios K, --decisions K, --sheep PRESET)");
-                return ExitCode::from(2);
-            }
-        }
-    }
+/// `strombom [--simplified] [--grid] [--scenarios K] [--decisions K] [--sheep PRESET]`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Evaluate on the simplified env instead of the main one.
+    #[arg(long)]
+    simplified: bool,
+    /// Sweep r_a (hence f(N)), the collect offset and the drive offset scale.
+    #[arg(long)]
+    grid: bool,
+    /// Evaluate on the first K scenarios of the evaluation set.
+    #[arg(long, value_name = "K", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    scenarios: u64,
+    /// T_max, the decision budget (default: the env preset's); the step budget is T_max·τ_max.
+    #[arg(long, value_name = "K", value_parser = clap::value_parser!(u32).range(1..))]
+    decisions: Option<u32>,
+    /// The sheep preset, a reading of Table 1.
+    #[arg(long, value_name = "PRESET", default_value = "paper", value_parser = crate::SheepPresetParser)]
+    sheep: SheepPreset,
+}
+
+pub fn run(args: &Args) -> ExitCode {
+    let preset = if args.simplified {
+        HerdingPreset::Simplified
+    } else {
+        HerdingPreset::Main
+    };
+    let (scenarios, sheep) = (args.scenarios, SheepParams::preset(args.sheep));
     let mut env = HerdingEnvParams::preset(preset);
-    if let Some(k) = decisions {
+    if let Some(k) = args.decisions {
         env.t_max_decisions = k;
     }
     let root = derive_seed(0, "bench-eval");
     let seeds: Vec<u64> = (0..scenarios).map(|k| derive_indexed(root, k)).collect();
-    let candidates: Vec<StrombomParams> = if grid {
+    let candidates: Vec<StrombomParams> = if args.grid {
         let mut v = Vec::new();
         for agent_radius in [0.4, 1.0, 2.0] {
             for collect_offset in [0.4, 1.0, 2.0] {
