@@ -50,8 +50,8 @@ params = {{ main_episodes = 2, main = {{ preset = "simplified", t_max_decisions 
 name = "push_policy"
 from = "push-eval"
 condition = "curriculum"
-rank_by = "scenarios.success"
-then_by = "scenarios.length"
+rank_by = "evaluation.success"
+then_by = "evaluation.length"
 top = 2
 
 [[stage]]
@@ -73,8 +73,8 @@ params = {{ eval_set = "herding", record = 0, main = {{ preset = "simplified", t
 name = "push_policy"
 from = "push-eval"
 condition = "curriculum"
-rank_by = "scenarios.success"
-then_by = "scenarios.length"
+rank_by = "evaluation.success"
+then_by = "evaluation.length"
 top = 2
 "#
     )

@@ -45,7 +45,7 @@ params.main = { t_max_decisions = 4 }
 [[stage.inputs]]
 name = "push_policy"
 from = "push-eval"
-rank_by = "scenarios.success"
+rank_by = "evaluation.success"
 top = 1
 
 [[stage]]
@@ -155,7 +155,7 @@ fn recording_changes_no_table_and_record_0_writes_no_recording() {
     off.run();
     for (cell, tables) in [
         (MODE_CELL, &["evaluation.parquet", "decisions.parquet"][..]),
-        (STROMBOM_CELL, &["scenarios.parquet"][..]),
+        (STROMBOM_CELL, &["evaluation.parquet"][..]),
     ] {
         for table in tables {
             let read = |case: &Case| std::fs::read(case.cell(cell).join(table)).unwrap();

@@ -124,7 +124,7 @@ fn missing_and_corrupt_cells_are_named_with_why() {
     case.ok(&["run"]);
 
     // A flipped byte: the store's checksum check names it, the report leaves it out.
-    let table = case.path("artifacts/holes/baseline/seed-00/scenarios.parquet");
+    let table = case.path("artifacts/holes/baseline/seed-00/evaluation.parquet");
     let mut bytes = fs::read(&table).unwrap();
     let middle = bytes.len() / 2;
     bytes[middle] ^= 0xff;
@@ -132,7 +132,7 @@ fn missing_and_corrupt_cells_are_named_with_why() {
     let out = case.ok(&["report"]);
     assert!(out.contains("1 cells used"), "{out}");
     assert!(
-        out.contains("missing  baseline/seed-00: corrupt: scenarios.parquet fails its checksum"),
+        out.contains("missing  baseline/seed-00: corrupt: evaluation.parquet fails its checksum"),
         "{out}"
     );
     let md = read(&case.path("reports/holes/report.md"));
@@ -152,7 +152,7 @@ fn missing_and_corrupt_cells_are_named_with_why() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no complete cell"), "{err}");
     assert!(
-        err.contains("baseline/seed-00: corrupt: scenarios.parquet fails"),
+        err.contains("baseline/seed-00: corrupt: evaluation.parquet fails"),
         "{err}"
     );
     assert!(err.contains("baseline/seed-01: not run"), "{err}");

@@ -248,9 +248,9 @@ fn a_ranking_by_a_column_the_upstream_kind_does_not_write_is_refused() {
         "spec.toml:15:",
         "`stage[1].inputs[0].rank_by` = \"scenarios.stepz\"",
         "writes no such column",
-        "scenarios.steps",
+        "evaluation.steps",
     ]);
-    let ok = Case::new(&spec("scenarios.steps"));
+    let ok = Case::new(&spec("evaluation.steps"));
     let out = ok.shepherd(&["expand"]);
     assert!(out.status.success(), "{}", text(&out));
 }
@@ -388,7 +388,7 @@ fn resume_recomputes_corrupted_truncated_and_changed_cells() {
     let case = Case::new(&small_spec("resume", "grid.seeds = 3"));
     case.run(&["--jobs", "2"]);
     let cell = case.artifacts().join("resume/strombom/seed-01");
-    let table = cell.join("scenarios.parquet");
+    let table = cell.join("evaluation.parquet");
     let good = fs::read(&table).unwrap();
     let before = outputs(&case.artifacts());
 
@@ -400,12 +400,12 @@ fn resume_recomputes_corrupted_truncated_and_changed_cells() {
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let report = String::from_utf8_lossy(&out.stderr);
     assert!(
-        report.contains("MISMATCH strombom/seed-01: scenarios.parquet fails its checksum"),
+        report.contains("MISMATCH strombom/seed-01: evaluation.parquet fails its checksum"),
         "{report}"
     );
     let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
     assert!(
-        out.contains("recompute strombom/seed-01: scenarios.parquet fails its checksum"),
+        out.contains("recompute strombom/seed-01: evaluation.parquet fails its checksum"),
         "{out}"
     );
     assert!(
@@ -424,7 +424,7 @@ fn resume_recomputes_corrupted_truncated_and_changed_cells() {
     fs::write(&manifest, &m[..m.len() / 2]).unwrap();
     let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
     assert!(
-        out.contains("recompute strombom/seed-01: scenarios.parquet fails"),
+        out.contains("recompute strombom/seed-01: evaluation.parquet fails"),
         "{out}"
     );
     assert!(out.contains("recompute strombom/seed-02: "), "{out}");
@@ -524,8 +524,8 @@ fn cells_hold_config_tables_and_a_verified_manifest() {
         names,
         [
             "config.toml",
+            "evaluation.parquet",
             "manifest.json",
-            "scenarios.parquet",
             "top_view.json",
             "trajectories.mcap",
             "trajectories.rrd"

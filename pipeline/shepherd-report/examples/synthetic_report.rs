@@ -21,7 +21,7 @@ fn main() {
             std::process::exit(2);
         }
     };
-    match shepherd_report::write_report(&input, std::path::Path::new(&out)) {
+    match synthetic::written::write_report(&input, std::path::Path::new(&out)) {
         Ok(summary) => println!(
             "wrote {} ({} cells used, {} missing)",
             summary.report_html.display(),

@@ -4,13 +4,14 @@
 //! | kind | table | columns (optional ones marked `?`) |
 //! |---|---|---|
 //! | `push-train` | `episodes` | episode, reward, normalized_reward, success, length, d_ab, d_a_dog, bound_d_ab, bound_d_a_dog |
-//! | `push-eval` | `evaluation` (or `scenarios`) | scenario, success, length |
+//! | `push-eval` | `evaluation` | scenario, success, length |
 //! | `mode-train` | `episodes` | episode, env, reward, success, decisions, steps, collect, drive |
-//! | `mode-eval` | `evaluation` (or `scenarios`) | scenario, env, success, steps, decisions, ended_by?, initial_clusters? |
+//! | `mode-eval` | `evaluation` | scenario, env, success, steps, decisions, ended_by?, initial_clusters? |
 //! | `mode-eval` | `decisions` | scenario, env, index, start_step, mode, tau, held_at_start? |
-//! | `selector-eval` | `evaluation` (or `scenarios`) | the mode-eval columns and push_policy |
+//! | `selector-eval` | `evaluation` | the mode-eval columns and push_policy |
 //! | `selector-eval` | `decisions` | the mode-eval decision columns and push_policy |
-//! | `strombom-eval` | `evaluation` (or `scenarios`) | scenario, success, steps, ended_by?, initial_clusters? |
+//! | `push-strombom` | `evaluation` | the push-eval columns (the Strömbom dog pushing one sheep) |
+//! | `strombom-eval` | `evaluation` | scenario, success, steps, ended_by?, initial_clusters? |
 //!
 //! `ended_by` is `success`, `decisions` (T_max decisions reached) or `steps` (the
 //! 3,500-step budget ran out); `initial_clusters` counts the clusters (connected components
@@ -55,21 +56,54 @@ pub enum ColumnType {
 #[derive(Debug, Clone, Copy)]
 pub struct TableSpec {
     pub table: &'static str,
-    /// Another name the same table may carry (the runner's `strombom-eval` writes its
-    /// per-scenario table as `scenarios`); `table` is looked up first.
-    pub alias: Option<&'static str>,
     pub columns: &'static [(&'static str, ColumnType)],
     /// Columns read when present (see the module docs).
     pub optional: &'static [(&'static str, ColumnType)],
 }
 
+impl ColumnType {
+    /// Whether a polars column of `dtype` carries this type.
+    pub fn admits(self, dtype: &DataType) -> bool {
+        match self {
+            Integer => dtype.is_integer(),
+            Float => dtype.is_float(),
+            Bool => *dtype == DataType::Boolean,
+            Text => *dtype == DataType::String,
+        }
+    }
+}
+
 impl TableSpec {
-    /// The table's name and frame in `cell`, under its name or its alias.
+    /// Checks that `frame` has every required column, and every column of the spec it has
+    /// (required or optional) typed as the spec says: what a writer checks before the
+    /// table goes to disk. The error names the table and the column.
+    pub fn check(&self, frame: &DataFrame) -> Result<(), String> {
+        for (name, _) in self.columns {
+            if frame.column(name).is_err() {
+                return Err(format!(
+                    "table `{}` lacks the contract column `{name}`",
+                    self.table
+                ));
+            }
+        }
+        for (name, ty) in self.columns.iter().chain(self.optional) {
+            if let Ok(column) = frame.column(name) {
+                if !ty.admits(column.dtype()) {
+                    return Err(format!(
+                        "table `{}`: column `{name}` is {}, the contract says {ty:?}",
+                        self.table,
+                        column.dtype()
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The table's name and frame in `cell`.
     pub fn find<'a>(&self, cell: &'a CellInput) -> Option<(&'a str, &'a DataFrame)> {
-        [Some(self.table), self.alias]
-            .into_iter()
-            .flatten()
-            .find_map(|name| cell.tables.get_key_value(name))
+        cell.tables
+            .get_key_value(self.table)
             .map(|(name, frame)| (name.as_str(), frame))
     }
 }
@@ -82,27 +116,90 @@ pub const MODE_TRAIN: &str = "mode-train";
 pub const MODE_EVAL: &str = "mode-eval";
 pub const STROMBOM_EVAL: &str = "strombom-eval";
 pub const SELECTOR_EVAL: &str = "selector-eval";
+pub const PUSH_STROMBOM: &str = "push-strombom";
 
-/// The stage kinds of the paper's protocol, in report order: one without cells is "not
-/// run yet".
-pub const KINDS: [&str; 5] = [PUSH_TRAIN, PUSH_EVAL, MODE_TRAIN, MODE_EVAL, STROMBOM_EVAL];
+/// How the report treats a kind of the contract.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A stage of the paper's protocol with its own section; an experiment without a cell
+    /// of it is told "not run yet".
+    Protocol,
+    /// A kind with its own section, analysed when an experiment has it.
+    Optional,
+    /// A kind without a section of its own: the report's "Other stages" section summarises
+    /// its tables per group (cells, rows, the mean of every numeric and Boolean contract
+    /// column). A new kind starts here, with one entry in [`CONTRACT`].
+    Summarised,
+}
 
-/// Kinds the report analyses when an experiment has them, and does not miss otherwise.
-pub const OPTIONAL_KINDS: [&str; 1] = [SELECTOR_EVAL];
+/// One kind of the contract: its name, the tables its cells must provide, and its role.
+#[derive(Debug, Clone, Copy)]
+pub struct KindContract {
+    pub kind: &'static str,
+    pub tables: &'static [TableSpec],
+    pub role: Role,
+}
+
+/// Every kind the report reads, in report order.
+pub const CONTRACT: &[KindContract] = &[
+    KindContract {
+        kind: PUSH_TRAIN,
+        tables: &[PUSH_EPISODES],
+        role: Role::Protocol,
+    },
+    KindContract {
+        kind: PUSH_EVAL,
+        tables: &[PUSH_EVALUATION],
+        role: Role::Protocol,
+    },
+    KindContract {
+        kind: MODE_TRAIN,
+        tables: &[MODE_EPISODES],
+        role: Role::Protocol,
+    },
+    KindContract {
+        kind: MODE_EVAL,
+        tables: &[MODE_EVALUATION, MODE_DECISIONS],
+        role: Role::Protocol,
+    },
+    KindContract {
+        kind: STROMBOM_EVAL,
+        tables: &[STROMBOM_EVALUATION],
+        role: Role::Protocol,
+    },
+    KindContract {
+        kind: SELECTOR_EVAL,
+        tables: &[SELECTOR_EVALUATION, SELECTOR_DECISIONS],
+        role: Role::Optional,
+    },
+    KindContract {
+        kind: PUSH_STROMBOM,
+        tables: &[PUSH_EVALUATION],
+        role: Role::Optional,
+    },
+];
+
+/// The contract entry of `kind`, if the report reads it.
+pub fn of_kind(kind: &str) -> Option<&'static KindContract> {
+    CONTRACT.iter().find(|k| k.kind == kind)
+}
+
+/// The kinds of the paper's protocol ([`Role::Protocol`]), in report order.
+pub fn protocol_kinds() -> impl Iterator<Item = &'static str> {
+    CONTRACT
+        .iter()
+        .filter(|k| k.role == Role::Protocol)
+        .map(|k| k.kind)
+}
 
 /// Every kind the report analyses.
 pub fn known_kind(kind: &str) -> Option<&'static str> {
-    KINDS
-        .iter()
-        .chain(&OPTIONAL_KINDS)
-        .copied()
-        .find(|k| *k == kind)
+    of_kind(kind).map(|k| k.kind)
 }
 
 /// `push-train` → `episodes`: one row per training episode (SPEC §2, Eq. 6).
 pub const PUSH_EPISODES: TableSpec = TableSpec {
     table: "episodes",
-    alias: None,
     columns: &[
         ("episode", Integer),
         ("reward", Float),
@@ -117,10 +214,9 @@ pub const PUSH_EPISODES: TableSpec = TableSpec {
     optional: &[],
 };
 
-/// `push-eval` → `evaluation`: one row per evaluation scenario.
+/// `push-eval` and `push-strombom` → `evaluation`: one row per evaluation scenario.
 pub const PUSH_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
-    alias: Some("scenarios"),
     columns: &[
         ("scenario", Integer),
         ("success", Bool),
@@ -132,7 +228,6 @@ pub const PUSH_EVALUATION: TableSpec = TableSpec {
 /// `mode-train` → `episodes`: one row per training episode, in either env.
 pub const MODE_EPISODES: TableSpec = TableSpec {
     table: "episodes",
-    alias: None,
     columns: &[
         ("episode", Integer),
         ("env", Text),
@@ -149,7 +244,6 @@ pub const MODE_EPISODES: TableSpec = TableSpec {
 /// `mode-eval` → `evaluation`: one row per scenario and env.
 pub const MODE_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
-    alias: Some("scenarios"),
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -164,7 +258,6 @@ pub const MODE_EVALUATION: TableSpec = TableSpec {
 /// `main`); `push_policy` is required.
 pub const SELECTOR_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
-    alias: Some("scenarios"),
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -179,7 +272,6 @@ pub const SELECTOR_EVALUATION: TableSpec = TableSpec {
 /// `selector-eval` → `decisions`: one row per decision, with its push policy.
 pub const SELECTOR_DECISIONS: TableSpec = TableSpec {
     table: "decisions",
-    alias: None,
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -195,7 +287,6 @@ pub const SELECTOR_DECISIONS: TableSpec = TableSpec {
 /// `mode-eval` → `decisions`: one row per mode decision.
 pub const MODE_DECISIONS: TableSpec = TableSpec {
     table: "decisions",
-    alias: None,
     columns: &[
         ("scenario", Integer),
         ("env", Text),
@@ -207,27 +298,19 @@ pub const MODE_DECISIONS: TableSpec = TableSpec {
     optional: &[("held_at_start", Bool)],
 };
 
-/// `strombom-eval` → `evaluation` (or `scenarios`): the rule-based dog on the shared
+/// `strombom-eval` → `evaluation`: the rule-based dog on the shared
 /// scenarios. A scenario seed column (`seed` or `scenario_seed`) may be present; the
 /// report pairs by `scenario` and does not read it.
 pub const STROMBOM_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
-    alias: Some("scenarios"),
     columns: &[("scenario", Integer), ("success", Bool), ("steps", Integer)],
     optional: &[("ended_by", Text), ("initial_clusters", Integer)],
 };
 
-/// The tables a kind must provide for its cell to count.
+/// The tables a kind must provide for its cell to count (none for a kind the report
+/// does not read).
 pub fn required_tables(kind: &str) -> &'static [TableSpec] {
-    match kind {
-        PUSH_TRAIN => &[PUSH_EPISODES],
-        PUSH_EVAL => &[PUSH_EVALUATION],
-        MODE_TRAIN => &[MODE_EPISODES],
-        MODE_EVAL => &[MODE_EVALUATION, MODE_DECISIONS],
-        STROMBOM_EVAL => &[STROMBOM_EVALUATION],
-        SELECTOR_EVAL => &[SELECTOR_EVALUATION, SELECTOR_DECISIONS],
-        _ => &[],
-    }
+    of_kind(kind).map_or(&[], |k| k.tables)
 }
 
 /// Reads contract columns of one table of one cell, with errors that name both.

@@ -1,8 +1,6 @@
 //! Why a report could not be written.
 
-use std::path::PathBuf;
-
-/// Every way `write_report` fails. Absent stages and missing cells are not errors (the
+/// Every way `render_report` fails. Absent stages and missing cells are not errors (the
 /// report names them); a table that breaks the contract, or no complete cell at all, is.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
@@ -23,10 +21,4 @@ pub enum ReportError {
     },
     #[error("while drawing figure `{figure}`: {message}")]
     Figure { figure: String, message: String },
-    #[error("while writing {path}: {source}")]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
 }

@@ -16,7 +16,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::contract::{SELECTOR_EVAL, STROMBOM_EVAL};
+use crate::contract::{PUSH_STROMBOM, SELECTOR_EVAL, STROMBOM_EVAL};
 use crate::input::CellInput;
 
 /// Who produced a result.
@@ -204,7 +204,7 @@ impl PartialOrd for Group {
 }
 
 /// Axes that never make a variant.
-const NOT_VARIANT: [&str; 3] = ["condition", "seed", "policy"];
+const NOT_VARIANT: [&str; 2] = ["condition", "seed"];
 
 impl Group {
     pub const CURRICULUM: Group = Group::plain(Who::Curriculum);
@@ -219,11 +219,11 @@ impl Group {
         }
     }
 
-    /// Who produced a cell's results: the Strömbom dog (`strombom-eval`, or `policy =
-    /// strombom`), a reference selector (`selector-eval`, its `selector` axis), else the
+    /// Who produced a cell's results: the Strömbom dog (`strombom-eval`, `push-strombom`),
+    /// a reference selector (`selector-eval`, its `selector` axis), else the
     /// learner of its `condition` axis.
     pub fn who_of(cell: &CellInput) -> Who {
-        if cell.kind == STROMBOM_EVAL || cell.axes.get("policy").is_some_and(|p| p == "strombom") {
+        if cell.kind == STROMBOM_EVAL || cell.kind == PUSH_STROMBOM {
             return Who::Strombom;
         }
         if cell.kind == SELECTOR_EVAL {
@@ -413,7 +413,7 @@ mod tests {
                 "push-eval",
                 &[("condition", "curriculum")],
             ),
-            cell("push-strombom", "push-eval", &[("policy", "strombom")]),
+            cell("push-strombom", PUSH_STROMBOM, &[]),
         ];
         let grouping = Grouping::of(&cells);
         let labels: Vec<String> = cells.iter().map(|c| grouping.group(c).label()).collect();

@@ -69,7 +69,7 @@ pub struct TrajectoryInput {
     pub sheep: Vec<Vec<(f64, f64)>>,
 }
 
-/// Tunable choices of the report; [`Default`] is what `write_report` uses.
+/// Tunable choices of the report; [`Default`] is what `render_report` uses.
 #[derive(Debug, Clone)]
 pub struct ReportOptions {
     /// Trailing moving-average window of the training curves, in episodes; `None` picks

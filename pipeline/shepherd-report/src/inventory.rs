@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::contract::{known_kind, required_tables, KINDS};
+use crate::contract::{known_kind, protocol_kinds, required_tables};
 use crate::error::ReportError;
 use crate::input::{CellInput, ExperimentInput};
 
@@ -23,7 +23,8 @@ pub struct Inventory<'a> {
     /// Usable cells by kind (known kinds only, see [`known_kind`]).
     pub usable: BTreeMap<&'static str, Vec<&'a CellInput>>,
     pub missing: Vec<MissingCell>,
-    /// Kinds of the paper's protocol ([`KINDS`]) without a single cell in the experiment.
+    /// Kinds of the paper's protocol ([`protocol_kinds`]) without a single cell in the
+    /// experiment.
     pub not_run: Vec<&'static str>,
     /// Cells of kinds the report does not know (listed as not analysed).
     pub other: Vec<&'a CellInput>,
@@ -70,9 +71,7 @@ impl<'a> Inventory<'a> {
                 },
             });
         }
-        let not_run = KINDS
-            .iter()
-            .copied()
+        let not_run = protocol_kinds()
             .filter(|k| !input.cells.iter().any(|c| c.kind == *k))
             .collect();
         Ok(Self {

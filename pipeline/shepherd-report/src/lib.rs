@@ -2,8 +2,8 @@
 //! experiment's cells to `report.md`, a self-contained `report.html`, `tables/*.csv` and
 //! `figures/*.svg` + `*.png`.
 //!
-//! The runner reads each cell's Parquet tables and calls [`write_report`] with an
-//! [`ExperimentInput`]; this crate does no other I/O. The table contract (which kind
+//! The runner reads each cell's Parquet tables, calls [`render_report`] with an
+//! [`ExperimentInput`] and writes the files it returns; this crate does no I/O. The table contract (which kind
 //! writes which columns, which are optional, which axes a cell carries) is in
 //! [`contract`]. Missing or incomplete cells are named in the report and never averaged
 //! over; a stage of the paper's protocol without cells is reported as not run yet; a kind
@@ -48,23 +48,27 @@ pub mod stats;
 pub mod table;
 pub mod training;
 
-use std::path::{Path, PathBuf};
-
 pub use error::ReportError;
 pub use input::{CellInput, ExperimentInput, ReportOptions, TrajectoryInput};
 pub use inventory::MissingCell;
 
 use inventory::Inventory;
-use output::{create_dir, write_atomically};
 use runs::Runs;
 
-/// What a written report holds.
+/// One file of a report: its path relative to the report's directory (`report.md`,
+/// `tables/<stem>.csv`, `figures/<stem>.svg`) and its bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportFile {
+    pub path: String,
+    pub bytes: Vec<u8>,
+}
+
+/// A report as rendered: its files, and what it was made of. The caller writes the files
+/// (the runner, through the pipeline's one atomic writer).
 #[derive(Debug, Clone)]
-pub struct ReportSummary {
-    pub report_md: PathBuf,
-    pub report_html: PathBuf,
-    pub tables: Vec<PathBuf>,
-    pub figures: Vec<PathBuf>,
+pub struct RenderedReport {
+    /// `report.md`, `report.html`, then `tables/*.csv` and `figures/*`, in report order.
+    pub files: Vec<ReportFile>,
     /// Cells that entered the statistics.
     pub cells_used: usize,
     /// Cells named as missing or incomplete.
@@ -73,41 +77,46 @@ pub struct ReportSummary {
     pub not_run: Vec<String>,
 }
 
-/// Writes the report of `input` into `out_dir` (created if needed) with the default
-/// [`ReportOptions`].
-pub fn write_report(input: &ExperimentInput, out_dir: &Path) -> Result<ReportSummary, ReportError> {
-    write_report_with(input, out_dir, &ReportOptions::default())
+impl RenderedReport {
+    /// The bytes of the file at `path` (relative, as in [`ReportFile::path`]).
+    pub fn file(&self, path: &str) -> Option<&[u8]> {
+        self.files
+            .iter()
+            .find(|f| f.path == path)
+            .map(|f| f.bytes.as_slice())
+    }
 }
 
-/// Writes the report with explicit options.
-pub fn write_report_with(
+/// Renders the report of `input` with the default [`ReportOptions`].
+pub fn render_report(input: &ExperimentInput) -> Result<RenderedReport, ReportError> {
+    render_report_with(input, &ReportOptions::default())
+}
+
+/// Renders the report with explicit options.
+pub fn render_report_with(
     input: &ExperimentInput,
-    out_dir: &Path,
     options: &ReportOptions,
-) -> Result<ReportSummary, ReportError> {
+) -> Result<RenderedReport, ReportError> {
     let inventory = Inventory::of(input)?;
     let runs = Runs::read(input, &inventory)?;
-    let table_dir = out_dir.join("tables");
-    let figure_dir = out_dir.join("figures");
-    create_dir(&table_dir)?;
-    create_dir(&figure_dir)?;
-
-    let (doc, tables, figures) = sections::build(input, &inventory, &runs, &figure_dir, options)?;
-    let mut table_files = Vec::new();
-    for table in &tables {
-        let path = table_dir.join(format!("{}.csv", table.stem));
-        write_atomically(&path, table.to_csv().as_bytes())?;
-        table_files.push(path);
-    }
-    let report_md = out_dir.join("report.md");
-    write_atomically(&report_md, document::to_markdown(&doc).as_bytes())?;
-    let report_html = out_dir.join("report.html");
-    write_atomically(&report_html, document::to_html(&doc).as_bytes())?;
-    Ok(ReportSummary {
-        report_md,
-        report_html,
-        tables: table_files,
-        figures,
+    let (doc, tables, figures) = sections::build(input, &inventory, &runs, options)?;
+    let mut files = vec![
+        ReportFile {
+            path: "report.md".to_string(),
+            bytes: document::to_markdown(&doc).into_bytes(),
+        },
+        ReportFile {
+            path: "report.html".to_string(),
+            bytes: document::to_html(&doc).into_bytes(),
+        },
+    ];
+    files.extend(tables.iter().map(|table| ReportFile {
+        path: format!("tables/{}.csv", table.stem),
+        bytes: table.to_csv().into_bytes(),
+    }));
+    files.extend(figures);
+    Ok(RenderedReport {
+        files,
         cells_used: inventory.usable.values().map(Vec::len).sum(),
         missing: inventory.missing.clone(),
         not_run: inventory.not_run.iter().map(|k| k.to_string()).collect(),

@@ -9,8 +9,8 @@ use std::collections::BTreeMap;
 
 use crate::contract::{
     TableReader, TableSpec, MODE_DECISIONS, MODE_EPISODES, MODE_EVAL, MODE_EVALUATION, MODE_TRAIN,
-    PUSH_EPISODES, PUSH_EVAL, PUSH_EVALUATION, PUSH_TRAIN, SELECTOR_DECISIONS, SELECTOR_EVAL,
-    SELECTOR_EVALUATION, STROMBOM_EVAL, STROMBOM_EVALUATION,
+    PUSH_EPISODES, PUSH_EVAL, PUSH_EVALUATION, PUSH_STROMBOM, PUSH_TRAIN, SELECTOR_DECISIONS,
+    SELECTOR_EVAL, SELECTOR_EVALUATION, STROMBOM_EVAL, STROMBOM_EVALUATION,
 };
 use crate::error::ReportError;
 use crate::group::{Group, Grouping};
@@ -181,7 +181,10 @@ impl Runs {
         for cell in inventory.cells(PUSH_TRAIN) {
             runs.push_train.push(read_push_train(cell, g(cell))?);
         }
-        for cell in inventory.cells(PUSH_EVAL) {
+        for cell in [PUSH_EVAL, PUSH_STROMBOM]
+            .into_iter()
+            .flat_map(|kind| inventory.cells(kind))
+        {
             runs.push_eval.push(read_push_eval(cell, g(cell))?);
         }
         for cell in inventory.cells(MODE_TRAIN) {

@@ -6,9 +6,8 @@ mod synthetic;
 use std::fs;
 
 use polars::prelude::*;
-use shepherd_report::{
-    write_report, write_report_with, ExperimentInput, ReportError, ReportOptions,
-};
+use shepherd_report::{ExperimentInput, ReportError, ReportOptions};
+use synthetic::written::{write_report, write_report_with};
 
 fn quick() -> ReportOptions {
     ReportOptions {
@@ -246,14 +245,14 @@ fn the_report_is_deterministic() {
 
 #[test]
 fn the_runners_strombom_table_shape_is_read_too() {
-    // shepherd-runner's strombom-eval writes `scenarios` (scenario, scenario_seed, success,
-    // steps) and names its env axis `env.preset`.
+    // shepherd-runner's strombom-eval writes `evaluation` with a `scenario_seed` column
+    // and names its env axis `env.preset`.
     let mut input = synthetic::experiment();
     input.trajectory = None;
     for cell in input.cells.iter_mut().filter(|c| c.kind == "strombom-eval") {
         let mut frame = cell.tables.remove("evaluation").unwrap();
         frame.rename("seed", "scenario_seed".into()).unwrap();
-        cell.tables.insert("scenarios".to_string(), frame);
+        cell.tables.insert("evaluation".to_string(), frame);
         let env = cell.axes.remove("env").unwrap();
         cell.axes.insert("env.preset".to_string(), env);
     }

@@ -8,8 +8,9 @@ use std::collections::BTreeMap;
 use std::fs;
 use std::path::Path;
 
-use shepherd_report::{write_report_with, ExperimentInput, ReportOptions};
+use shepherd_report::{ExperimentInput, ReportOptions};
 use synthetic::variants;
+use synthetic::written::write_report_with;
 
 fn quick() -> ReportOptions {
     ReportOptions {

@@ -39,7 +39,7 @@ pub(crate) fn check_stages(
     let mut seen: HashMap<&str, usize> = HashMap::new();
     for (i, stage) in spec.stages.iter().enumerate() {
         let at = KeyPath::root().key("stage").index(i);
-        check_name(&stage.name).map_err(|m| source.error_at(&at.key("name"), m))?;
+        check_name(&stage.name).map_err(|e| source.error_at(&at.key("name"), e.to_string()))?;
         if let Some(first) = seen.insert(&stage.name, i) {
             return Err(source.error_at(
                 &at.key("name"),
@@ -71,7 +71,7 @@ pub(crate) fn check_stages(
         let mut each_count = 0;
         for (j, rule) in stage.inputs.iter().enumerate() {
             let rat = at.key("inputs").index(j);
-            check_name(&rule.name).map_err(|m| source.error_at(&rat.key("name"), m))?;
+            check_name(&rule.name).map_err(|e| source.error_at(&rat.key("name"), e.to_string()))?;
             if !seen.contains_key(rule.from.as_str()) {
                 return Err(source.error_at(
                     &rat.key("from"),
@@ -95,7 +95,7 @@ pub(crate) fn check_stages(
                 if !ok {
                     return Err(source.error_at(
                         &rat.key(key),
-                        "must be \"<table>.<column>\", e.g. \"scenarios.success\"",
+                        "must be \"<table>.<column>\", e.g. \"evaluation.success\"",
                     ));
                 }
             }
@@ -182,13 +182,10 @@ fn check_rankings(
                 let known: Vec<String> = tables
                     .iter()
                     .flat_map(|t| {
-                        let names = [Some(t.table), t.alias].into_iter().flatten();
-                        names.flat_map(move |n| {
-                            t.columns
-                                .iter()
-                                .chain(t.optional)
-                                .map(move |(c, _)| format!("{n}.{c}"))
-                        })
+                        t.columns
+                            .iter()
+                            .chain(t.optional)
+                            .map(move |(c, _)| format!("{}.{c}", t.table))
                     })
                     .collect();
                 if !known.iter().any(|k| *k == format!("{table}.{column}")) {

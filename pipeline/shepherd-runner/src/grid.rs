@@ -71,7 +71,7 @@ fn axis_value(
         _ => return Err(source.error_at(at, "an axis value must be a string, number or boolean")),
     };
     let component = format!("{axis}-{shown}");
-    check_component(&component).map_err(|m| source.error_at(at, m))?;
+    check_component(&component).map_err(|e| source.error_at(at, e.to_string()))?;
     Ok(AxisValue {
         axis: axis.to_string(),
         component,

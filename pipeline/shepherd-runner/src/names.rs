@@ -1,8 +1,23 @@
 //! Names that become path components (experiments, stages, eval sets, axis values, output
 //! files): letters, digits, `-`, `_` (and `.` inside values), never a separator or `..`.
 
+/// A name or path component that cannot be used, and which rule it breaks.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NameError {
+    #[error(
+        "a name must be 1–64 letters, digits, `-` or `_` (not starting with `-`); \
+         path separators and `..` are not allowed: {0:?}"
+    )]
+    Name(String),
+    #[error(
+        "{0:?} cannot be part of a cell id or file name: use 1–64 letters, digits, \
+         `-`, `_` or `.` (no path separators, no leading `.` or `-`)"
+    )]
+    Component(String),
+}
+
 /// Checks an experiment, stage, eval-set or input name.
-pub fn check_name(name: &str) -> Result<(), String> {
+pub fn check_name(name: &str) -> Result<(), NameError> {
     let ok = !name.is_empty()
         && name.len() <= 64
         && name
@@ -12,16 +27,13 @@ pub fn check_name(name: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!(
-            "a name must be 1–64 letters, digits, `-` or `_` (not starting with `-`); \
-             path separators and `..` are not allowed: {name:?}"
-        ))
+        Err(NameError::Name(name.to_string()))
     }
 }
 
 /// Checks a path component made from an axis value or an output file name: as
 /// [`check_name`], and `.` is allowed except as the whole component or a leading dot.
-pub fn check_component(text: &str) -> Result<(), String> {
+pub fn check_component(text: &str) -> Result<(), NameError> {
     let ok = !text.is_empty()
         && text.len() <= 64
         && !text.starts_with('.')
@@ -32,10 +44,7 @@ pub fn check_component(text: &str) -> Result<(), String> {
     if ok {
         Ok(())
     } else {
-        Err(format!(
-            "{text:?} cannot be part of a cell id or file name: use 1–64 letters, digits, \
-             `-`, `_` or `.` (no path separators, no leading `.` or `-`)"
-        ))
+        Err(NameError::Component(text.to_string()))
     }
 }
 

@@ -96,13 +96,14 @@ pub fn plan_with_code(
     code_of: &dyn Fn(&dyn DynStageKind) -> CodeVersions,
 ) -> Result<Plan, SpecError> {
     let root = KeyPath::root();
-    check_name(&spec.experiment).map_err(|m| source.error_at(&root.key("experiment"), m))?;
+    check_name(&spec.experiment)
+        .map_err(|e| source.error_at(&root.key("experiment"), e.to_string()))?;
     let root_seed = derive_seed(spec.seed, &spec.experiment);
 
     let mut eval_sets = Vec::new();
     for (name, set) in &spec.eval_sets {
         let at = root.key("eval_sets").key(name);
-        check_name(name).map_err(|m| source.error_at(&at, m))?;
+        check_name(name).map_err(|e| source.error_at(&at, e.to_string()))?;
         if set.scenarios == 0 {
             return Err(source.error_at(&at.key("scenarios"), "must be at least 1"));
         }

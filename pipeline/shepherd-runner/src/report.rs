@@ -1,7 +1,9 @@
 //! The report of an experiment, shared by `shepherd report` and the `report`
-//! stage: gather the cells ([`crate::report_input`]), write `report.md`, `report.html`,
-//! `tables/*.csv` and `figures/*` through [`shepherd_report::write_report`], and describe
-//! what was written in a [`ReportRecord`] (the `report` stage's `report.json`).
+//! stage: gather the cells ([`crate::report_input`]), render them with
+//! [`shepherd_report::render_report`], write the files it returns (`report.md`,
+//! `report.html`, `tables/*.csv`, `figures/*`) through the pipeline's one atomic writer,
+//! and describe what was written in a [`ReportRecord`] (the `report` stage's
+//! `report.json`).
 //!
 //! The report is a view over the artifacts, not a cell's output: it goes to
 //! `reports/<experiment>/` relative to the working directory (the repository root under
@@ -85,7 +87,7 @@ pub fn write(
             });
         }
     }
-    let summary = shepherd_report::write_report(&gathered.input, out_dir).map_err(|e| match e {
+    let summary = shepherd_report::render_report(&gathered.input).map_err(|e| match e {
         ReportError::NoCompleteCells { .. } => {
             const SHOWN: usize = 20;
             let mut why: Vec<String> = gathered
@@ -104,23 +106,25 @@ pub fn write(
             ))
         }
         other => RunnerError::RunFailed(format!(
-            "while writing the report of {} into {}: {other}",
-            plan.experiment,
-            out_dir.display()
+            "while rendering the report of {}: {other}",
+            plan.experiment
         )),
     })?;
-
-    let mut files: Vec<String> = [&summary.report_md, &summary.report_html]
-        .into_iter()
-        .chain(&summary.tables)
-        .chain(&summary.figures)
-        .map(|p| {
-            p.strip_prefix(out_dir)
-                .unwrap_or(p)
-                .to_string_lossy()
-                .into_owned()
-        })
-        .collect();
+    for file in &summary.files {
+        let path = out_dir.join(&file.path);
+        let written = path
+            .parent()
+            .map_or(Ok(()), std::fs::create_dir_all)
+            .and_then(|()| shepherd_files::write_bytes(&path, &file.bytes));
+        written.map_err(|e| {
+            RunnerError::RunFailed(format!(
+                "while writing the report of {}: {e} ({})",
+                plan.experiment,
+                path.display()
+            ))
+        })?;
+    }
+    let mut files: Vec<String> = summary.files.iter().map(|f| f.path.clone()).collect();
     files.sort();
     // The store's reason for the cells it does not hold complete; the report's own for
     // complete cells it could not use (e.g. without their contract table).

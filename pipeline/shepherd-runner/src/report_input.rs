@@ -5,10 +5,9 @@
 //! [`shepherd_report::ExperimentInput`] that `shepherd report` and the `report` stage hand
 //! to [`shepherd_report::write_report`].
 //!
-//! Two translations happen here and nowhere else: the runner's `push-strombom` kind (the
-//! Strömbom pushing reference) becomes a `push-eval` cell with axis `policy = strombom`, and
-//! a `strombom-eval` cell without an `env.preset` axis gets one from its resolved params,
-//! so the report can name its environment. Cells of `report` stages are left out: a report
+//! One translation happens here and nowhere else: a `strombom-eval` cell without an
+//! `env.preset` axis gets one from its resolved params, so the report can name its
+//! environment. Cells of `report` stages are left out: a report
 //! is a view over the other cells, not data for one.
 
 use crate::manifest::Manifest;
@@ -22,11 +21,7 @@ use std::collections::{BTreeMap, HashMap};
 
 /// The kind name of the report stage (its cells are not reported on).
 pub const REPORT_KIND: &str = "report";
-/// The runner's kind of the Strömbom pushing reference: reported as [`PUSH_EVAL`] with
-/// axis `policy = strombom`, as the report's table contract expects.
-const PUSH_STROMBOM: &str = "push-strombom";
-const PUSH_EVAL: &str = "push-eval";
-const STROMBOM_EVAL: &str = "strombom-eval";
+use shepherd_report::contract::STROMBOM_EVAL;
 
 /// The experiment as gathered, and what the store said about each cell.
 pub struct Gathered {
@@ -133,12 +128,6 @@ fn cell_input(cell: &CellPlan, kind: &str) -> anyhow::Result<CellInput> {
         axes.entry("seed".into())
             .or_insert_with(|| replicate.to_string());
     }
-    let report_kind = if kind == PUSH_STROMBOM {
-        axes.insert("policy".into(), "strombom".into());
-        PUSH_EVAL
-    } else {
-        kind
-    };
     if kind == STROMBOM_EVAL && !axes.contains_key("env") {
         if let Some(preset) = cell
             .params
@@ -152,7 +141,7 @@ fn cell_input(cell: &CellPlan, kind: &str) -> anyhow::Result<CellInput> {
     }
     Ok(CellInput {
         stage: cell.stage.clone(),
-        kind: report_kind.to_string(),
+        kind: kind.to_string(),
         cell_id: cell.id.clone(),
         axes,
         complete: false,
@@ -327,11 +316,11 @@ mod tests {
     }
 
     #[test]
-    fn push_strombom_is_reported_as_push_eval_by_the_strombom_policy() {
+    fn a_cell_keeps_its_kind_and_gets_its_replicate_as_seed() {
         let cell = planned("push-ref", &[], "eval_set = \"push\"");
-        let input = cell_input(&cell, PUSH_STROMBOM).unwrap();
-        assert_eq!(input.kind, PUSH_EVAL);
-        assert_eq!(input.axes["policy"], "strombom");
+        let input = cell_input(&cell, shepherd_report::contract::PUSH_STROMBOM).unwrap();
+        assert_eq!(input.kind, shepherd_report::contract::PUSH_STROMBOM);
+        assert!(!input.axes.contains_key("policy"));
         assert_eq!(input.axes["seed"], "4");
         assert!(!input.complete);
         assert_eq!(input.config_summary["eval_set"], "push");

@@ -15,6 +15,7 @@ use crate::select::{self, RuleChoice};
 use crate::shard::Shard;
 use crate::stage::{CellRun, EvalSet, GivenInputs};
 use crate::store::{CellState, Store};
+use anyhow::Context;
 use std::collections::HashMap;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
@@ -271,7 +272,10 @@ fn finish_cell<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, p: Pending<
     let stage_done = {
         let mut state = shared.state.lock().unwrap();
         if let Err(e) = &result {
-            state.summary.failed.push((p.cell.id.clone(), e.clone()));
+            state
+                .summary
+                .failed
+                .push((p.cell.id.clone(), format!("{e:#}")));
         } else {
             state.summary.computed += 1;
         }
@@ -301,13 +305,13 @@ fn finish_cell<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, p: Pending<
     }
 }
 
-/// Computes one cell into the store; the error as text.
-fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
+/// Computes one cell into the store; the error with its chain of context.
+fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> anyhow::Result<()> {
     let cell = p.cell;
     let stage = &shared.plan.stages[p.stage];
-    let partial = shared.store.begin(cell).map_err(|e| {
+    let partial = shared.store.begin(cell).with_context(|| {
         format!(
-            "cannot set up the cell's directory {} (config.toml): {e}",
+            "cannot set up the cell's directory {} (config.toml)",
             shared.store.partial_dir(cell).display()
         )
     })?;
@@ -337,8 +341,8 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
     };
     let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params, &run))) {
         Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(format!("{e:#}")),
-        Err(panic) => Err(format!(
+        Ok(Err(e)) => Err(e),
+        Err(panic) => Err(anyhow::anyhow!(
             "panicked: {}",
             panic
                 .downcast_ref::<String>()
@@ -375,7 +379,7 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
                     },
                 },
             })
-            .map_err(|e| format!("cannot store the cell: {e:#}"))
+            .context("cannot store the cell")
     });
     match committed {
         Ok(m) => {
@@ -392,7 +396,7 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> Result<(), String> {
             let _ = std::fs::remove_dir_all(&partial);
             shared
                 .reporter
-                .finish_cell(&progress, &format!("FAILED   {}: {e}", cell.id));
+                .finish_cell(&progress, &format!("FAILED   {}: {e:#}", cell.id));
             Err(e)
         }
     }

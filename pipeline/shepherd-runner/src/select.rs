@@ -1,5 +1,5 @@
 //! Choosing a stage's inputs from complete upstream cells by its rules: filter by
-//! condition, rank by the mean of a table column (e.g. `scenarios.success`, ties by a
+//! condition, rank by the mean of a table column (e.g. `evaluation.success`, ties by a
 //! second one, `then_by`), keep the upstream cells that agree with the cell on every
 //! parameter axis both have, then the top k — "the three best curriculum push policies by
 //! evaluation success, ties broken by fewer mean steps" (SPEC §3). Remaining ties keep
@@ -198,7 +198,7 @@ kind = "mode-train"
 [[stage.inputs]]
 name = "push_policy"
 from = "baseline"
-rank_by = "scenarios.steps"
+rank_by = "evaluation.steps"
 order = "lowest"
 top = 2
 
@@ -284,7 +284,7 @@ each = true
             [expected[0].0, expected[1].0],
             "the top 2, best first"
         );
-        assert!(given[0].1[0].file("scenarios.parquet").exists());
+        assert!(given[0].1[0].file("evaluation.parquet").exists());
         let upstream = baseline.iter().find(|c| c.id == expected[0].0).unwrap();
         assert_eq!(
             recorded[0].cells[0].outputs_digest,

@@ -24,7 +24,7 @@
 //! name = "push_policy"
 //! from = "push-eval"
 //! condition = "curriculum"
-//! rank_by = "scenarios.success"
+//! rank_by = "evaluation.success"
 //! top = 3
 //! ```
 
@@ -207,14 +207,14 @@ pub struct InputRule {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub condition: Option<Condition>,
     /// Rank the upstream cells by the mean of a column of one of their tables:
-    /// `"<table>.<column>"`, e.g. `"scenarios.success"` (booleans count as 0/1).
+    /// `"<table>.<column>"`, e.g. `"evaluation.success"` (booleans count as 0/1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rank_by: Option<String>,
     /// Which end of the ranking is best.
     #[serde(default)]
     pub order: RankOrder,
     /// Ties of `rank_by` are broken by the lowest mean of this `"<table>.<column>"` (e.g.
-    /// `"scenarios.length"`: fewer mean steps), then by plan order.
+    /// `"evaluation.length"`: fewer mean steps), then by plan order.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub then_by: Option<String>,
     /// Keep only the best `top` cells (requires `rank_by`).

@@ -12,6 +12,7 @@ use crate::tables;
 use polars::prelude::DataFrame;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
+use shepherd_report::contract::TableSpec;
 use shepherd_sim::streams::derive_indexed;
 use shepherd_sim::ParamError;
 use std::path::{Path, PathBuf};
@@ -175,9 +176,11 @@ impl CellRun<'_> {
         self.progress.advance(episodes);
     }
 
-    /// Writes `df` as the Parquet table `<name>.parquet` of this cell.
-    pub fn write_table(&self, name: &str, df: &mut DataFrame) -> anyhow::Result<()> {
-        let file = format!("{name}.parquet");
+    /// Writes `df` as the Parquet table `<table>.parquet` of this cell, after checking it
+    /// against its contract (the report reads it by the same [`TableSpec`]).
+    pub fn write_table(&self, spec: &TableSpec, df: &mut DataFrame) -> anyhow::Result<()> {
+        spec.check(df).map_err(anyhow::Error::msg)?;
+        let file = format!("{}.parquet", spec.table);
         self.write_with(&file, |w| tables::write_parquet(w, df))
     }
 
@@ -188,7 +191,7 @@ impl CellRun<'_> {
         file: &str,
         write: impl FnOnce(&mut std::fs::File) -> anyhow::Result<()>,
     ) -> anyhow::Result<()> {
-        check_component(file).map_err(anyhow::Error::msg)?;
+        check_component(file)?;
         anyhow::ensure!(
             file != "manifest.json" && file != "config.toml" && !file.ends_with(".tmp"),
             "{file:?} is reserved by the runner"

@@ -9,7 +9,6 @@ mod decisions;
 mod scatter;
 mod trajectory;
 
-use std::path::Path;
 use std::sync::Once;
 
 use plotters::coord::Shift;
@@ -18,7 +17,6 @@ use plotters::style::FontStyle;
 
 use crate::error::ReportError;
 use crate::group::{Group, Variant};
-use crate::output::write_atomically;
 
 pub use bars::{EvaluationBars, GroupBar};
 pub use curves::{CurvePanel, TrainingCurves};
@@ -39,7 +37,8 @@ pub trait Plot {
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>;
 }
 
-/// A figure as written: `figures/<stem>.svg` and `.png`, and the SVG text for the HTML.
+/// A figure as the document holds it: the SVG text (inlined into the HTML, and
+/// `figures/<stem>.svg`).
 #[derive(Debug, Clone)]
 pub struct Rendered {
     pub stem: String,
@@ -58,13 +57,12 @@ fn register_fonts() {
     });
 }
 
-/// Writes `<dir>/<stem>.svg` and `<dir>/<stem>.png`.
+/// Draws `plot` as SVG and as PNG: the figure, and the PNG's bytes.
 pub fn render(
     plot: &impl Plot,
     stem: &str,
     caption: String,
-    dir: &Path,
-) -> Result<Rendered, ReportError> {
+) -> Result<(Rendered, Vec<u8>), ReportError> {
     register_fonts();
     let failed = |message: String| ReportError::Figure {
         figure: stem.to_string(),
@@ -78,7 +76,6 @@ pub fn render(
         plot.draw(&root).map_err(|e| failed(e.to_string()))?;
         root.present().map_err(|e| failed(e.to_string()))?;
     }
-    write_atomically(&dir.join(format!("{stem}.svg")), svg.as_bytes())?;
 
     let mut pixels = vec![0u8; size.0 as usize * size.1 as usize * 3];
     {
@@ -88,12 +85,12 @@ pub fn render(
         root.present().map_err(|e| failed(e.to_string()))?;
     }
     let png = encode_png(&pixels, size).map_err(failed)?;
-    write_atomically(&dir.join(format!("{stem}.png")), &png)?;
-    Ok(Rendered {
+    let figure = Rendered {
         stem: stem.to_string(),
         caption,
         svg,
-    })
+    };
+    Ok((figure, png))
 }
 
 fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {

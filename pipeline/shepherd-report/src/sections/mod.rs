@@ -12,27 +12,41 @@ mod push;
 mod readings;
 mod selectors;
 mod strombom;
-
-use std::path::{Path, PathBuf};
+mod summarised;
 
 use crate::document::{Block, Document};
 use crate::error::ReportError;
 use crate::figures::{render, Plot};
+use crate::group::Grouping;
 use crate::input::{ExperimentInput, ReportOptions};
 use crate::inventory::Inventory;
 use crate::runs::Runs;
 use crate::table::Table;
+use crate::ReportFile;
 
 /// Collects blocks, tables and figures while the sections are written.
 pub struct Builder<'a> {
     pub doc: Document,
     pub tables: Vec<Table>,
-    pub figure_files: Vec<PathBuf>,
-    figure_dir: &'a Path,
+    /// `figures/<stem>.svg` and `.png` of every figure, in order.
+    pub figure_files: Vec<ReportFile>,
     pub options: &'a ReportOptions,
 }
 
 impl<'a> Builder<'a> {
+    /// An empty document titled after `experiment`.
+    pub fn new(experiment: &str, options: &'a ReportOptions) -> Self {
+        Builder {
+            doc: Document {
+                title: format!("Reproduction report: {experiment}"),
+                blocks: Vec::new(),
+            },
+            tables: Vec::new(),
+            figure_files: Vec::new(),
+            options,
+        }
+    }
+
     pub fn heading(&mut self, level: u8, text: &str) {
         self.doc
             .blocks
@@ -58,11 +72,15 @@ impl<'a> Builder<'a> {
         stem: &str,
         caption: String,
     ) -> Result<(), ReportError> {
-        let rendered = render(plot, stem, caption, self.figure_dir)?;
-        for ext in ["svg", "png"] {
-            self.figure_files
-                .push(self.figure_dir.join(format!("{stem}.{ext}")));
-        }
+        let (rendered, png) = render(plot, stem, caption)?;
+        self.figure_files.push(ReportFile {
+            path: format!("figures/{stem}.svg"),
+            bytes: rendered.svg.clone().into_bytes(),
+        });
+        self.figure_files.push(ReportFile {
+            path: format!("figures/{stem}.png"),
+            bytes: png,
+        });
         self.doc.blocks.push(Block::Figure(rendered));
         Ok(())
     }
@@ -81,19 +99,9 @@ pub fn build(
     input: &ExperimentInput,
     inventory: &Inventory<'_>,
     runs: &Runs,
-    figure_dir: &Path,
     options: &ReportOptions,
-) -> Result<(Document, Vec<Table>, Vec<PathBuf>), ReportError> {
-    let mut b = Builder {
-        doc: Document {
-            title: format!("Reproduction report: {}", input.name),
-            blocks: Vec::new(),
-        },
-        tables: Vec::new(),
-        figure_files: Vec::new(),
-        figure_dir,
-        options,
-    };
+) -> Result<(Document, Vec<Table>, Vec<ReportFile>), ReportError> {
+    let mut b = Builder::new(&input.name, options);
     overview::write(&mut b, input, inventory);
     let push = push::analyse(runs, options);
     let mode = mode::analyse(runs, options);
@@ -103,6 +111,7 @@ pub fn build(
     mode::write(&mut b, inventory, runs, &mode)?;
     selectors::write(&mut b, inventory, runs, &mode);
     strombom::write(&mut b, inventory, runs)?;
+    summarised::write(&mut b, inventory, &Grouping::of(&input.cells))?;
     overview::write_trajectory(&mut b, input)?;
     provenance::write(&mut b, input, inventory);
     methods::write(&mut b);

@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod variants;
+pub mod written;
 
 use std::collections::BTreeMap;
 
@@ -141,10 +142,10 @@ pub fn push_eval(condition: &str, seed: u32) -> CellInput {
 
 pub fn push_eval_strombom() -> CellInput {
     let mut c = cell(
-        "push-eval",
-        "push-eval",
-        "push-eval/strombom",
-        axes(&[("policy", "strombom".to_string())]),
+        "push-strombom",
+        "push-strombom",
+        "push-strombom/0",
+        axes(&[]),
     );
     c.tables.insert(
         "evaluation".to_string(),

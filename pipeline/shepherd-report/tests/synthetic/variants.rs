@@ -158,7 +158,7 @@ pub fn strombom_cell(
         ])
         .expect("the columns");
     let mut c = cell(stage, "strombom-eval", id, axes);
-    c.tables.insert("scenarios".to_string(), evaluation);
+    c.tables.insert("evaluation".to_string(), evaluation);
     c
 }
 

@@ -70,7 +70,7 @@ pub fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
 }
 
 impl StageKind for ModeEval {
-    const NAME: &'static str = "mode-eval";
+    const NAME: &'static str = shepherd_report::contract::MODE_EVAL;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["policy"];

@@ -7,6 +7,7 @@
 use crate::stage::CellRun;
 use polars::prelude::*;
 use shepherd_mode::{ModeDecisionRow, ModeEvalRow};
+use shepherd_report::contract;
 
 /// The rows of one evaluation, with the push policy's rank when there are several.
 #[derive(Default)]
@@ -61,7 +62,15 @@ impl ModeTables {
             evaluation.with_column(Column::new("push_policy".into(), &self.row_policy))?;
             log.with_column(Column::new("push_policy".into(), &self.decision_policy))?;
         }
-        cell.write_table("evaluation", &mut evaluation)?;
-        cell.write_table("decisions", &mut log)
+        let (evaluation_spec, decisions_spec) = if self.row_policy.is_empty() {
+            (&contract::MODE_EVALUATION, &contract::MODE_DECISIONS)
+        } else {
+            (
+                &contract::SELECTOR_EVALUATION,
+                &contract::SELECTOR_DECISIONS,
+            )
+        };
+        cell.write_table(evaluation_spec, &mut evaluation)?;
+        cell.write_table(decisions_spec, &mut log)
     }
 }

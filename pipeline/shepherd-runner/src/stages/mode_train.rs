@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 use shepherd_mode::learner::ModeLearnerConfig;
 use shepherd_mode::options::OptionConfig;
 use shepherd_mode::{train_mode_observed, ModeCondition, ModeTrainConfig};
+use shepherd_report::contract;
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
 use std::io::Write;
@@ -82,7 +83,7 @@ impl ModeTrainParams {
 }
 
 impl StageKind for ModeTrain {
-    const NAME: &'static str = "mode-train";
+    const NAME: &'static str = contract::MODE_TRAIN;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];
@@ -139,7 +140,7 @@ impl StageKind for ModeTrain {
             "collect" => rows.iter().map(|r| r.collect).collect::<Vec<_>>(),
             "drive" => rows.iter().map(|r| r.drive).collect::<Vec<_>>(),
         )?;
-        cell.write_table("episodes", &mut table)
+        cell.write_table(&contract::MODE_EPISODES, &mut table)
     }
 }
 

@@ -1,7 +1,7 @@
 //! `push-eval` and `push-strombom`: pushing controllers on a shared set of unrestricted
 //! scenarios (SPEC §2, §6.1.2), greedy. `push-eval` reads each trained `policy.bin` of its
 //! `policy` input; `push-strombom` scores the Strömbom dog's pushing behaviour on the same
-//! scenarios, the reference row. Both write `scenarios.parquet`: `scenario, scenario_seed,
+//! scenarios, the reference row. Both write `evaluation.parquet`: `scenario, scenario_seed,
 //! success` (Eq. 4 within T_max), `length`.
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
@@ -11,6 +11,7 @@ use anyhow::Context;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::{evaluate_push, PushController, PushPolicy, StrombomPush};
+use shepherd_report::contract;
 use shepherd_sim::push::PushEnvParams;
 use shepherd_sim::strombom::StrombomParams;
 use shepherd_sim::ParamError;
@@ -64,7 +65,7 @@ fn plan_eval(
     })
 }
 
-/// Scores `controller` on the eval set and writes the `scenarios` table.
+/// Scores `controller` on the eval set and writes the `evaluation` table.
 fn run_eval(
     controller: &mut impl PushController,
     eval_set: &str,
@@ -81,7 +82,7 @@ fn run_eval(
         "success" => rows.iter().map(|r| r.success).collect::<Vec<_>>(),
         "length" => rows.iter().map(|r| r.length).collect::<Vec<_>>(),
     )?;
-    cell.write_table("scenarios", &mut table)
+    cell.write_table(&contract::PUSH_EVALUATION, &mut table)
 }
 
 /// Reads a push policy file, naming it in any error.
@@ -91,7 +92,8 @@ pub fn read_push_policy(path: &std::path::Path) -> anyhow::Result<PushPolicy> {
 }
 
 impl StageKind for PushEval {
-    const NAME: &'static str = "push-eval";
+    const NAME: &'static str = contract::PUSH_EVAL;
+    const VERSION: u32 = 2;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["policy"];
@@ -119,7 +121,8 @@ impl StageKind for PushEval {
 }
 
 impl StageKind for PushStrombom {
-    const NAME: &'static str = "push-strombom";
+    const NAME: &'static str = contract::PUSH_STROMBOM;
+    const VERSION: u32 = 2;
     type Params = PushStrombomParams;
 
     fn plan(p: &PushStrombomParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {

@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use shepherd_learn::push_basis::PushBasisConfig;
 use shepherd_learn::push_train::PushLearnerConfig;
 use shepherd_learn::{train_push, PushCondition, PushTrainConfig};
+use shepherd_report::contract;
 use shepherd_sim::curriculum::CurriculumParams;
 use shepherd_sim::push::PushEnvParams;
 use shepherd_sim::ParamError;
@@ -72,7 +73,7 @@ impl PushTrainParams {
 }
 
 impl StageKind for PushTrain {
-    const NAME: &'static str = "push-train";
+    const NAME: &'static str = contract::PUSH_TRAIN;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     type Params = PushTrainParams;
@@ -102,7 +103,7 @@ impl StageKind for PushTrain {
             "bound_d_ab" => rows.iter().map(|r| r.bound_d_ab).collect::<Vec<_>>(),
             "bound_d_a_dog" => rows.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
         )?;
-        cell.write_table("episodes", &mut table)
+        cell.write_table(&contract::PUSH_EPISODES, &mut table)
     }
 }
 

@@ -50,7 +50,7 @@ pub struct SelectorEvalParams {
 }
 
 impl StageKind for SelectorEval {
-    const NAME: &'static str = "selector-eval";
+    const NAME: &'static str = shepherd_report::contract::SELECTOR_EVAL;
     const POLICIES: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];
     type Params = SelectorEvalParams;

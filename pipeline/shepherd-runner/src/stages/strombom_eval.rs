@@ -1,6 +1,6 @@
 //! `strombom-eval`: the Strömbom et al. (2014) dog (SPEC §5) on a shared, seeded set of
 //! shepherding scenarios — the baseline every learned policy is compared with, paired
-//! scenario by scenario. One row per scenario in `scenarios.parquet`:
+//! scenario by scenario. One row per scenario in `evaluation.parquet`:
 //! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`,
 //! `ended_by` (`success` or `steps`: the budget ran out), `initial_clusters` (clusters of
 //! the start, SPEC §3);
@@ -13,6 +13,7 @@ use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_record::record_strombom_episode;
+use shepherd_report::contract;
 use shepherd_sim::clusters::{Flock, FlockKernel};
 use shepherd_sim::evaluate::{evaluate_on_seeds, scenario_for_seed};
 use shepherd_sim::herding::HerdingEnv;
@@ -46,7 +47,8 @@ pub struct StrombomEvalParams {
 }
 
 impl StageKind for StrombomEval {
-    const NAME: &'static str = "strombom-eval";
+    const NAME: &'static str = contract::STROMBOM_EVAL;
+    const VERSION: u32 = 2;
     type Params = StrombomEvalParams;
 
     fn plan(p: &StrombomEvalParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
@@ -101,7 +103,7 @@ impl StageKind for StrombomEval {
             "ended_by" => ended_by,
             "initial_clusters" => clusters,
         )?;
-        cell.write_table("scenarios", &mut table)?;
+        cell.write_table(&contract::STROMBOM_EVALUATION, &mut table)?;
         recording::write(cell, &trajectories)
     }
 }
