@@ -142,6 +142,14 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                 summary.skipped,
                 shard.map(|s| format!(" (shard {s})")).unwrap_or_default()
             );
+            if let Some(idle) = summary.idle_share(jobs) {
+                println!(
+                    "elapsed {:.1} s; cells ran {:.1} s in all on {jobs} thread(s); idle share {:.1} %",
+                    summary.elapsed_seconds,
+                    summary.busy_seconds,
+                    100.0 * idle
+                );
+            }
             for stage in &summary.waiting {
                 println!(
                     "waiting: stage {stage} (cells of other shards or a failed upstream stage)"

@@ -2,7 +2,10 @@
 //! when every stage it depends on is complete; its inputs are chosen then, each of its
 //! cells is checked against the store (complete with the same config hash and inputs →
 //! skipped; changed, corrupt or incomplete → recomputed, saying why), and its pending
-//! cells are spawned. Results depend on the cell's config and seed only, never on the
+//! cells join one queue of ready cells. Each free thread takes the longest cell of the
+//! queue (its last wall time when the store holds one, else its work times the kind's
+//! per-episode hint), so a run does not end with one thread busy on a long cell that
+//! started last. Results depend on the cell's config and seed only, never on the
 //! schedule.
 
 use crate::error::RunnerError;
@@ -43,6 +46,18 @@ pub struct RunSummary {
     pub failed: Vec<(String, String)>,
     /// Stages left waiting: on other shards, or on a failed upstream stage.
     pub waiting: Vec<String>,
+    /// Seconds from the first cell to the last, and the sum of the computed cells' wall
+    /// times: the idle share of the pool is `1 − busy / (elapsed · jobs)`.
+    pub elapsed_seconds: f64,
+    pub busy_seconds: f64,
+}
+
+impl RunSummary {
+    /// The share of the pool's thread time no cell ran, when cells were computed.
+    pub fn idle_share(&self, jobs: usize) -> Option<f64> {
+        let capacity = self.elapsed_seconds * jobs as f64;
+        (self.computed > 0 && capacity > 0.0).then(|| (1.0 - self.busy_seconds / capacity).max(0.0))
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,12 +80,14 @@ struct Shared<'a> {
     provenance: &'a Provenance,
     reporter: &'a Reporter,
     positions: HashMap<&'a str, usize>,
-    state: Mutex<State>,
+    state: Mutex<State<'a>>,
 }
 
-struct State {
+struct State<'a> {
     status: Vec<Status>,
     summary: RunSummary,
+    /// Cells whose stage has started, waiting for a thread.
+    queue: Vec<Pending<'a>>,
 }
 
 /// A cell to compute, with its inputs.
@@ -79,6 +96,20 @@ struct Pending<'a> {
     cell: &'a CellPlan,
     given: GivenInputs,
     recorded: Vec<ManifestInput>,
+    /// Its expected wall time, seconds (see the module docs).
+    cost: f64,
+}
+
+/// Takes the queued item with the largest cost, the first planned among equals; `key`
+/// gives an item's cost and plan position.
+fn take_longest<T>(queue: &mut Vec<T>, key: impl Fn(&T) -> (f64, usize)) -> T {
+    let best = (0..queue.len())
+        .max_by(|&a, &b| {
+            let ((cost_a, pos_a), (cost_b, pos_b)) = (key(&queue[a]), key(&queue[b]));
+            cost_a.total_cmp(&cost_b).then_with(|| pos_b.cmp(&pos_a))
+        })
+        .expect("one spawned task per queued cell");
+    queue.swap_remove(best)
 }
 
 /// Runs `plan` into `store`.
@@ -123,13 +154,16 @@ pub fn run(
         state: Mutex::new(State {
             status: vec![Status::Waiting; plan.stages.len()],
             summary: RunSummary::default(),
+            queue: Vec::new(),
         }),
     };
+    let started = std::time::Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs.max(1))
         .build()
         .map_err(|e| RunnerError::BadInput(format!("cannot start {} threads: {e}", opts.jobs)))?;
     pool.scope(|s| start_ready(s, &shared));
+    let elapsed_seconds = started.elapsed().as_secs_f64();
     reporter.finish();
     remove_empty_dirs(&store.root.join(".partial"));
 
@@ -137,6 +171,7 @@ pub fn run(
         .state
         .into_inner()
         .expect("no thread panicked holding the lock");
+    state.summary.elapsed_seconds = elapsed_seconds;
     for (stage, status) in plan.stages.iter().zip(&state.status) {
         if matches!(status, Status::Waiting | Status::OtherShards) {
             state.summary.waiting.push(stage.name.clone());
@@ -146,7 +181,7 @@ pub fn run(
 }
 
 /// Starts every waiting stage whose dependencies are all complete.
-fn start_ready<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>) {
+fn start_ready<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>) {
     let ready: Vec<usize> = {
         let mut state = shared.state.lock().unwrap();
         let plan = shared.plan;
@@ -175,7 +210,7 @@ fn start_ready<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>) {
 
 /// Chooses a stage's inputs, sorts its cells into skipped, pending and other shards',
 /// and spawns the pending ones.
-fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usize) {
+fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, index: usize) {
     let stage = &shared.plan.stages[index];
     let fail = |what: String, e: anyhow::Error| {
         let mut state = shared.state.lock().unwrap();
@@ -235,19 +270,26 @@ fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usiz
                         .reporter
                         .note(&format!("recompute {}: {why}", cell.id));
                 }
+                let cost = shared.store.manifest(cell).map_or_else(
+                    |_| cell.work.episodes as f64 * stage.kind.seconds_per_episode(),
+                    |m| m.timings.wall_s,
+                );
                 pending.push(Pending {
                     stage: index,
                     cell,
                     given,
                     recorded,
+                    cost,
                 });
             }
         }
     }
+    let queued = pending.len();
     let done = {
         let mut state = shared.state.lock().unwrap();
+        state.queue.extend(pending);
         state.summary.skipped += skipped;
-        state.status[index] = match (pending.len(), others) {
+        state.status[index] = match (queued, others) {
             (0, 0) => Status::Complete,
             (0, _) => Status::OtherShards,
             (remaining, others) => Status::Running {
@@ -261,16 +303,24 @@ fn start_stage<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, index: usiz
     if done {
         start_ready(scope, shared);
     }
-    for p in pending {
-        scope.spawn(move |scope| finish_cell(scope, shared, p));
+    for _ in 0..queued {
+        scope.spawn(move |scope| {
+            let p = take_longest(&mut shared.state.lock().unwrap().queue, |p| {
+                (p.cost, shared.positions[p.cell.id.as_str()])
+            });
+            finish_cell(scope, shared, p);
+        });
     }
 }
 
 /// Computes a cell, records the outcome, and starts what became ready.
-fn finish_cell<'s>(scope: &rayon::Scope<'s>, shared: &'s Shared<'s>, p: Pending<'s>) {
+fn finish_cell<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, p: Pending<'a>) {
+    let began = std::time::Instant::now();
     let result = compute(shared, &p);
+    let busy = began.elapsed().as_secs_f64();
     let stage_done = {
         let mut state = shared.state.lock().unwrap();
+        state.summary.busy_seconds += busy;
         if let Err(e) = &result {
             state
                 .summary
@@ -411,5 +461,29 @@ fn remove_empty_dirs(dir: &std::path::Path) {
             }
         }
         let _ = std::fs::remove_dir(dir);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_longest_queued_cell_goes_first_and_ties_keep_plan_order() {
+        let mut queue = vec![(1.0, 0), (5.0, 1), (5.0, 2), (0.5, 3), (9.0, 4)];
+        let order: Vec<usize> = (0..5).map(|_| take_longest(&mut queue, |&c| c).1).collect();
+        assert_eq!(order, [4, 1, 2, 0, 3]);
+    }
+
+    #[test]
+    fn the_idle_share_is_the_pool_time_no_cell_used() {
+        let summary = RunSummary {
+            computed: 3,
+            elapsed_seconds: 10.0,
+            busy_seconds: 15.0,
+            ..RunSummary::default()
+        };
+        assert_eq!(summary.idle_share(2), Some(0.25));
+        assert_eq!(RunSummary::default().idle_share(2), None);
     }
 }

@@ -29,6 +29,10 @@ pub trait StageKind: Send + Sync + 'static {
     /// results. It enters the config hash of the kind's cells and of every cell downstream
     /// of them, so `run` recomputes exactly those, saying why.
     const VERSION: u32 = 1;
+    /// A scheduling hint: roughly the wall seconds one work unit
+    /// ([`CellWork::episodes`]) of the kind takes, so that a fresh run starts its longest
+    /// cells first. Only the order of cells depends on it, never a result.
+    const SECONDS_PER_EPISODE: f64 = 1e-3;
     /// Whether the kind reads or writes policy files: then their format version
     /// (`shepherd_learn::policy_bytes::FORMAT_VERSION`) enters the hash too.
     const POLICIES: bool = false;
@@ -221,6 +225,8 @@ pub trait DynStageKind: Send + Sync {
     fn takes_condition(&self) -> bool;
     /// [`StageKind::INPUTS`].
     fn inputs(&self) -> &'static [&'static str];
+    /// [`StageKind::SECONDS_PER_EPISODE`].
+    fn seconds_per_episode(&self) -> f64;
     /// The top-level keys of the kind's params (which `[defaults]` keys apply to it).
     fn param_keys(&self) -> &'static [&'static str];
     /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
@@ -279,6 +285,10 @@ impl<K: StageKind> DynStageKind for Registered<K> {
 
     fn inputs(&self) -> &'static [&'static str] {
         K::INPUTS
+    }
+
+    fn seconds_per_episode(&self) -> f64 {
+        K::SECONDS_PER_EPISODE
     }
 
     fn param_keys(&self) -> &'static [&'static str] {

@@ -71,6 +71,7 @@ pub fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
 
 impl StageKind for ModeEval {
     const NAME: &'static str = shepherd_report::contract::MODE_EVAL;
+    const SECONDS_PER_EPISODE: f64 = 2e-3;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["policy"];

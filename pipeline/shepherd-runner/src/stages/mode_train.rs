@@ -84,6 +84,7 @@ impl ModeTrainParams {
 
 impl StageKind for ModeTrain {
     const NAME: &'static str = contract::MODE_TRAIN;
+    const SECONDS_PER_EPISODE: f64 = 3e-3;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];

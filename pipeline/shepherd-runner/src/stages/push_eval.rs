@@ -93,6 +93,7 @@ pub fn read_push_policy(path: &std::path::Path) -> anyhow::Result<PushPolicy> {
 
 impl StageKind for PushEval {
     const NAME: &'static str = contract::PUSH_EVAL;
+    const SECONDS_PER_EPISODE: f64 = 3e-6;
     const VERSION: u32 = 2;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
@@ -122,6 +123,7 @@ impl StageKind for PushEval {
 
 impl StageKind for PushStrombom {
     const NAME: &'static str = contract::PUSH_STROMBOM;
+    const SECONDS_PER_EPISODE: f64 = 3e-6;
     const VERSION: u32 = 2;
     type Params = PushStrombomParams;
 

@@ -74,6 +74,7 @@ impl PushTrainParams {
 
 impl StageKind for PushTrain {
     const NAME: &'static str = contract::PUSH_TRAIN;
+    const SECONDS_PER_EPISODE: f64 = 3e-5;
     const POLICIES: bool = true;
     const TAKES_CONDITION: bool = true;
     type Params = PushTrainParams;

@@ -51,6 +51,7 @@ pub struct SelectorEvalParams {
 
 impl StageKind for SelectorEval {
     const NAME: &'static str = shepherd_report::contract::SELECTOR_EVAL;
+    const SECONDS_PER_EPISODE: f64 = 1e-2;
     const POLICIES: bool = true;
     const INPUTS: &'static [&'static str] = &["push_policy"];
     type Params = SelectorEvalParams;

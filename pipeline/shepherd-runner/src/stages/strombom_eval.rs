@@ -48,6 +48,7 @@ pub struct StrombomEvalParams {
 
 impl StageKind for StrombomEval {
     const NAME: &'static str = contract::STROMBOM_EVAL;
+    const SECONDS_PER_EPISODE: f64 = 1e-3;
     const VERSION: u32 = 2;
     type Params = StrombomEvalParams;
 
