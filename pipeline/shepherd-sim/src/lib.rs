@@ -2,7 +2,9 @@
 //! Curriculum-Based Reinforcement Learning" (AAMAS 2022), as `../shared/SPEC.md` defines it.
 //!
 //! Pure and deterministic: no I/O, no threads, every random draw from a caller-supplied
-//! `rand_chacha` stream. Where each equation lives:
+//! `rand_chacha` stream. The one thing read from outside is the environment variable
+//! `SHEPHERD_SIMD`, once, which picks the SIMD path of Eq. 2's pair sweep ([`simd`]); every
+//! path gives the same bits. Where each equation lives:
 //!
 //! | paper | item |
 //! |---|---|
@@ -30,6 +32,7 @@ pub mod neighbours;
 pub mod params;
 pub mod push;
 pub mod sheep;
+pub mod simd;
 pub mod streams;
 pub mod strombom;
 pub mod world;

@@ -96,6 +96,23 @@ impl NeighbourGrid {
         }
     }
 
+    /// The sorted-slot ranges of the 3 × 3 cells around the cell of `slot`, one range per
+    /// grid row (the cells of a grid row are consecutive in slot order), bottom to top;
+    /// rows outside the grid are empty. Every point closer than the build radius to the
+    /// slot's point lies in one of them, and so does the point itself.
+    pub fn stencil_rows(&self, slot: usize) -> [Range<usize>; 3] {
+        let cell = self.cell_of[self.order[slot] as usize] as usize;
+        let (cx, cy) = (cell % self.cols, cell / self.cols);
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.cols - 1));
+        std::array::from_fn(|k| match (cy + k).checked_sub(1) {
+            Some(y) if y < self.rows => {
+                self.starts[y * self.cols + x0] as usize
+                    ..self.starts[y * self.cols + x1 + 1] as usize
+            }
+            _ => 0..0,
+        })
+    }
+
     /// Counting sort of the points into cells over their bounding box. The cell size is
     /// `radius`, enlarged when needed so the grid never has more than about 2N cells
     /// (a sparse swarm in a huge field must not cost memory proportional to the field).
@@ -203,6 +220,30 @@ mod tests {
                 grid.push((i, j));
             });
             prop_assert_eq!(pairs(brute), pairs(grid));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        #[test]
+        fn the_stencil_rows_hold_every_point_within_the_radius(
+            pts in prop::collection::vec((0.0f64..60.0, 0.0f64..60.0), 1..300),
+            radius in 0.5f64..15.0,
+        ) {
+            let points: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(x, y)).collect();
+            let mut g = NeighbourGrid::new();
+            g.build(&points, radius);
+            for slot in 0..points.len() {
+                let i = g.order[slot] as usize;
+                let rows = g.stencil_rows(slot);
+                let held = |j: usize| rows.iter().any(|r| r.clone().any(|t| g.order[t] as usize == j));
+                prop_assert!(held(i));
+                for (j, q) in points.iter().enumerate() {
+                    if points[i].distance_squared(*q) < radius * radius {
+                        prop_assert!(held(j), "slot {} misses point {}", slot, j);
+                    }
+                }
+            }
         }
     }
 

@@ -4,9 +4,9 @@
 //! the positions at `t` and the dog's new position.
 //!
 //! Two implementations of the same equation: [`reference_sheep_step`], written the way the
-//! paper states it, and [`SheepKernel::step`], the one the simulator runs, which visits each
-//! pair of nearby sheep once (a neighbour grid for large flocks) and sweeps rows of sheep in
-//! SIMD lanes (`sweeps`). The tests below hold the fast one to the reference.
+//! paper states it, and [`SheepKernel::step`], the one the simulator runs, which visits only
+//! nearby sheep (a neighbour grid for large flocks) and sweeps rows of them in SIMD lanes
+//! (`sweeps`). The tests below hold the fast one to the reference.
 
 mod reference;
 mod sweeps;
@@ -18,29 +18,51 @@ use crate::geometry::{fallback_direction, unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use std::ops::Range;
-use sweeps::{Sweep, SweepPath, LANES};
+use sweeps::{RowSums, Sweep, SweepPath, LANES};
 
 /// Below this distance the dog-repulsion magnitude `1/d` is taken at this distance, so a
 /// dog standing on a sheep gives a huge but finite force (the velocity cap then applies).
 const MIN_DOG_DISTANCE: f64 = 1e-9;
 
-/// Reusable buffers for the sheep update, so a step allocates nothing. Accumulators are
-/// indexed by sorted slot (the grid's order, or the identity for small flocks).
-#[derive(Debug, Default, Clone)]
+/// Reusable buffers for the sheep update, so a step allocates nothing.
+#[derive(Debug, Clone)]
 pub struct SheepKernel {
     grid: NeighbourGrid,
+    identity: Vec<u32>,
+    /// Positions by sorted slot (the grid's order, or the identity for small flocks), then
+    /// [`LANES`] NaN.
     xs: Vec<f64>,
     ys: Vec<f64>,
-    identity: Vec<u32>,
-    cohesion_x: Vec<f64>,
-    cohesion_y: Vec<f64>,
-    separation: Vec<Vec2>,
+    /// Per sorted slot: the summed cohesion offsets and separation directions.
+    offsets: Vec<Vec2>,
+    away: Vec<Vec2>,
     close_masks: Vec<u8>,
-    /// The cohesion sweep's implementation: the fastest this CPU runs (all give the same bits).
+    /// The cohesion sweep's implementation (all give the same bits).
     sweep_path: SweepPath,
 }
 
+/// A kernel on the path [`crate::simd::selected`] names.
+///
+/// # Panics
+/// When `SHEPHERD_SIMD` names no path or one this CPU lacks (programs check
+/// [`crate::simd::selected`] at start to report it instead).
+impl Default for SheepKernel {
+    fn default() -> Self {
+        SheepKernel {
+            grid: NeighbourGrid::default(),
+            xs: Vec::new(),
+            ys: Vec::new(),
+            identity: Vec::new(),
+            offsets: Vec::new(),
+            away: Vec::new(),
+            close_masks: Vec::new(),
+            sweep_path: SweepPath::selected(),
+        }
+    }
+}
+
 impl SheepKernel {
+    /// A kernel on the path [`crate::simd::selected`] names (see [`SheepKernel::default`]).
     pub fn new() -> Self {
         SheepKernel::default()
     }
@@ -63,14 +85,13 @@ impl SheepKernel {
             xs,
             ys,
             identity,
-            cohesion_x,
-            cohesion_y,
-            separation,
+            offsets,
+            away,
             close_masks,
             sweep_path,
         } = self;
         let brute_force = n <= BRUTE_FORCE_MAX || radius <= 0.0;
-        let (xs, ys, order): (&[f64], &[f64], &[u32]) = if brute_force {
+        let order: &[u32] = if brute_force {
             xs.clear();
             xs.extend(sheep.iter().map(|p| p.x));
             ys.clear();
@@ -79,42 +100,51 @@ impl SheepKernel {
                 identity.clear();
                 identity.extend(0..n as u32);
             }
-            (xs, ys, identity)
+            identity
         } else {
             grid.build(sheep, radius);
-            (&grid.xs, &grid.ys, &grid.order)
+            xs.clear();
+            xs.extend_from_slice(&grid.xs);
+            ys.clear();
+            ys.extend_from_slice(&grid.ys);
+            &grid.order
         };
-        for acc in [&mut *cohesion_x, &mut *cohesion_y] {
-            acc.clear();
-            acc.resize(n, 0.0);
-        }
-        separation.clear();
-        separation.resize(n, Vec2::ZERO);
-        let mut pairs = PairForces {
+        // Whole chunks of every row stay readable (the sweeps ignore the lanes past a row).
+        xs.resize(n + LANES, f64::NAN);
+        ys.resize(n + LANES, f64::NAN);
+        close_masks.clear();
+        close_masks.resize(n.div_ceil(LANES), 0);
+        away.clear();
+        away.resize(n, Vec2::ZERO);
+        let mut forces = PairForces {
             xs,
             ys,
             order,
-            cohesion_x,
-            cohesion_y,
-            separation,
+            away,
             close_masks,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
             sweep_path: *sweep_path,
         };
-        if brute_force {
-            pairs.block(0..n, 0..n);
-        } else {
-            grid.for_each_block(|a, b| pairs.block(a, b));
+        offsets.clear();
+        for slot in 0..n {
+            let o = if brute_force {
+                forces.of_slot(slot, std::iter::once(0..n))
+            } else {
+                forces.of_slot(slot, grid.stencil_rows(slot))
+            };
+            offsets.push(o);
         }
+        // A loop of its own: each sheep's square roots and divisions are independent of the
+        // others', so the CPU overlaps them.
         for (slot, &i) in order.iter().enumerate() {
             let i = i as usize;
             let p = sheep[i];
             if !params.responds(p, dog) {
                 continue;
             }
-            let f_cohesion = Vec2::new(cohesion_x[slot], cohesion_y[slot]).unit_or_zero();
-            let f_separation = separation[slot].unit_or_zero();
+            let f_cohesion = offsets[slot].unit_or_zero();
+            let f_separation = away[slot].unit_or_zero();
             let f_dog = dog_repulsion(p, dog, params.r_dog, i, n);
             let v = f_cohesion * params.w_cohesion
                 + f_separation * params.w_separation
@@ -124,109 +154,94 @@ impl SheepKernel {
     }
 }
 
-/// The pairwise sums of Eq. 2 over sorted slots. Cohesion, `unit(mean of neighbours − P_i)`,
-/// is the unit of the summed offsets `Σ (P_j − P_i)`, so the mean's 1/count is never
-/// needed; separation sums `unit(P_i − P_j)`. Each pair is visited once and adds to both
-/// sheep with opposite signs.
+/// The neighbour sums of Eq. 2 for one sheep over rows of sorted slots that hold every
+/// sheep within reach (and the sheep itself, which adds nothing). Cohesion,
+/// `unit(mean of neighbours − P_i)`, is the unit of the summed offsets `Σ (P_j − P_i)`, so
+/// the mean's 1/count is never needed; each sheep sweeps its whole neighbourhood and writes
+/// nothing shared, so the sweeps never wait on each other's stores. Separation sums
+/// `unit(P_i − P_j)`; its square root and division are the costly part, so each close pair
+/// is taken once, from its lower slot, and adds to both sheep with opposite signs.
 struct PairForces<'a> {
+    /// Positions by sorted slot, padded as [`SheepKernel`]'s.
     xs: &'a [f64],
     ys: &'a [f64],
     order: &'a [u32],
-    cohesion_x: &'a mut [f64],
-    cohesion_y: &'a mut [f64],
-    separation: &'a mut [Vec2],
-    /// Per chunk of [`LANES`] slots of the current row: which lanes are within R_ππ.
-    close_masks: &'a mut Vec<u8>,
+    /// Per sorted slot: the summed separation directions.
+    away: &'a mut [Vec2],
+    /// Per chunk of [`LANES`] slots of the current row: which lanes are within R_ππ (room
+    /// for the longest row).
+    close_masks: &'a mut [u8],
     r_cohesion2: f64,
     r_separation2: f64,
     sweep_path: SweepPath,
 }
 
 impl PairForces<'_> {
-    /// All pairs between slots `a` and `b` (`a == b`: the pairs within one block).
-    fn block(&mut self, a: Range<usize>, b: Range<usize>) {
-        let same = a == b;
-        for s in a {
-            let from = if same { s + 1 } else { b.start };
-            if from >= b.end {
+    /// The summed cohesion offsets of slot `s` over `rows`, row after row; the close pairs
+    /// of `s` with higher slots go to `away`.
+    #[inline]
+    fn of_slot(&mut self, s: usize, rows: impl IntoIterator<Item = Range<usize>>) -> Vec2 {
+        let mut offsets = Vec2::ZERO;
+        for row in rows {
+            if row.is_empty() {
                 continue;
             }
-            let (sum_x, sum_y, close) = self.cohesion_row(s, from..b.end);
-            self.cohesion_x[s] += sum_x;
-            self.cohesion_y[s] += sum_y;
-            if close {
-                self.separation_row(s, from..b.end);
+            let sums = self.cohesion_row(s, row.clone());
+            offsets += Vec2::new(sums.x, sums.y);
+            if sums.any_close && row.end > s + 1 {
+                self.separation_row(s, row);
             }
         }
+        offsets
     }
 
-    /// Cohesion between slot `s` and every slot of `row` (none equal to `s`): returns the
-    /// offsets summed for `s` (and subtracts them from the others), and whether any slot
-    /// of the row is within R_ππ (which ones: `close_masks`). Hand-unrolled into fixed
-    /// lanes: the hot loop of the whole simulator.
-    fn cohesion_row(&mut self, s: usize, row: Range<usize>) -> (f64, f64, bool) {
-        let (xi, yi) = (self.xs[s], self.ys[s]);
-        let (r_coh2, r_sep2) = (self.r_cohesion2, self.r_separation2);
-        let xs = &self.xs[row.clone()];
-        let ys = &self.ys[row.clone()];
-        let cx = &mut self.cohesion_x[row.clone()];
-        let cy = &mut self.cohesion_y[row];
-        let chunk_count = xs.len() / LANES;
-        let masks = &mut *self.close_masks;
-        masks.clear();
-        masks.resize(chunk_count + 1, 0);
-        let tail = chunk_count * LANES;
+    /// Cohesion between slot `s` and every slot of `row`: the offsets summed for `s`, and
+    /// whether any slot of the row is within R_ππ (which ones: `close_masks`).
+    #[inline]
+    fn cohesion_row(&mut self, s: usize, row: Range<usize>) -> RowSums {
+        let chunks = row.len().div_ceil(LANES);
+        let whole = row.start..row.start + chunks * LANES;
         let sweep = Sweep {
-            xi,
-            yi,
-            xs: &xs[..tail],
-            ys: &ys[..tail],
-            cx: &mut cx[..tail],
-            cy: &mut cy[..tail],
-            masks: &mut masks[..chunk_count],
-            r_coh2,
-            r_sep2,
+            xi: self.xs[s],
+            yi: self.ys[s],
+            xs: &self.xs[whole.clone()],
+            ys: &self.ys[whole],
+            len: row.len(),
+            masks: &mut self.close_masks[..chunks],
+            r_coh2: self.r_cohesion2,
+            r_sep2: self.r_separation2,
         };
-        let (mut sum_x, mut sum_y) = sweep.run(self.sweep_path);
-        let mut tail_mask = 0u8;
-        for k in tail..xs.len() {
-            let (dx, dy) = (xs[k] - xi, ys[k] - yi);
-            let d2 = dx * dx + dy * dy;
-            if d2 < r_coh2 {
-                sum_x[k - tail] += dx;
-                sum_y[k - tail] += dy;
-                cx[k] -= dx;
-                cy[k] -= dy;
-            }
-            tail_mask |= u8::from(d2 < r_sep2) << (k - tail);
-        }
-        masks[chunk_count] = tail_mask;
-        let any = masks.iter().fold(0u8, |a, &m| a | m);
-        let total = |v: [f64; LANES]| (v[0] + v[1]) + (v[2] + v[3]);
-        (total(sum_x), total(sum_y), any != 0)
+        sweep.run(self.sweep_path)
     }
 
-    /// Separation between slot `s` and the slots of `row` flagged by the last
-    /// [`Self::cohesion_row`], with the pair's fallback direction for coincident sheep.
+    /// For each slot t > s of `row` flagged by the last [`Self::cohesion_row`], in slot
+    /// order: `unit(P_s − P_t)` (the pair's fallback direction for coincident sheep) added
+    /// to `away[s]` and subtracted from `away[t]`.
     fn separation_row(&mut self, s: usize, row: Range<usize>) {
         let (xi, yi) = (self.xs[s], self.ys[s]);
-        for (chunk, &mask) in self.close_masks.iter().enumerate() {
-            let mut mask = mask;
+        let first = (s + 1).max(row.start);
+        let chunks = (first - row.start) / LANES..row.len().div_ceil(LANES);
+        let mut sum = self.away[s];
+        for chunk in chunks {
+            let at = row.start + chunk * LANES;
+            // Lanes below `first` are s itself or pairs taken from the other side.
+            let mut mask =
+                self.close_masks[chunk] & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
             while mask != 0 {
-                let lane = mask.trailing_zeros() as usize;
+                let t = at + mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                let t = row.start + chunk * LANES + lane;
-                let d = Vec2::new(self.xs[t] - xi, self.ys[t] - yi);
+                let d = Vec2::new(xi - self.xs[t], yi - self.ys[t]);
                 let d2 = d.norm_squared();
-                let away = if d2 > 0.0 {
-                    -d / d2.sqrt()
+                let unit = if d2 > 0.0 {
+                    d * (1.0 / d2.sqrt())
                 } else {
                     fallback_direction(self.order[s] as usize, self.order[t] as usize)
                 };
-                self.separation[s] += away;
-                self.separation[t] -= away;
+                sum += unit;
+                self.away[t] -= unit;
             }
         }
+        self.away[s] = sum;
     }
 }
 
@@ -379,12 +394,12 @@ mod tests {
     }
 
     /// The project's reference results depend on the simulator's exact bits, so a change to
-    /// the kernel must leave these episodes identical (a 50-sheep flock takes the
-    /// brute-force pairs, a 300-sheep one the neighbour grid).
+    /// the kernel must leave these episodes identical, on every SIMD path (`SHEPHERD_SIMD`);
+    /// a 50-sheep flock takes the brute-force rows, a 300-sheep one the neighbour grid.
     #[test]
     fn a_seeded_strombom_episode_keeps_its_bits() {
-        assert_eq!(strombom_episode_bits(50), 0x4606_eee9_54f4_a009);
-        assert_eq!(strombom_episode_bits(300), 0x0421_f47b_0a5a_359d);
+        assert_eq!(strombom_episode_bits(50), 0x4f35_6f00_910e_0679);
+        assert_eq!(strombom_episode_bits(300), 0x6119_34ed_e639_3d21);
     }
 
     /// A flock of `pts` (unit square) spread over `spread` units, the dog, and the sheep

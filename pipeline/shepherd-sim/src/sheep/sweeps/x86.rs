@@ -1,0 +1,189 @@
+//! The x86_64 sweeps: SSE2 (four registers of two lanes), AVX (two registers of four) and
+//! AVX-512F (one register of eight). Each performs the portable sweep's per-lane operations
+//! in the same order, loads whole chunks and treats the lanes past the row as out of range
+//! (+0 offsets, no R_ππ flag), and reduces the lanes in the same tree, so all give the
+//! portable sweep's bits. Loads are plain ones: masked loads measured far slower here.
+
+use super::{RowSums, Sweep, LANES};
+use std::arch::x86_64::*;
+
+/// Lane masks of the last chunk: the eight entries from `LANES − t` select the first t lanes.
+static VALID_LANES: [i64; 16] = [-1, -1, -1, -1, -1, -1, -1, -1, 0, 0, 0, 0, 0, 0, 0, 0];
+
+/// The eight lane masks of a chunk whose first `t` lanes hold slots of the row (1 ≤ t ≤ 8).
+fn valid_lanes(t: usize) -> &'static [i64] {
+    &VALID_LANES[LANES - t..][..LANES]
+}
+
+/// The last step of the reduction, from `[(v0+v4)+(v2+v6), (v1+v5)+(v3+v7)]` of x and of y.
+#[target_feature(enable = "sse2")]
+#[inline]
+fn finish(pairs_x: __m128d, pairs_y: __m128d, any: u8) -> RowSums {
+    let both = _mm_add_pd(
+        _mm_unpacklo_pd(pairs_x, pairs_y),
+        _mm_unpackhi_pd(pairs_x, pairs_y),
+    );
+    RowSums {
+        x: _mm_cvtsd_f64(both),
+        y: _mm_cvtsd_f64(_mm_unpackhi_pd(both, both)),
+        any_close: any != 0,
+    }
+}
+
+/// `[v0+v4, v1+v5, v2+v6, v3+v7]` down to `[(v0+v4)+(v2+v6), (v1+v5)+(v3+v7)]` (called
+/// from the AVX and AVX-512F sweeps only).
+#[target_feature(enable = "avx")]
+#[inline]
+fn halve256(v: __m256d) -> __m128d {
+    _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd::<1>(v))
+}
+
+impl Sweep<'_> {
+    /// The sweep in SSE2, part of the x86_64 baseline (no detection needed, but the
+    /// function names the feature so the intrinsics inline): register r of x and of y
+    /// holds lanes 2r and 2r + 1.
+    #[target_feature(enable = "sse2")]
+    pub(super) fn sse2(self) -> RowSums {
+        let Sweep {
+            xi,
+            yi,
+            xs,
+            ys,
+            len,
+            masks,
+            r_coh2,
+            r_sep2,
+        } = self;
+        let padded = masks.len() * LANES;
+        assert!(xs.len() >= padded && ys.len() >= padded);
+        let (xi2, yi2) = (_mm_set1_pd(xi), _mm_set1_pd(yi));
+        let (rc2, rs2) = (_mm_set1_pd(r_coh2), _mm_set1_pd(r_sep2));
+        let (mut sx, mut sy) = ([_mm_setzero_pd(); 4], [_mm_setzero_pd(); 4]);
+        let mut any = 0u8;
+        for (c, mask) in masks.iter_mut().enumerate() {
+            let at = c * LANES;
+            let valid = valid_lanes((len - at).min(LANES));
+            let mut close = 0;
+            for r in 0..4 {
+                let k = at + 2 * r;
+                // SAFETY: k + 1 < padded, within both slices (asserted above); the lane
+                // masks are two i64 of a 16-array.
+                unsafe {
+                    let lanes = _mm_castsi128_pd(_mm_loadu_si128(valid[2 * r..].as_ptr().cast()));
+                    let dx = _mm_sub_pd(_mm_loadu_pd(xs.as_ptr().add(k)), xi2);
+                    let dy = _mm_sub_pd(_mm_loadu_pd(ys.as_ptr().add(k)), yi2);
+                    let d2 = _mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy));
+                    let inside = _mm_and_pd(lanes, _mm_cmplt_pd(d2, rc2));
+                    sx[r] = _mm_add_pd(sx[r], _mm_and_pd(inside, dx));
+                    sy[r] = _mm_add_pd(sy[r], _mm_and_pd(inside, dy));
+                    let near = _mm_and_pd(lanes, _mm_cmplt_pd(d2, rs2));
+                    close |= _mm_movemask_pd(near) << (2 * r);
+                }
+            }
+            *mask = close as u8;
+            any |= close as u8;
+        }
+        let pairs = |s: [__m128d; 4]| _mm_add_pd(_mm_add_pd(s[0], s[2]), _mm_add_pd(s[1], s[3]));
+        finish(pairs(sx), pairs(sy), any)
+    }
+
+    /// The sweep in AVX: `lo` registers hold lanes 0–3, `hi` lanes 4–7.
+    ///
+    /// # Safety
+    /// The CPU must support AVX, and `xs`, `ys` must hold `masks.len() * LANES` elements.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn avx(self) -> RowSums {
+        let Sweep {
+            xi,
+            yi,
+            xs,
+            ys,
+            len,
+            masks,
+            r_coh2,
+            r_sep2,
+        } = self;
+        let (xi4, yi4) = (_mm256_set1_pd(xi), _mm256_set1_pd(yi));
+        let (rc2, rs2) = (_mm256_set1_pd(r_coh2), _mm256_set1_pd(r_sep2));
+        // x lanes 0–3, x lanes 4–7, y lanes 0–3, y lanes 4–7.
+        let mut s = [_mm256_setzero_pd(); 4];
+        let mut any = 0u8;
+        for (c, mask) in masks.iter_mut().enumerate() {
+            let at = c * LANES;
+            let valid = valid_lanes((len - at).min(LANES));
+            let mut close = 0;
+            for half in 0..2 {
+                let k = at + 4 * half;
+                // SAFETY: k + 3 < masks.len() * LANES, within both slices (caller's
+                // contract); the lane masks are four i64 of a 16-array.
+                unsafe {
+                    let lanes =
+                        _mm256_castsi256_pd(_mm256_loadu_si256(valid[4 * half..].as_ptr().cast()));
+                    let dx = _mm256_sub_pd(_mm256_loadu_pd(xs.as_ptr().add(k)), xi4);
+                    let dy = _mm256_sub_pd(_mm256_loadu_pd(ys.as_ptr().add(k)), yi4);
+                    let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+                    let inside = _mm256_and_pd(lanes, _mm256_cmp_pd::<_CMP_LT_OQ>(d2, rc2));
+                    s[half] = _mm256_add_pd(s[half], _mm256_and_pd(inside, dx));
+                    s[2 + half] = _mm256_add_pd(s[2 + half], _mm256_and_pd(inside, dy));
+                    let near = _mm256_and_pd(lanes, _mm256_cmp_pd::<_CMP_LT_OQ>(d2, rs2));
+                    close |= _mm256_movemask_pd(near) << (4 * half);
+                }
+            }
+            *mask = close as u8;
+            any |= close as u8;
+        }
+        let pairs = |lo: __m256d, hi: __m256d| halve256(_mm256_add_pd(lo, hi));
+        finish(pairs(s[0], s[1]), pairs(s[2], s[3]), any)
+    }
+
+    /// The sweep in AVX-512F: all eight lanes in one register, the lanes past the row
+    /// masked off in the comparisons.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F, and `xs`, `ys` must hold `masks.len() * LANES`
+    /// elements.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn avx512(self) -> RowSums {
+        let Sweep {
+            xi,
+            yi,
+            xs,
+            ys,
+            len,
+            masks,
+            r_coh2,
+            r_sep2,
+        } = self;
+        let (xi8, yi8) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+        let (rc2, rs2) = (_mm512_set1_pd(r_coh2), _mm512_set1_pd(r_sep2));
+        let (mut sx, mut sy) = (_mm512_setzero_pd(), _mm512_setzero_pd());
+        let mut any = 0u8;
+        for (c, mask) in masks.iter_mut().enumerate() {
+            let at = c * LANES;
+            let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
+            // SAFETY: at + 7 < masks.len() * LANES, within both slices (caller's contract).
+            let (lx, ly) = unsafe {
+                (
+                    _mm512_loadu_pd(xs.as_ptr().add(at)),
+                    _mm512_loadu_pd(ys.as_ptr().add(at)),
+                )
+            };
+            let dx = _mm512_sub_pd(lx, xi8);
+            let dy = _mm512_sub_pd(ly, yi8);
+            let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2);
+            sx = _mm512_add_pd(sx, _mm512_maskz_mov_pd(inside, dx));
+            sy = _mm512_add_pd(sy, _mm512_maskz_mov_pd(inside, dy));
+            let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
+            *mask = close;
+            any |= close;
+        }
+        let halves = |v: __m512d| {
+            halve256(_mm256_add_pd(
+                _mm512_castpd512_pd256(v),
+                _mm512_extractf64x4_pd::<1>(v),
+            ))
+        };
+        finish(halves(sx), halves(sy), any)
+    }
+}
