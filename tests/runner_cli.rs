@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::{self, TryLockError};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -652,6 +652,79 @@ fn a_full_disk_names_the_file_leaves_no_complete_cell_and_the_rerun_matches() {
     let fresh = Case::new(&spec);
     fresh.run(&[]);
     assert_same_outputs(&case.artifacts(), &fresh.artifacts());
+}
+
+/// Sets `dir` and everything below it read-only (`true`) or writable again.
+fn set_read_only(dir: &Path, read_only: bool) {
+    use std::os::unix::fs::PermissionsExt;
+    for entry in walk(dir) {
+        let mode = if entry.is_dir() { 0o755 } else { 0o644 };
+        let mode = if read_only { mode & 0o555 } else { mode };
+        fs::set_permissions(&entry, fs::Permissions::from_mode(mode)).unwrap();
+    }
+}
+
+/// `dir` and every path below it, directories after their contents.
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if dir.is_dir() {
+        for entry in fs::read_dir(dir).unwrap() {
+            out.extend(walk(&entry.unwrap().path()));
+        }
+    }
+    out.push(dir.to_path_buf());
+    out
+}
+
+#[test]
+fn a_read_only_artifacts_directory_is_refused_by_name_and_the_run_resumes() {
+    let spec = small_spec("readonly", "grid.seeds = 2");
+    let case = Case::new(&spec);
+    case.run(&[]);
+    let experiment = case.artifacts().join("readonly");
+    fs::remove_dir_all(experiment.join("strombom/seed-01")).unwrap();
+    let before = files(&case.artifacts());
+    set_read_only(&experiment, true);
+    // Root ignores file modes; without CAP_DAC_OVERRIDE it meets them as a user would.
+    let as_user = if running_as_root() {
+        "setpriv --bounding-set=-dac_override,-dac_read_search "
+    } else {
+        ""
+    };
+    let refused = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "exec {as_user}\"{BIN}\" run \"$0\" --artifacts \"$1\" --jobs 1"
+        ))
+        .arg(&case.spec)
+        .arg(case.artifacts())
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    set_read_only(&experiment, false);
+    assert_eq!(refused.status.code(), Some(2), "{}", text(&refused));
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        err.contains(&experiment.display().to_string()) && err.contains("ermission denied"),
+        "names the directory and the reason: {err}"
+    );
+    assert_eq!(
+        files(&case.artifacts()),
+        before,
+        "nothing was written or removed"
+    );
+    // Writable again: the run computes the missing cell and matches an undisturbed run.
+    let out = case.run(&[]);
+    assert!(text(&out).contains("computed 1 cells"), "{}", text(&out));
+    let fresh = Case::new(&spec);
+    fresh.run(&[]);
+    assert_same_outputs(&case.artifacts(), &fresh.artifacts());
+}
+
+/// Whether the tests run as root (CI containers do).
+fn running_as_root() -> bool {
+    let out = Command::new("id").arg("-u").output().unwrap();
+    String::from_utf8_lossy(&out.stdout).trim() == "0"
 }
 
 #[test]

@@ -33,8 +33,8 @@ pub fn atan2(y: f64, x: f64) -> f64 {
 }
 
 /// `ln(1 + d)` for `d ≥ 0` to within 1e-12, like [`atan2`] a deterministic fraction of
-/// libm's cost, and without a division (the division of the atanh series it replaced was
-/// the longest latency of the push features, measured): `1 + d = 2^e · m`, `m ∈ [1, 2)`,
+/// libm's cost, and without a division (a division is the longest latency among the push
+/// features): `1 + d = 2^e · m`, `m ∈ [1, 2)`,
 /// is split at the cell `c` of `m`'s top 7 mantissa bits, `ln m = ln c + ln(1 + r)` with
 /// `r = m/c − 1 ∈ [0, 1/128)`, and a 6-term series for `ln(1 + r)` (exactly 0 at `d = 0`).
 pub fn ln_1p(d: f64) -> f64 {
@@ -81,8 +81,7 @@ const fn ln_by_series(c: f64) -> f64 {
 }
 
 /// `tanh(x)` to within 1e-15 absolute, as `(e − 1)/(e + 1)` with `e = exp(2x)`: one libm
-/// `exp` instead of libm's `tanh` (which goes through the slower `expm1`; 9 % of a push
-/// training step, measured). Absolute, not relative, accuracy is what the actor's mean
+/// `exp` instead of libm's `tanh` (which goes through the slower `expm1`). Absolute, not relative, accuracy is what the actor's mean
 /// needs; beyond |x| = 20 the result is ±1 exactly.
 pub fn tanh(x: f64) -> f64 {
     if x.abs() > 20.0 {

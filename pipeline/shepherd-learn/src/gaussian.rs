@@ -316,7 +316,7 @@ pub fn log_sigma_score(mean: [f64; 2], action: [f64; 2], sigma: [f64; 2]) -> [f6
 
 /// Two independent N(0, 1) draws, by rand_distr's ziggurat: mostly one 64-bit draw and a
 /// table lookup each, where the Box–Muller transform took a logarithm, a square root and a
-/// sine/cosine pair (4 % of a push training step, measured).
+/// sine/cosine pair.
 pub fn standard_normal_pair<R: Rng>(rng: &mut R) -> (f64, f64) {
     (rng.sample(StandardNormal), rng.sample(StandardNormal))
 }

@@ -14,9 +14,8 @@
 //!   starts next to a wall;
 //! - `frame-walls-normal` (default): `frame-walls` plus a coder of the dog's bearing from
 //!   the sheep against the nearest wall's inward normal: a dog coming from inside (bearing
-//!   near 0) pushes the sheep onto the wall, one coming along the wall lifts it off.
-//!   On the bench's 1000 scenarios over 30 curriculum seeds it lifted success from
-//!   93.4% to 94.2–94.9% (four measurements of variants 94.2–94.6%).
+//!   near 0) pushes the sheep onto the wall, one coming along the wall lifts it off
+//!   (the README gives what each basis scores).
 
 use crate::approx::{atan2, ln_1p};
 use crate::tiles::{TileCoder, TileCoding, TileCodingError};

@@ -29,9 +29,8 @@ pub enum TraceKind {
 }
 
 /// Below this scale the pending updates are folded in and the scale restarts at 1. A fold
-/// visits every live trace, so it is kept rare: at 1e-6 a push run folds every 56 steps
-/// instead of every 28 at 1e-3 (a fold cost 10 % of a push step then, measured), and the
-/// sums `D` still keep ten of their sixteen digits.
+/// visits every live trace, so it is kept rare: at 1e-6 a push run folds half as often as
+/// at 1e-3, and the sums `D` still keep ten of their sixteen digits.
 const FOLD_SCALE: f64 = 1e-6;
 
 /// The weights `w[i, c]` of a linear function with `channels` outputs (1 for a critic, 2 for

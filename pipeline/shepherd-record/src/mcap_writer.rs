@@ -83,10 +83,9 @@ pub fn scenario_offsets(trajectories: &[Trajectory]) -> Vec<u64> {
 /// Encodes `trajectories` as one MCAP file in memory.
 pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> {
     let options = WriteOptions::new()
-        // Level 1, the fastest: the JSON of f32 positions still compresses about 5×. Measured on
-        // three main-env Strömbom episodes (10,503 frames, `examples/measure_recording.rs`):
-        // encoding without compression 3.1 µs a frame, 5.9 MB a scenario; zstd 1 adds 2.7 µs
-        // for 1.1 MB; LZ4 (mcap's, liblz4) was no faster and 1.8 MB.
+        // Level 1, the fastest: the JSON of f32 positions still compresses well at it (the
+        // README's recordings section has the sizes and costs beside LZ4's,
+        // `examples/measure_recording.rs` measures them).
         .compression(Some(Compression::Zstd))
         .compression_level(1)
         // The runner already runs cells in parallel; no compression threads of our own.
