@@ -882,3 +882,62 @@ fn expand_lists_cells_and_counts_without_running() {
         "recordings are made by the evaluations: {s}"
     );
 }
+
+/// `shepherd run experiments/quick.toml` into `artifacts`, with `SHEPHERD_SIMD` set to
+/// `simd` (unset for `None`).
+fn run_quick(dir: &Path, simd: Option<&str>) -> std::process::Output {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/quick.toml");
+    let mut cmd = Command::new(BIN);
+    cmd.arg("run")
+        .arg(spec)
+        .arg("--artifacts")
+        .arg(dir.join("artifacts"))
+        .args(["--jobs", "2"])
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .env_remove("SHEPHERD_SIMD");
+    if let Some(simd) = simd {
+        cmd.env("SHEPHERD_SIMD", simd);
+    }
+    cmd.output().unwrap()
+}
+
+#[test]
+fn the_portable_and_the_fastest_simd_path_give_identical_tables_on_quick() {
+    let (portable, fastest) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    for (dir, simd) in [(&portable, Some("portable")), (&fastest, None)] {
+        let out = run_quick(dir.path(), simd);
+        assert!(out.status.success(), "{simd:?}: {}", text(&out));
+    }
+    let tables = |dir: &Path| -> BTreeMap<String, Vec<u8>> {
+        outputs(&dir.join("artifacts"))
+            .into_iter()
+            .filter(|(name, _)| name.ends_with(".parquet"))
+            .collect()
+    };
+    let (a, b) = (tables(portable.path()), tables(fastest.path()));
+    assert!(a.len() > 50, "quick.toml writes its tables: {}", a.len());
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
+    assert!(differ.is_empty(), "tables differ between SIMD paths: {differ:?}");
+    // Each manifest names the path its cell ran on.
+    let manifest = |dir: &Path| {
+        files(&dir.join("artifacts"))
+            .into_iter()
+            .find(|(name, _)| name.contains("mode-train") && name.ends_with("manifest.json"))
+            .map(|(_, bytes)| String::from_utf8(bytes).unwrap())
+            .unwrap()
+    };
+    assert!(manifest(portable.path()).contains("\"simd\": \"portable\""));
+    assert!(!manifest(fastest.path()).contains("\"simd\": \"portable\""));
+}
+
+#[test]
+fn an_unknown_simd_path_is_refused_before_anything_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run_quick(dir.path(), Some("avx1024"));
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("SHEPHERD_SIMD") && err.contains("avx1024"), "{err}");
+    assert!(!dir.path().join("artifacts").exists(), "nothing written");
+}

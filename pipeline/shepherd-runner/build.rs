@@ -19,6 +19,10 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     let revision = git(&["rev-parse", "HEAD"]);
+    let in_repository = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.git").exists();
+    if revision.is_none() && in_repository {
+        println!("cargo:warning=git rev-parse HEAD failed: this build records revision `unknown`");
+    }
     let dirty = revision
         .as_ref()
         .and_then(|_| git(&["status", "--porcelain", "--untracked-files=no"]))

@@ -132,6 +132,8 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             if jobs == 0 {
                 return Err(RunnerError::BadInput("--jobs must be at least 1".into()));
             }
+            // A SHEPHERD_SIMD the simulator cannot honour stops the run before any cell.
+            shepherd_sim::simd::selected().map_err(|e| RunnerError::BadInput(e.to_string()))?;
             let provenance = provenance::current();
             let options = RunOptions { jobs, force, shard };
             let summary = run(&plan, &store, &options, &provenance)?;

@@ -85,6 +85,10 @@ pub struct Provenance {
     pub git_revision: Option<String>,
     /// Whether tracked files differed from that revision when the binary was built.
     pub git_dirty: Option<bool>,
+    /// The SIMD path of Eq. 2's pair sweep the cell ran on (`shepherd_sim::simd`); every
+    /// path gives the same bits. Absent in manifests written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simd: Option<String>,
 }
 
 /// When the cell ran.

@@ -1,6 +1,6 @@
 //! The code a run comes from: the package version and the git revision the binary was
 //! built from (embedded by `build.rs`; `None` for a build outside git), with whether
-//! tracked files differed from that revision.
+//! tracked files differed from that revision; and the SIMD path the simulator runs.
 
 use crate::manifest::Provenance;
 
@@ -21,6 +21,9 @@ pub fn current() -> Provenance {
             "false" => Some(false),
             _ => None,
         },
+        simd: shepherd_sim::simd::selected()
+            .ok()
+            .map(|p| p.name().to_string()),
     }
 }
 

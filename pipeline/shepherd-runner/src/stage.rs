@@ -33,6 +33,9 @@ pub trait StageKind: Send + Sync + 'static {
     /// ([`CellWork::episodes`]) of the kind takes, so that a fresh run starts its longest
     /// cells first. Only the order of cells depends on it, never a result.
     const SECONDS_PER_EPISODE: f64 = 1e-3;
+    /// Whether the kind's cells run the simulator: then its results version
+    /// (`shepherd_sim::RESULTS_VERSION`) enters the hash too.
+    const SIMULATES: bool = true;
     /// Whether the kind reads or writes policy files: then their format version
     /// (`shepherd_learn::policy_bytes::FORMAT_VERSION`) enters the hash too.
     const POLICIES: bool = false;
@@ -230,7 +233,8 @@ pub trait DynStageKind: Send + Sync {
     /// The top-level keys of the kind's params (which `[defaults]` keys apply to it).
     fn param_keys(&self) -> &'static [&'static str];
     /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
-    /// its name, and the policy format under `policy-format` if it uses policies.
+    /// its name, the simulator's under `simulator` if it simulates, and the policy format
+    /// under `policy-format` if it uses policies.
     fn code(&self) -> CodeVersions;
     /// Deserialises and checks `params`, returning them resolved (every field written) and
     /// the cell's work.
@@ -245,6 +249,9 @@ pub trait DynStageKind: Send + Sync {
 
 /// Code versions by name (a stage kind's, `policy-format`): a cell's `[code]` table.
 pub type CodeVersions = std::collections::BTreeMap<String, u32>;
+
+/// The name of the simulator's results version in [`CodeVersions`].
+pub const SIMULATOR: &str = "simulator";
 
 /// The name of the policy format's version in [`CodeVersions`].
 pub const POLICY_FORMAT: &str = "policy-format";
@@ -298,6 +305,9 @@ impl<K: StageKind> DynStageKind for Registered<K> {
     fn code(&self) -> CodeVersions {
         let mut code = CodeVersions::new();
         code.insert(K::NAME.to_string(), K::VERSION);
+        if K::SIMULATES {
+            code.insert(SIMULATOR.to_string(), shepherd_sim::RESULTS_VERSION);
+        }
         if K::POLICIES {
             code.insert(
                 POLICY_FORMAT.to_string(),

@@ -38,4 +38,9 @@ pub mod strombom;
 pub mod world;
 
 pub use error::ParamError;
+
+/// The version of the simulator's results: bumped with any change that alters a
+/// trajectory's bits (the summation order of Eq. 2, a draw, a rule). The runner puts it
+/// into every simulating cell's config hash, so such a change recomputes them.
+pub const RESULTS_VERSION: u32 = 2;
 pub use geometry::Vec2;

@@ -29,6 +29,7 @@ pub struct ReportParams {}
 
 impl StageKind for Report {
     const NAME: &'static str = crate::report_input::REPORT_KIND;
+    const SIMULATES: bool = false;
     type Params = ReportParams;
 
     fn plan(_: &ReportParams, _: &PlanContext<'_>) -> Result<CellWork, ParamError> {
