@@ -19,7 +19,9 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     let revision = git(&["rev-parse", "HEAD"]);
-    let in_repository = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.git").exists();
+    let in_repository = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../.git")
+        .exists();
     if revision.is_none() && in_repository {
         println!("cargo:warning=git rev-parse HEAD failed: this build records revision `unknown`");
     }
