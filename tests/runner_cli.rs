@@ -919,7 +919,10 @@ fn the_portable_and_the_fastest_simd_path_give_identical_tables_on_quick() {
     assert!(a.len() > 50, "quick.toml writes its tables: {}", a.len());
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
-    assert!(differ.is_empty(), "tables differ between SIMD paths: {differ:?}");
+    assert!(
+        differ.is_empty(),
+        "tables differ between SIMD paths: {differ:?}"
+    );
     // Each manifest names the path its cell ran on.
     let manifest = |dir: &Path| {
         files(&dir.join("artifacts"))
@@ -938,6 +941,9 @@ fn an_unknown_simd_path_is_refused_before_anything_runs() {
     let out = run_quick(dir.path(), Some("avx1024"));
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("SHEPHERD_SIMD") && err.contains("avx1024"), "{err}");
+    assert!(
+        err.contains("SHEPHERD_SIMD") && err.contains("avx1024"),
+        "{err}"
+    );
     assert!(!dir.path().join("artifacts").exists(), "nothing written");
 }
