@@ -1,7 +1,9 @@
 //! Mode-selection training and evaluation on one seed, to measure speed and quality while
 //! tuning: `mode [--simplified K] [--main K] [--seed S] [--push-policy FILE]
 //! [--drive-offset X] [--sheep PRESET]` (`--simplified 0`: no curriculum). Without a push
-//! policy file the Strömbom pushing behaviour executes the options. Prints the learned
+//! policy file the Strömbom pushing behaviour executes the options. Prints the training's
+//! throughput (low-level sheep and dog steps per CPU-second of the training thread, the
+//! option execution, the flock analysis and the learning all included), then the learned
 //! policy's results on 100 scenarios of each env, its modes sampled and greedy, beside the
 //! drive-only and uniform reference selectors.
 
@@ -109,7 +111,7 @@ fn measure<P: PushController>(
     let steps: u64 = out.episodes.iter().map(|r| u64::from(r.steps)).sum();
     let main_tail: Vec<_> = out.episodes.iter().rev().take(200).collect();
     println!(
-        "trained {} episodes ({} steps) in {secs:.1} CPU-s: {:.0} steps/s; last 200 episodes: success {:.1}%",
+        "trained {} episodes ({} low-level steps) in {secs:.1} CPU-s of the training thread, learning included: {:.0} steps per CPU-second; last 200 episodes: success {:.1}%",
         out.episodes.len(),
         steps,
         steps as f64 / secs,

@@ -3,7 +3,10 @@
 //! from the GCM (π*), and each sheep's neighbour count (for Eq. 5) — one pass over pairs.
 
 use crate::geometry::Vec2;
-use crate::neighbours::NeighbourGrid;
+use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
+use crate::simd::SimdPath;
+
+mod within;
 
 /// What one pass over the flock knows.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -40,6 +43,15 @@ pub struct FlockKernel {
     grid: NeighbourGrid,
     parent: Vec<u32>,
     root_label: Vec<u32>,
+    /// Per sheep, the bitset of its neighbours within R_Λ (small flocks), from the
+    /// positions' coordinates `xs`, `ys`.
+    rows: Vec<u64>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// The SIMD path of the bitset rows, [`crate::simd::selected`] at the first analysis.
+    path: Option<SimdPath>,
+    seen: Vec<u64>,
+    stack: Vec<u32>,
 }
 
 impl FlockKernel {
@@ -51,34 +63,13 @@ impl FlockKernel {
     pub fn analyse(&mut self, sheep: &[Vec2], r_cohesion: f64, flock: &mut Flock) {
         let n = sheep.len();
         assert!(n > 0, "a flock has at least one sheep");
-        self.parent.clear();
-        self.parent.extend(0..n as u32);
-        flock.neighbour_counts.clear();
-        flock.neighbour_counts.resize(n, 0);
-        let (parent, counts) = (&mut self.parent, &mut flock.neighbour_counts);
-        self.grid
-            .for_each_pair_within(sheep, r_cohesion, |i, j, _, _| {
-                counts[i] += 1;
-                counts[j] += 1;
-                union(parent, i as u32, j as u32);
-            });
-
-        // Label by first appearance in index order: a component's root gets a label the
-        // first time one of its sheep is met.
-        const UNSEEN: u32 = u32::MAX;
-        self.root_label.clear();
-        self.root_label.resize(n, UNSEEN);
         flock.labels.clear();
         flock.cluster_sizes.clear();
-        for i in 0..n {
-            let root = find(&mut self.parent, i as u32) as usize;
-            if self.root_label[root] == UNSEEN {
-                self.root_label[root] = flock.cluster_sizes.len() as u32;
-                flock.cluster_sizes.push(0);
-            }
-            let label = self.root_label[root];
-            flock.labels.push(label);
-            flock.cluster_sizes[label as usize] += 1;
+        flock.neighbour_counts.clear();
+        if n <= BRUTE_FORCE_MAX {
+            self.components_by_bitsets(sheep, r_cohesion, flock);
+        } else {
+            self.components_by_union_find(sheep, r_cohesion, flock);
         }
 
         // Strictly greater keeps the lowest label, i.e. the cluster of the lowest index.
@@ -98,6 +89,103 @@ impl FlockKernel {
         );
         flock.gcm = centroid(sheep.iter().copied());
         flock.furthest = furthest_from(sheep, flock.gcm);
+    }
+
+    /// Small flocks: every sheep's neighbours as a bitset row (`words` u64 per sheep), the
+    /// counts their popcounts, and the components grown from the lowest unlabelled sheep
+    /// through the rows.
+    fn components_by_bitsets(&mut self, sheep: &[Vec2], r_cohesion: f64, flock: &mut Flock) {
+        let n = sheep.len();
+        let words = n.div_ceil(64);
+        let r2 = r_cohesion * r_cohesion;
+        let path = *self
+            .path
+            .get_or_insert_with(|| match crate::simd::selected() {
+                Ok(path) => path,
+                Err(e) => panic!("{e}"),
+            });
+        let (xs, ys, rows) = (&mut self.xs, &mut self.ys, &mut self.rows);
+        // NaN padding to whole chunks: never within R_Λ.
+        let padded = n.div_ceil(within::CHUNK) * within::CHUNK;
+        xs.clear();
+        xs.extend(sheep.iter().map(|p| p.x));
+        xs.resize(padded, f64::NAN);
+        ys.clear();
+        ys.extend(sheep.iter().map(|p| p.y));
+        ys.resize(padded, f64::NAN);
+        rows.clear();
+        rows.resize(n * words, 0);
+        for (i, &pi) in sheep.iter().enumerate() {
+            let row = &mut rows[i * words..(i + 1) * words];
+            within::within_row(path, xs, ys, pi, r2, row);
+            // A sheep is not its own neighbour (its distance 0 is below any R_Λ > 0).
+            row[i / 64] &= !(1u64 << (i % 64));
+            let count: u32 = row.iter().map(|w| w.count_ones()).sum();
+            flock.neighbour_counts.push(count);
+        }
+        const UNSEEN: u32 = u32::MAX;
+        flock.labels.resize(n, UNSEEN);
+        let (seen, stack) = (&mut self.seen, &mut self.stack);
+        seen.clear();
+        seen.resize(words, 0);
+        for start in 0..n {
+            if flock.labels[start] != UNSEEN {
+                continue;
+            }
+            let label = flock.cluster_sizes.len() as u32;
+            let mut size = 0;
+            seen[start / 64] |= 1u64 << (start % 64);
+            stack.push(start as u32);
+            while let Some(k) = stack.pop() {
+                let k = k as usize;
+                flock.labels[k] = label;
+                size += 1;
+                for (w, (&adjacent, seen)) in rows[k * words..(k + 1) * words]
+                    .iter()
+                    .zip(seen.iter_mut())
+                    .enumerate()
+                {
+                    let mut new = adjacent & !*seen;
+                    *seen |= new;
+                    while new != 0 {
+                        stack.push((w * 64) as u32 + new.trailing_zeros());
+                        new &= new - 1;
+                    }
+                }
+            }
+            flock.cluster_sizes.push(size);
+        }
+    }
+
+    /// Large flocks: union-find over the pairs within R_Λ that the neighbour grid finds,
+    /// labels by first appearance in index order.
+    fn components_by_union_find(&mut self, sheep: &[Vec2], r_cohesion: f64, flock: &mut Flock) {
+        let n = sheep.len();
+        self.parent.clear();
+        self.parent.extend(0..n as u32);
+        flock.neighbour_counts.resize(n, 0);
+        let (parent, counts) = (&mut self.parent, &mut flock.neighbour_counts);
+        self.grid
+            .for_each_pair_within(sheep, r_cohesion, |i, j, _, _| {
+                counts[i] += 1;
+                counts[j] += 1;
+                union(parent, i as u32, j as u32);
+            });
+
+        // A component's root gets a label the first time one of its sheep is met.
+        const UNSEEN: u32 = u32::MAX;
+        self.root_label.clear();
+        self.root_label.resize(n, UNSEEN);
+        for i in 0..n {
+            let root = find(&mut self.parent, i as u32) as usize;
+            if self.root_label[root] == UNSEEN {
+                self.root_label[root] = flock.cluster_sizes.len() as u32;
+                flock.cluster_sizes.push(0);
+            }
+            let label = self.root_label[root];
+            flock.labels.push(label);
+            flock.cluster_sizes[label as usize] += 1;
+        }
     }
 }
 
@@ -195,6 +283,26 @@ mod tests {
         a.iter()
             .zip(b)
             .all(|(x, y)| *map.entry(*x).or_insert(*y) == *y && *back.entry(*y).or_insert(*x) == *x)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// Small flocks' bitset components equal the union-find's exactly: labels, sizes
+        /// and neighbour counts (coincident sheep included).
+        #[test]
+        fn bitsets_and_union_find_agree(
+            pts in prop::collection::vec((0u8..40, 0u8..40), 1..=BRUTE_FORCE_MAX),
+            r in prop::sample::select(vec![0.0, 1.0, 2.5, 4.0, 55.0]),
+        ) {
+            let sheep: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(f64::from(x) * 0.5, f64::from(y) * 0.5)).collect();
+            let (mut a, mut b) = (Flock::default(), Flock::default());
+            let mut kernel = FlockKernel::new();
+            kernel.components_by_bitsets(&sheep, r, &mut a);
+            kernel.components_by_union_find(&sheep, r, &mut b);
+            prop_assert_eq!(&a.labels, &b.labels);
+            prop_assert_eq!(&a.cluster_sizes, &b.cluster_sizes);
+            prop_assert_eq!(&a.neighbour_counts, &b.neighbour_counts);
+        }
     }
 
     proptest! {

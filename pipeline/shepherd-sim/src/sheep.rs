@@ -9,16 +9,17 @@
 //! (`sweeps`). The tests below hold the fast one to the reference.
 
 mod reference;
+mod separation;
 mod sweeps;
 
 pub use reference::reference_sheep_step;
 
 use crate::field::Field;
-use crate::geometry::{fallback_direction, unit_away, Vec2};
+use crate::geometry::{unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use std::ops::Range;
-use sweeps::{RowSums, Sweep, SweepPath, LANES};
+use sweeps::{GroupSweep, RowSums, Sweep, SweepPath, GROUP, LANES};
 
 /// Below this distance the dog-repulsion magnitude `1/d` is taken at this distance, so a
 /// dog standing on a sheep gives a huge but finite force (the velocity cap then applies).
@@ -37,6 +38,7 @@ pub struct SheepKernel {
     offsets: Vec<Vec2>,
     away: Vec<Vec2>,
     close_masks: Vec<u8>,
+    close_pairs: Vec<(u32, u32)>,
     /// The cohesion sweep's implementation (all give the same bits).
     sweep_path: SweepPath,
 }
@@ -56,6 +58,7 @@ impl Default for SheepKernel {
             offsets: Vec::new(),
             away: Vec::new(),
             close_masks: Vec::new(),
+            close_pairs: Vec::new(),
             sweep_path: SweepPath::selected(),
         }
     }
@@ -88,6 +91,7 @@ impl SheepKernel {
             offsets,
             away,
             close_masks,
+            close_pairs,
             sweep_path,
         } = self;
         let brute_force = n <= BRUTE_FORCE_MAX || radius <= 0.0;
@@ -113,28 +117,37 @@ impl SheepKernel {
         xs.resize(n + LANES, f64::NAN);
         ys.resize(n + LANES, f64::NAN);
         close_masks.clear();
-        close_masks.resize(n.div_ceil(LANES), 0);
+        close_masks.resize(GROUP * n.div_ceil(LANES), 0);
         away.clear();
         away.resize(n, Vec2::ZERO);
+        close_pairs.clear();
         let mut forces = PairForces {
             xs,
             ys,
             order,
             away,
             close_masks,
+            close_pairs,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
             sweep_path: *sweep_path,
         };
         offsets.clear();
-        for slot in 0..n {
-            let o = if brute_force {
-                forces.of_slot(slot, std::iter::once(0..n))
-            } else {
-                forces.of_slot(slot, grid.stencil_rows(slot))
-            };
-            offsets.push(o);
+        if brute_force {
+            // Every sheep sweeps the same row, so GROUP sheep at a time share its loads.
+            let grouped = n - n % GROUP;
+            for first in (0..grouped).step_by(GROUP) {
+                forces.of_group(first, n, offsets);
+            }
+            for slot in grouped..n {
+                offsets.push(forces.of_slot(slot, std::iter::once(0..n)));
+            }
+        } else {
+            for slot in 0..n {
+                offsets.push(forces.of_slot(slot, grid.stencil_rows(slot)));
+            }
         }
+        forces.add_separation();
         // A loop of its own: each sheep's square roots and divisions are independent of the
         // others', so the CPU overlaps them.
         for (slot, &i) in order.iter().enumerate() {
@@ -169,8 +182,10 @@ struct PairForces<'a> {
     /// Per sorted slot: the summed separation directions.
     away: &'a mut [Vec2],
     /// Per chunk of [`LANES`] slots of the current row: which lanes are within R_ππ (room
-    /// for the longest row).
+    /// for [`GROUP`] sweeps of the longest row, sheep after sheep).
     close_masks: &'a mut [u8],
+    /// The close pairs `(s, t)`, `s < t`, in the order the sweeps found them.
+    close_pairs: &'a mut Vec<(u32, u32)>,
     r_cohesion2: f64,
     r_separation2: f64,
     sweep_path: SweepPath,
@@ -178,7 +193,7 @@ struct PairForces<'a> {
 
 impl PairForces<'_> {
     /// The summed cohesion offsets of slot `s` over `rows`, row after row; the close pairs
-    /// of `s` with higher slots go to `away`.
+    /// of `s` with higher slots go to `close_pairs`.
     #[inline]
     fn of_slot(&mut self, s: usize, rows: impl IntoIterator<Item = Range<usize>>) -> Vec2 {
         let mut offsets = Vec2::ZERO;
@@ -189,10 +204,35 @@ impl PairForces<'_> {
             let sums = self.cohesion_row(s, row.clone());
             offsets += Vec2::new(sums.x, sums.y);
             if sums.any_close && row.end > s + 1 {
-                self.separation_row(s, row);
+                self.separation_row(s, row, 0);
             }
         }
         offsets
+    }
+
+    /// [`Self::of_slot`] for the [`GROUP`] slots from `first`, each over the one row `0..n`
+    /// of all slots, their offsets pushed to `offsets` in slot order. The sweeps only read
+    /// positions, so running them first leaves the close pairs in slot order.
+    fn of_group(&mut self, first: usize, n: usize, offsets: &mut Vec<Vec2>) {
+        let chunks = n.div_ceil(LANES);
+        let sums = GroupSweep {
+            xi: std::array::from_fn(|k| self.xs[first + k]),
+            yi: std::array::from_fn(|k| self.ys[first + k]),
+            xs: &self.xs[..chunks * LANES],
+            ys: &self.ys[..chunks * LANES],
+            len: n,
+            masks: &mut self.close_masks[..GROUP * chunks],
+            r_coh2: self.r_cohesion2,
+            r_sep2: self.r_separation2,
+        }
+        .run(self.sweep_path);
+        for (k, sums) in sums.iter().enumerate() {
+            let s = first + k;
+            offsets.push(Vec2::ZERO + Vec2::new(sums.x, sums.y));
+            if sums.any_close && n > s + 1 {
+                self.separation_row(s, 0..n, k * chunks);
+            }
+        }
     }
 
     /// Cohesion between slot `s` and every slot of `row`: the offsets summed for `s`, and
@@ -214,34 +254,22 @@ impl PairForces<'_> {
         sweep.run(self.sweep_path)
     }
 
-    /// For each slot t > s of `row` flagged by the last [`Self::cohesion_row`], in slot
-    /// order: `unit(P_s − P_t)` (the pair's fallback direction for coincident sheep) added
-    /// to `away[s]` and subtracted from `away[t]`.
-    fn separation_row(&mut self, s: usize, row: Range<usize>) {
-        let (xi, yi) = (self.xs[s], self.ys[s]);
+    /// Each slot t > s of `row` flagged in `close_masks` from `masks_at` (by the sweep of
+    /// `s` over `row`), in slot order, as the close pair `(s, t)`.
+    fn separation_row(&mut self, s: usize, row: Range<usize>, masks_at: usize) {
         let first = (s + 1).max(row.start);
         let chunks = (first - row.start) / LANES..row.len().div_ceil(LANES);
-        let mut sum = self.away[s];
         for chunk in chunks {
             let at = row.start + chunk * LANES;
             // Lanes below `first` are s itself or pairs taken from the other side.
-            let mut mask =
-                self.close_masks[chunk] & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
+            let mut mask = self.close_masks[masks_at + chunk]
+                & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
             while mask != 0 {
                 let t = at + mask.trailing_zeros() as usize;
                 mask &= mask - 1;
-                let d = Vec2::new(xi - self.xs[t], yi - self.ys[t]);
-                let d2 = d.norm_squared();
-                let unit = if d2 > 0.0 {
-                    d * (1.0 / d2.sqrt())
-                } else {
-                    fallback_direction(self.order[s] as usize, self.order[t] as usize)
-                };
-                sum += unit;
-                self.away[t] -= unit;
+                self.close_pairs.push((s as u32, t as u32));
             }
         }
-        self.away[s] = sum;
     }
 }
 

@@ -45,6 +45,26 @@ pub(super) struct Sweep<'a> {
     pub r_sep2: f64,
 }
 
+/// [`GROUP`] sweeps of one row by different sheep, run side by side: each sheep's lane
+/// sums are chains of dependent additions, and interleaving the chains of several sheep
+/// keeps the adder busy. Each sheep's result is the one its own [`Sweep`] gives.
+pub(super) struct GroupSweep<'a> {
+    pub xi: [f64; GROUP],
+    pub yi: [f64; GROUP],
+    /// As [`Sweep::xs`], `ys` and `len`.
+    pub xs: &'a [f64],
+    pub ys: &'a [f64],
+    pub len: usize,
+    /// Per sheep, as [`Sweep::masks`]: `GROUP * len.div_ceil(LANES)` entries, sheep after
+    /// sheep.
+    pub masks: &'a mut [u8],
+    pub r_coh2: f64,
+    pub r_sep2: f64,
+}
+
+/// Sheep per [`GroupSweep`].
+pub(super) const GROUP: usize = 4;
+
 /// What a sweep returns: the row's summed offsets, and whether any slot is within R_ππ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct RowSums {
@@ -161,6 +181,83 @@ impl Sweep<'_> {
     }
 }
 
+/// Separation directions of [`LANES`] close pairs at once, lane by lane as the scalar
+/// `unit` computes them from the pair's offset `d`: `d2 = d·d`, then `d · (1/√d2)`. Only
+/// lanes with `d2 > 0` hold a direction (the caller takes a fallback for the others).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct AwayUnits {
+    pub x: [f64; LANES],
+    pub y: [f64; LANES],
+    pub d2: [f64; LANES],
+}
+
+impl AwayUnits {
+    /// The directions of the offsets `(dx[l], dy[l])` on `path`: square roots and
+    /// divisions are correctly rounded on every path, so all give the same bits.
+    #[inline]
+    pub fn of(path: SweepPath, dx: &[f64; LANES], dy: &[f64; LANES]) -> AwayUnits {
+        match path.0 {
+            // SAFETY: a SweepPath names AVX-512F only when the CPU supports it.
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx512 => unsafe { AwayUnits::avx512(dx, dy) },
+            _ => AwayUnits::portable(dx, dy),
+        }
+    }
+
+    fn portable(dx: &[f64; LANES], dy: &[f64; LANES]) -> AwayUnits {
+        let mut u = AwayUnits {
+            x: [0.0; LANES],
+            y: [0.0; LANES],
+            d2: [0.0; LANES],
+        };
+        for l in 0..LANES {
+            let d2 = dx[l] * dx[l] + dy[l] * dy[l];
+            let inv = 1.0 / d2.sqrt();
+            (u.x[l], u.y[l], u.d2[l]) = (dx[l] * inv, dy[l] * inv, d2);
+        }
+        u
+    }
+}
+
+impl GroupSweep<'_> {
+    /// Runs the [`GROUP`] sweeps on `path`, each giving its own [`Sweep::run`]'s result.
+    #[inline]
+    pub fn run(self, path: SweepPath) -> [RowSums; GROUP] {
+        let chunks = self.len.div_ceil(LANES);
+        assert!(
+            self.masks.len() == GROUP * chunks
+                && self.xs.len() >= chunks * LANES
+                && self.ys.len() >= chunks * LANES
+        );
+        match path.0 {
+            // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; lengths
+            // asserted above (whole chunks readable, one mask per chunk and sheep).
+            #[cfg(target_arch = "x86_64")]
+            SimdPath::Avx512 => unsafe { self.avx512() },
+            _ => self.one_by_one(path),
+        }
+    }
+
+    /// The sweeps one after the other, each on `path`.
+    fn one_by_one(self, path: SweepPath) -> [RowSums; GROUP] {
+        let chunks = self.len.div_ceil(LANES);
+        let mut masks = self.masks.chunks_exact_mut(chunks);
+        std::array::from_fn(|k| {
+            Sweep {
+                xi: self.xi[k],
+                yi: self.yi[k],
+                xs: self.xs,
+                ys: self.ys,
+                len: self.len,
+                masks: masks.next().expect("GROUP mask rows"),
+                r_coh2: self.r_coh2,
+                r_sep2: self.r_sep2,
+            }
+            .run(path)
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,6 +300,66 @@ mod tests {
                 proptest::prop_assert_eq!(portable.0.y.to_bits(), other.0.y.to_bits(), "{:?}", path);
                 proptest::prop_assert_eq!(portable.0.any_close, other.0.any_close, "{:?}", path);
                 proptest::prop_assert_eq!(&portable.1, &other.1, "{:?}", path);
+            }
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+        /// A group sweep gives each sheep its own portable sweep's bits, on every path.
+        #[test]
+        fn every_group_sweep_gives_each_sheeps_portable_bits(
+            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..120),
+            sheep in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), GROUP),
+            r_coh in proptest::sample::select(vec![0.0, 2.0, 5.0, 55.0]),
+        ) {
+            let n = pts.len();
+            let chunks = n.div_ceil(LANES);
+            let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
+            let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
+            for path in SweepPath::available() {
+                let mut masks = vec![0xAAu8; GROUP * chunks];
+                let sums = GroupSweep {
+                    xi: std::array::from_fn(|k| sheep[k].0),
+                    yi: std::array::from_fn(|k| sheep[k].1),
+                    xs: &xs,
+                    ys: &ys,
+                    len: n,
+                    masks: &mut masks,
+                    r_coh2: r_coh * r_coh,
+                    r_sep2: 4.0,
+                }
+                .run(path);
+                for (k, &(xi, yi)) in sheep.iter().enumerate() {
+                    let mut own = vec![0x55u8; chunks];
+                    let one = Sweep { xi, yi, xs: &xs, ys: &ys, len: n, masks: &mut own, r_coh2: r_coh * r_coh, r_sep2: 4.0 }
+                        .run(SweepPath::portable());
+                    proptest::prop_assert_eq!(one.x.to_bits(), sums[k].x.to_bits(), "{:?}", path);
+                    proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
+                    proptest::prop_assert_eq!(one.any_close, sums[k].any_close, "{:?}", path);
+                    proptest::prop_assert_eq!(&own[..], &masks[k * chunks..(k + 1) * chunks], "{:?}", path);
+                }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// Every path's separation directions are the scalar `unit` of the kernel, to the bit.
+        #[test]
+        fn every_path_gives_the_scalar_away_units(
+            offsets in proptest::collection::vec((-0.5f64..0.5, -0.5f64..0.5), LANES),
+        ) {
+            let dx: [f64; LANES] = std::array::from_fn(|l| offsets[l].0);
+            let dy: [f64; LANES] = std::array::from_fn(|l| offsets[l].1);
+            for path in SweepPath::available() {
+                let u = AwayUnits::of(path, &dx, &dy);
+                for l in 0..LANES {
+                    let d = crate::geometry::Vec2::new(dx[l], dy[l]);
+                    let unit = d * (1.0 / d.norm_squared().sqrt());
+                    proptest::prop_assert_eq!(u.d2[l].to_bits(), d.norm_squared().to_bits());
+                    proptest::prop_assert_eq!(u.x[l].to_bits(), unit.x.to_bits(), "{:?}", path);
+                    proptest::prop_assert_eq!(u.y[l].to_bits(), unit.y.to_bits(), "{:?}", path);
+                }
             }
         }
     }

@@ -4,7 +4,7 @@
 //! (+0 offsets, no R_ππ flag), and reduces the lanes in the same tree, so all give the
 //! portable sweep's bits. Loads are plain ones: masked loads measured far slower here.
 
-use super::{RowSums, Sweep, LANES};
+use super::{AwayUnits, GroupSweep, RowSums, Sweep, GROUP, LANES};
 use std::arch::x86_64::*;
 
 /// Lane masks of the last chunk: the eight entries from `LANES − t` select the first t lanes.
@@ -137,7 +137,9 @@ impl Sweep<'_> {
     }
 
     /// The sweep in AVX-512F: all eight lanes in one register, the lanes past the row
-    /// masked off in the comparisons.
+    /// masked off in the comparisons. A lane outside R_Λ keeps its sum instead of adding
+    /// +0: the same bits, since a lane sum starts at +0 and so is never −0 (the one value
+    /// that adding +0 changes).
     ///
     /// # Safety
     /// The CPU must support AVX-512F, and `xs`, `ys` must hold `masks.len() * LANES`
@@ -172,18 +174,98 @@ impl Sweep<'_> {
             let dy = _mm512_sub_pd(ly, yi8);
             let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
             let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2);
-            sx = _mm512_add_pd(sx, _mm512_maskz_mov_pd(inside, dx));
-            sy = _mm512_add_pd(sy, _mm512_maskz_mov_pd(inside, dy));
+            sx = _mm512_mask_add_pd(sx, inside, sx, dx);
+            sy = _mm512_mask_add_pd(sy, inside, sy, dy);
             let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
             *mask = close;
             any |= close;
         }
-        let halves = |v: __m512d| {
-            halve256(_mm256_add_pd(
-                _mm512_castpd512_pd256(v),
-                _mm512_extractf64x4_pd::<1>(v),
-            ))
+        finish(halve512(sx), halve512(sy), any)
+    }
+}
+
+/// `[(v0+v4)+(v2+v6), (v1+v5)+(v3+v7)]` of the eight lanes of `v` (AVX-512F sweeps).
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn halve512(v: __m512d) -> __m128d {
+    halve256(_mm256_add_pd(
+        _mm512_castpd512_pd256(v),
+        _mm512_extractf64x4_pd::<1>(v),
+    ))
+}
+
+impl GroupSweep<'_> {
+    /// The [`GROUP`] sweeps in AVX-512F, chunk by chunk: each chunk's positions loaded once,
+    /// then each sheep's operations of [`Sweep::avx512`] on it.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F, `xs`, `ys` must hold `len.div_ceil(LANES) * LANES`
+    /// elements and `masks` `GROUP` times `len.div_ceil(LANES)`.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
+        let GroupSweep {
+            xi,
+            yi,
+            xs,
+            ys,
+            len,
+            masks,
+            r_coh2,
+            r_sep2,
+        } = self;
+        let chunks = len.div_ceil(LANES);
+        let xi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xi[k]));
+        let yi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(yi[k]));
+        let (rc2, rs2) = (_mm512_set1_pd(r_coh2), _mm512_set1_pd(r_sep2));
+        let (mut sx, mut sy) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
+        let mut any = [0u8; GROUP];
+        for c in 0..chunks {
+            let at = c * LANES;
+            let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
+            // SAFETY: at + 7 < chunks * LANES, within both slices (caller's contract).
+            let (lx, ly) = unsafe {
+                (
+                    _mm512_loadu_pd(xs.as_ptr().add(at)),
+                    _mm512_loadu_pd(ys.as_ptr().add(at)),
+                )
+            };
+            for k in 0..GROUP {
+                let dx = _mm512_sub_pd(lx, xi8[k]);
+                let dy = _mm512_sub_pd(ly, yi8[k]);
+                let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+                let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2);
+                sx[k] = _mm512_mask_add_pd(sx[k], inside, sx[k], dx);
+                sy[k] = _mm512_mask_add_pd(sy[k], inside, sy[k], dy);
+                let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
+                masks[k * chunks + c] = close;
+                any[k] |= close;
+            }
+        }
+        std::array::from_fn(|k| finish(halve512(sx[k]), halve512(sy[k]), any[k]))
+    }
+}
+
+impl AwayUnits {
+    /// [`AwayUnits::portable`]'s lane operations in one AVX-512F register each.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn avx512(dx: &[f64; LANES], dy: &[f64; LANES]) -> AwayUnits {
+        let mut u = AwayUnits {
+            x: [0.0; LANES],
+            y: [0.0; LANES],
+            d2: [0.0; LANES],
         };
-        finish(halves(sx), halves(sy), any)
+        // SAFETY: every pointer addresses an array of LANES = 8 f64.
+        unsafe {
+            let (dx, dy) = (_mm512_loadu_pd(dx.as_ptr()), _mm512_loadu_pd(dy.as_ptr()));
+            let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            let inv = _mm512_div_pd(_mm512_set1_pd(1.0), _mm512_sqrt_pd(d2));
+            _mm512_storeu_pd(u.x.as_mut_ptr(), _mm512_mul_pd(dx, inv));
+            _mm512_storeu_pd(u.y.as_mut_ptr(), _mm512_mul_pd(dy, inv));
+            _mm512_storeu_pd(u.d2.as_mut_ptr(), d2);
+        }
+        u
     }
 }
