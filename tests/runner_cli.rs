@@ -5,7 +5,7 @@
 //! of independent cases, each its own small spec; the shared harness is `tests/common`.)
 
 use std::collections::BTreeMap;
-use std::fs::{self, TryLockError};
+use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -572,7 +572,7 @@ fn cells_hold_config_tables_and_a_verified_manifest() {
     assert!(!case.artifacts().join("layout/.partial").exists());
 }
 
-// ---- crash safety, the lock ----
+// ---- crash safety, many runners ----
 
 #[test]
 fn kill_9_mid_run_then_rerun_gives_identical_outputs() {
@@ -727,59 +727,126 @@ fn running_as_root() -> bool {
     String::from_utf8_lossy(&out.stdout).trim() == "0"
 }
 
-#[test]
-fn a_second_runner_is_refused_and_nothing_is_corrupted() {
-    let case = Case::new(&small_spec("locked", "grid.seeds = 2"));
-    case.run(&[]);
-    let before = files(&case.artifacts());
-    let lock = fs::File::open(case.artifacts().join("locked/.lock")).unwrap();
-    lock.try_lock().unwrap();
-    for args in [
-        &["run", "--force"][..],
-        &["run", "--shard", "1/2"][..],
-        &["verify"][..],
-    ] {
-        let out = case.shepherd(args);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out));
-        assert!(
-            String::from_utf8_lossy(&out.stderr).contains("another shepherd runner is using"),
-            "{}",
-            text(&out)
-        );
-    }
-    assert!(
-        files(&case.artifacts()) == before,
-        "the refused runs changed files"
-    );
-    drop(lock);
+/// The cells a run's output says it computed (`done     <cell>  …`).
+fn computed_cells(out: &std::process::Output) -> Vec<String> {
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.strip_prefix("done     "))
+        .map(|l| l.split_whitespace().next().unwrap().to_string())
+        .collect()
+}
 
-    // Two real runners: the second one refuses while the first is running.
-    let slow = Case::new(&slow_spec("busy", "grid.seeds = 10"));
-    let mut first = Command::new(BIN)
+#[test]
+fn two_runners_on_one_store_compute_each_cell_once_and_match_one_runner() {
+    let shared = tempfile::tempdir().unwrap();
+    let spawn = || {
+        let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/quick.toml");
+        Command::new(BIN)
+            .arg("run")
+            .arg(spec)
+            .args(["--jobs", "1", "--artifacts"])
+            .arg(shared.path().join("artifacts"))
+            .current_dir(shared.path())
+            .env_remove("SHEPHERD_SIMD")
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn(), spawn());
+    let (a, b) = (a.wait_with_output().unwrap(), b.wait_with_output().unwrap());
+    assert!(a.status.success(), "{}", text(&a));
+    assert!(b.status.success(), "{}", text(&b));
+    let (done_a, done_b) = (computed_cells(&a), computed_cells(&b));
+    let twice: Vec<&String> = done_a.iter().filter(|c| done_b.contains(c)).collect();
+    assert!(twice.is_empty(), "computed by both runners: {twice:?}");
+    let single = tempfile::tempdir().unwrap();
+    let one = run_quick(single.path(), None);
+    assert!(one.status.success(), "{}", text(&one));
+    assert_eq!(
+        done_a.len() + done_b.len(),
+        computed_cells(&one).len(),
+        "together the two runners computed every cell"
+    );
+    let tables = |dir: &Path| -> BTreeMap<String, Vec<u8>> {
+        outputs(&dir.join("artifacts"))
+            .into_iter()
+            .filter(|(name, _)| name.ends_with(".parquet"))
+            .collect()
+    };
+    let (two, one) = (tables(shared.path()), tables(single.path()));
+    assert_eq!(
+        two.keys().collect::<Vec<_>>(),
+        one.keys().collect::<Vec<_>>()
+    );
+    let differ: Vec<&String> = two.keys().filter(|k| two[*k] != one[*k]).collect();
+    assert!(
+        differ.is_empty(),
+        "tables differ from one runner's: {differ:?}"
+    );
+    assert!(!shared.path().join("artifacts/quick/.claims").exists());
+}
+
+#[test]
+fn a_cell_claimed_by_a_live_runner_is_waited_for_then_taken_over_when_it_dies() {
+    let case = Case::new(&small_spec("claims", "grid.seeds = 2"));
+    // A live process (this test's child `sleep`) holds seed-01's claim.
+    let mut holder = Command::new("sleep").arg("30").spawn().unwrap();
+    let stat = fs::read_to_string(format!("/proc/{}/stat", holder.id())).unwrap();
+    let start: u64 = stat[stat.rfind(')').unwrap() + 1..]
+        .split_whitespace()
+        .nth(19)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let claim = case
+        .artifacts()
+        .join("claims/.claims/strombom/seed-01.claim");
+    fs::create_dir_all(claim.parent().unwrap()).unwrap();
+    let host = fs::read_to_string("/proc/sys/kernel/hostname").unwrap();
+    fs::write(
+        &claim,
+        format!(
+            r#"{{"host":"{}","pid":{},"process_start":{start},"claimed_unix_s":0.0}}"#,
+            host.trim(),
+            holder.id()
+        ),
+    )
+    .unwrap();
+    let waiting = Command::new(BIN)
         .arg("run")
-        .arg(&slow.spec)
+        .arg(&case.spec)
         .args(["--jobs", "1", "--artifacts"])
-        .arg(slow.artifacts())
-        .stdout(Stdio::null())
+        .arg(case.artifacts())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    let lock_path = slow.artifacts().join("busy/.lock");
-    let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(30) {
-        let held = fs::File::open(&lock_path)
-            .map(|f| matches!(f.try_lock_shared(), Err(TryLockError::WouldBlock)))
-            .unwrap_or(false);
-        if held {
-            break;
-        }
-        std::thread::sleep(Duration::from_millis(2));
+    // The runner computes seed-00, then waits on seed-01 while its holder lives.
+    let done = case
+        .artifacts()
+        .join("claims/strombom/seed-00/manifest.json");
+    let start_wait = Instant::now();
+    while !done.exists() && start_wait.elapsed() < Duration::from_secs(30) {
+        std::thread::sleep(Duration::from_millis(20));
     }
-    let second = slow.shepherd(&["run"]);
-    let first_status = first.wait().unwrap();
-    assert!(first_status.success());
-    assert_eq!(second.status.code(), Some(2), "{}", text(&second));
-    assert!(String::from_utf8_lossy(&second.stderr).contains("another shepherd runner"));
-    assert!(slow.shepherd(&["verify"]).status.success());
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(!case.artifacts().join("claims/strombom/seed-01").exists());
+    holder.kill().unwrap();
+    holder.wait().unwrap();
+    let out = waiting.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let said = text(&out);
+    assert!(
+        said.contains("wait     strombom/seed-01: claimed by pid"),
+        "{said}"
+    );
+    assert!(
+        said.contains("take over strombom/seed-01:") && said.contains("has exited"),
+        "{said}"
+    );
+    assert!(case.shepherd(&["verify"]).status.success());
 }
 
 // ---- determinism, sharding ----

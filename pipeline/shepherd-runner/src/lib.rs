@@ -15,7 +15,8 @@
 //! | the plan: cells, seeds, resolved configs | [`plan`], [`dag`], [`grid`] |
 //! | the stage-kind trait and the registry | [`stage`], [`stages`] |
 //! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
-//! | the artifact store, manifests, the lock | [`store`], [`manifest`], [`lock`] (files written by `shepherd_files`) |
+//! | the artifact store, manifests | [`store`], [`manifest`] (files written by `shepherd_files`) |
+//! | many runners on one store: per-cell claims, `status`, Slurm job arrays | [`claims`], [`status`], [`slurm`] |
 //! | Parquet tables | [`tables`] |
 //! | scheduling, progress, sharding | [`run`], [`progress`], [`shard`] |
 //! | `expand` and `verify` | [`expand`], [`verify`] |
@@ -23,13 +24,13 @@
 
 #![forbid(unsafe_code)]
 
+pub mod claims;
 pub mod dag;
 pub mod error;
 pub mod expand;
 pub mod grid;
 pub mod hash;
 pub mod load;
-pub mod lock;
 pub mod machine;
 pub mod manifest;
 pub mod names;
@@ -41,10 +42,12 @@ pub mod report_input;
 pub mod run;
 pub mod select;
 pub mod shard;
+pub mod slurm;
 pub mod source;
 pub mod spec;
 pub mod stage;
 pub mod stages;
+pub mod status;
 pub mod store;
 pub mod tables;
 pub mod verify;

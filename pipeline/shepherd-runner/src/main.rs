@@ -1,11 +1,10 @@
-//! `shepherd`: the experiment runner's command line — `expand`, `run`, `verify` and
-//! `report` over an experiment spec (see the `shepherd_runner` crate docs for the format).
+//! `shepherd`: the experiment runner's command line — `expand`, `run`, `slurm`, `status`,
+//! `verify` and `report` over an experiment spec (see the `shepherd_runner` crate docs for the format).
 
 #![forbid(unsafe_code)]
 
 use clap::{Parser, Subcommand};
 use shepherd_runner::error::RunnerError;
-use shepherd_runner::lock::{self, Access};
 use shepherd_runner::plan::Plan;
 use shepherd_runner::run::{run, RunOptions};
 use shepherd_runner::shard::Shard;
@@ -49,6 +48,60 @@ enum Command {
         /// Run only shard K of N (cells i with i mod N = K − 1, in plan order).
         #[arg(long, value_name = "K/N")]
         shard: Option<Shard>,
+        /// With --cell-index: the stage of the one cell to run.
+        #[arg(long, value_name = "NAME", requires = "cell_index")]
+        stage: Option<String>,
+        /// With --stage: run only the stage's cell at this index (0-based, plan order), as
+        /// a Slurm array task does; the stages it needs must be complete.
+        #[arg(long, value_name = "I", requires = "stage")]
+        cell_index: Option<usize>,
+        /// Treat a cell's claim older than this many seconds as abandoned, even if its
+        /// runner (on another host) may live [default: only claims of exited processes on
+        /// this host are abandoned].
+        #[arg(long, value_name = "SECONDS")]
+        lease: Option<u64>,
+        /// The artifacts directory.
+        #[arg(long, default_value = "artifacts")]
+        artifacts: PathBuf,
+    },
+    /// Submit the experiment to Slurm: one job array per stage with work left, chained by
+    /// afterok dependencies (settings from the spec's [slurm] table, overridden by flags).
+    Slurm {
+        /// The experiment spec.
+        spec: PathBuf,
+        /// The artifacts directory (on a file system every node shares).
+        #[arg(long, default_value = "artifacts")]
+        artifacts: PathBuf,
+        /// Print the scripts and the sbatch commands; submit and write nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// `#SBATCH --partition`.
+        #[arg(long)]
+        partition: Option<String>,
+        /// `#SBATCH --time` (also the claims' lease).
+        #[arg(long)]
+        time: Option<String>,
+        /// `#SBATCH --cpus-per-task`, and each task's --jobs.
+        #[arg(long)]
+        cpus_per_task: Option<u32>,
+        /// `#SBATCH --account`.
+        #[arg(long)]
+        account: Option<String>,
+        /// At most K tasks of an array at once (`--array=…%K`).
+        #[arg(long, value_name = "K")]
+        max_parallel: Option<u32>,
+        /// A further `#SBATCH` line, e.g. `--sbatch-line=--mem=4G` (repeatable).
+        #[arg(long = "sbatch-line", value_name = "OPTION")]
+        sbatch_lines: Vec<String>,
+        /// The sbatch command.
+        #[arg(long, default_value = "sbatch")]
+        sbatch: String,
+    },
+    /// Per stage: cells complete, claimed (by whom), failed (with the error), not started;
+    /// and the Slurm job ids of the last `shepherd slurm`.
+    Status {
+        /// The experiment spec.
+        spec: PathBuf,
         /// The artifacts directory.
         #[arg(long, default_value = "artifacts")]
         artifacts: PathBuf,
@@ -92,6 +145,26 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--stage NAME --cell-index I`, checked against the plan.
+fn one_cell(plan: &Plan, stage: String, index: usize) -> Result<(String, usize), RunnerError> {
+    let Some(s) = plan.stage(&stage) else {
+        let names: Vec<&str> = plan.stages.iter().map(|s| s.name.as_str()).collect();
+        return Err(RunnerError::BadInput(format!(
+            "--stage {stage:?}: no such stage in {}; stages: {}",
+            plan.experiment,
+            names.join(", ")
+        )));
+    };
+    if index >= s.cells.len() {
+        return Err(RunnerError::BadInput(format!(
+            "--cell-index {index}: stage {stage} has {} cell(s) (indices 0..{})",
+            s.cells.len(),
+            s.cells.len().saturating_sub(1)
+        )));
+    }
+    Ok((stage, index))
+}
+
 fn load_plan(spec: &Path) -> Result<Plan, RunnerError> {
     let source = SpecSource::read(spec)?;
     let parsed = load::load(&source)?;
@@ -122,6 +195,9 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             jobs,
             force,
             shard,
+            stage,
+            cell_index,
+            lease,
             artifacts,
         } => {
             let plan = load_plan(&spec)?;
@@ -135,10 +211,24 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             // A SHEPHERD_SIMD the simulator cannot honour stops the run before any cell.
             shepherd_sim::simd::selected().map_err(|e| RunnerError::BadInput(e.to_string()))?;
             let provenance = provenance::current();
-            let options = RunOptions { jobs, force, shard };
+            let only = match (stage, cell_index) {
+                (Some(stage), Some(index)) => Some(one_cell(&plan, stage, index)?),
+                _ => None,
+            };
+            let options = RunOptions {
+                jobs,
+                force,
+                shard,
+                only: only.clone(),
+                lease: lease.map(std::time::Duration::from_secs),
+            };
             let summary = run(&plan, &store, &options, &provenance)?;
+            let by_others = match summary.by_others {
+                0 => String::new(),
+                n => format!(", {n} completed by other runners"),
+            };
             println!(
-                "{}: computed {} cells, skipped {} complete cells{}",
+                "{}: computed {} cells, skipped {} complete cells{by_others}{}",
                 plan.experiment,
                 summary.computed,
                 summary.skipped,
@@ -157,6 +247,21 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                     "waiting: stage {stage} (cells of other shards or a failed upstream stage)"
                 );
             }
+            if let Some((stage, index)) = &only {
+                let cell = &plan.stage(stage).expect("checked").cells[*index];
+                if summary.failed.is_empty()
+                    && !matches!(
+                        store.check(cell),
+                        shepherd_runner::store::CellState::Complete(_)
+                    )
+                {
+                    return Err(RunnerError::RunFailed(format!(
+                        "cell {} did not run: a stage it needs is not complete ({})",
+                        cell.id,
+                        summary.waiting.join(", ")
+                    )));
+                }
+            }
             if summary.failed.is_empty() {
                 Ok(())
             } else {
@@ -172,6 +277,56 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                 )))
             }
         }
+        Command::Slurm {
+            spec,
+            artifacts,
+            dry_run,
+            partition,
+            time,
+            cpus_per_task,
+            account,
+            max_parallel,
+            sbatch_lines,
+            sbatch,
+        } => {
+            let plan = load_plan(&spec)?;
+            let store = Store::new(&artifacts, &plan.experiment);
+            let base = plan.slurm.clone();
+            let mut extra = base.extra;
+            extra.extend(sbatch_lines);
+            let settings = shepherd_runner::spec::SlurmSpec {
+                partition: partition.or(base.partition),
+                time: time.or(base.time),
+                cpus_per_task: cpus_per_task.or(base.cpus_per_task),
+                account: account.or(base.account),
+                max_parallel: max_parallel.or(base.max_parallel),
+                extra,
+            };
+            let absolute =
+                |p: &Path| std::path::absolute(p).map_err(|e| RunnerError::io("resolve", p, e));
+            let binary = std::env::current_exe()
+                .map_err(|e| RunnerError::io("locate", Path::new("the shepherd binary"), e))?;
+            let options = shepherd_runner::slurm::SlurmOptions {
+                settings,
+                binary,
+                spec: absolute(&spec)?,
+                artifacts: absolute(&artifacts)?,
+                workdir: absolute(Path::new("."))?,
+                sbatch,
+                dry_run,
+            };
+            print!(
+                "{}",
+                shepherd_runner::slurm::submit(&plan, &store, &options)?
+            );
+            Ok(())
+        }
+        Command::Status { spec, artifacts } => {
+            let plan = load_plan(&spec)?;
+            let store = Store::new(&artifacts, &plan.experiment);
+            print!("{}", shepherd_runner::status::render(&plan, &store));
+            Ok(())
+        }
         Command::Verify { spec, artifacts } => {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
@@ -186,12 +341,6 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
             let out = out.unwrap_or_else(|| report::default_dir(&plan.experiment));
-            // Nothing run yet: no directory to lock, and every cell is missing.
-            let _lock = if store.root.is_dir() {
-                Some(lock::acquire(&store.root, Access::Read)?)
-            } else {
-                None
-            };
             print!(
                 "{}",
                 describe_report(&report::write(&plan, &store, &out, true)?)

@@ -24,6 +24,8 @@ pub struct Plan {
     pub eval_sets: Vec<EvalSet>,
     /// Its stages in dependency order (ties in file order).
     pub stages: Vec<StagePlan>,
+    /// Its `[slurm]` settings.
+    pub slurm: crate::spec::SlurmSpec,
 }
 
 /// One stage of a plan.
@@ -44,7 +46,7 @@ pub struct StagePlan {
 }
 
 /// One cell: a self-contained unit of work.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct CellPlan {
     /// `<stage>/<rel>`.
     pub id: String,
@@ -153,6 +155,7 @@ pub fn plan_with_code(
         root_seed,
         eval_sets,
         stages,
+        slurm: spec.slurm.clone(),
     })
 }
 

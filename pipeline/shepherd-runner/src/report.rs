@@ -57,8 +57,7 @@ pub struct ReportOutcome {
     pub written_by_stage: Option<String>,
 }
 
-/// Writes the report of `plan`'s cells in `store` into `out_dir`. The caller holds the
-/// store's lock. With no complete cell nothing is written and the report crate's error
+/// Writes the report of `plan`'s cells in `store` into `out_dir`. With no complete cell nothing is written and the report crate's error
 /// comes back as bad input (exit status 2).
 ///
 /// With `reuse_stage_report`, a report that a complete `report` stage cell already wrote

@@ -226,6 +226,8 @@ each = true
             jobs: 2,
             force: false,
             shard: None,
+            only: None,
+            lease: None,
         };
         let summary = run(
             &baseline_plan,

@@ -60,6 +60,29 @@ pub struct ExperimentSpec {
     /// The stages, in any order: `needs` and `inputs` define the dependency graph.
     #[serde(default, rename = "stage")]
     pub stages: Vec<StageSpec>,
+    /// How `shepherd slurm` submits the experiment (flags override each key).
+    #[serde(default)]
+    pub slurm: SlurmSpec,
+}
+
+/// `[slurm]`: the `#SBATCH` settings of every stage's job array.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlurmSpec {
+    /// `--partition`.
+    pub partition: Option<String>,
+    /// `--time` (Slurm's formats: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`); also the
+    /// claims' lease, so a task killed on a node that died is taken over after it.
+    pub time: Option<String>,
+    /// `--cpus-per-task`, and each task's `--jobs`.
+    pub cpus_per_task: Option<u32>,
+    /// `--account`.
+    pub account: Option<String>,
+    /// At most this many tasks of one array at once (`--array=…%K`).
+    pub max_parallel: Option<u32>,
+    /// Further `#SBATCH` lines, e.g. `"--mem=4G"`.
+    #[serde(default)]
+    pub extra: Vec<String>,
 }
 
 /// A shared set of evaluation scenarios: scenario `i` has the seed

@@ -2,7 +2,6 @@
 //! every checksum, the config hash, the recorded inputs — and reports every mismatch.
 
 use crate::error::RunnerError;
-use crate::lock::{self, Access};
 use crate::plan::Plan;
 use crate::provenance;
 use crate::store::{CellState, Store};
@@ -16,7 +15,6 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
             store.root.display()
         )));
     }
-    let _lock = lock::acquire(&store.root, Access::Read)?;
     let mut report = String::new();
     let (mut ok, mut bad, mut missing) = (0, 0, 0);
     let (now, mut other_code) = (provenance::current(), 0);

@@ -37,7 +37,6 @@ impl StageKind for Report {
     }
 
     fn run(_: &ReportParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
-        // The runner holds the store's lock for the whole run; no second lock here.
         let out_dir = report::default_dir(&cell.plan.experiment);
         let outcome = report::write(cell.plan, cell.store, &out_dir, false)?;
         cell.write_with(RECORD, |file| {

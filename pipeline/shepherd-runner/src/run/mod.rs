@@ -8,21 +8,22 @@
 //! started last. Results depend on the cell's config and seed only, never on the
 //! schedule.
 
+mod cell;
+
+use crate::claims;
 use crate::error::RunnerError;
-use crate::lock::{self, Access};
-use crate::manifest::{self, Manifest, ManifestInput, Provenance, Timings};
+use crate::manifest::{ManifestInput, Provenance};
 use crate::plan::{CellPlan, Plan};
 use crate::progress::Reporter;
 use crate::provenance;
 use crate::select::{self, RuleChoice};
 use crate::shard::Shard;
-use crate::stage::{CellRun, EvalSet, GivenInputs};
+use crate::stage::GivenInputs;
 use crate::store::{CellState, Store};
-use anyhow::Context;
+use cell::Settled;
 use std::collections::HashMap;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
-use std::time::{SystemTime, UNIX_EPOCH};
+use std::time::Duration;
 
 /// How to run.
 #[derive(Debug, Clone)]
@@ -33,6 +34,23 @@ pub struct RunOptions {
     pub force: bool,
     /// Only this shard's cells.
     pub shard: Option<Shard>,
+    /// Only this cell: (stage, index of the cell in its stage), as a Slurm array task runs.
+    pub only: Option<(String, usize)>,
+    /// A claim older than this is stale even when its runner may live (another host).
+    pub lease: Option<Duration>,
+}
+
+impl RunOptions {
+    /// Whether this run computes `cell`, the cell at plan position `position`.
+    fn owns(&self, plan: &Plan, cell: &CellPlan, position: usize) -> bool {
+        let in_shard = self.shard.is_none_or(|s| s.owns(position));
+        let selected = self.only.as_ref().is_none_or(|(stage, index)| {
+            plan.stage(stage)
+                .and_then(|s| s.cells.get(*index))
+                .is_some_and(|c| c.id == cell.id)
+        });
+        in_shard && selected
+    }
 }
 
 /// What a run did.
@@ -42,6 +60,8 @@ pub struct RunSummary {
     pub computed: usize,
     /// Complete cells skipped.
     pub skipped: usize,
+    /// Cells another runner completed while this one waited for them.
+    pub by_others: usize,
     /// Cells (or stages) that failed, with the error.
     pub failed: Vec<(String, String)>,
     /// Stages left waiting: on other shards, or on a failed upstream stage.
@@ -98,6 +118,9 @@ struct Pending<'a> {
     recorded: Vec<ManifestInput>,
     /// Its expected wall time, seconds (see the module docs).
     cost: f64,
+    /// The start time of the complete cell the store held when the stage started (a cell
+    /// recomputed by `--force`): only a completion after it is another runner's.
+    complete_before: Option<f64>,
 }
 
 /// Takes the queued item with the largest cost, the first planned among equals; `key`
@@ -121,15 +144,9 @@ pub fn run(
 ) -> Result<RunSummary, RunnerError> {
     std::fs::create_dir_all(&store.root)
         .map_err(|e| RunnerError::io("create the artifacts directory", &store.root, e))?;
-    let _lock = lock::acquire(&store.root, Access::Run(opts.shard))?;
-    if opts.shard.is_none() {
-        // Holding the directory alone: whatever a crashed runner left half-done goes.
-        let partial = store.root.join(".partial");
-        if partial.exists() {
-            std::fs::remove_dir_all(&partial)
-                .map_err(|e| RunnerError::io("clean up", &partial, e))?;
-        }
-    }
+    // Other runners may share the directory: each cell is computed under its claim, and a
+    // cell's partial directory is cleared when it is claimed.
+    check_writable(&store.root)?;
 
     let positions: HashMap<&str, usize> = plan
         .cells()
@@ -140,7 +157,7 @@ pub fn run(
         .stages
         .iter()
         .flat_map(|s| s.cells.iter())
-        .filter(|c| opts.shard.is_none_or(|s| s.owns(positions[c.id.as_str()])))
+        .filter(|c| opts.owns(plan, c, positions[c.id.as_str()]))
         .map(|c| c.work.episodes)
         .sum();
     let reporter = Reporter::new(total);
@@ -165,7 +182,11 @@ pub fn run(
     pool.scope(|s| start_ready(s, &shared));
     let elapsed_seconds = started.elapsed().as_secs_f64();
     reporter.finish();
-    remove_empty_dirs(&store.root.join(".partial"));
+    if !claims::any_held(&store.root) {
+        for dir in [".partial", ".claims"] {
+            remove_empty_dirs(&store.root.join(dir));
+        }
+    }
 
     let mut state = shared
         .state
@@ -228,16 +249,17 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
     for cell in &stage.cells {
         let mine = shared
             .opts
-            .shard
-            .is_none_or(|s| s.owns(shared.positions[cell.id.as_str()]));
+            .owns(shared.plan, cell, shared.positions[cell.id.as_str()]);
         let (given, recorded) = match select::cell_inputs(shared.plan, shared.store, &choices, cell)
         {
             Ok(x) => x,
             Err(e) => return fail(format!("stage {}", stage.name), e),
         };
         let mut made_by = None;
+        let mut complete_before = None;
         let reason = match shared.store.check(cell) {
             CellState::Complete(m) if m.inputs == recorded => {
+                complete_before = Some(m.timings.started_unix_s);
                 if provenance::differs(&m.provenance, shared.provenance) {
                     made_by = Some(provenance::shown(&m.provenance));
                 }
@@ -270,16 +292,24 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
                         .reporter
                         .note(&format!("recompute {}: {why}", cell.id));
                 }
-                let cost = shared.store.manifest(cell).map_or_else(
-                    |_| cell.work.episodes as f64 * stage.kind.seconds_per_episode(),
-                    |m| m.timings.wall_s,
-                );
+                // Cells another runner holds go last: waiting for them keeps a thread.
+                let held = claims::holder(&shared.store.root, cell)
+                    .is_some_and(|h| h.stale(shared.opts.lease).is_none());
+                let cost = if held {
+                    -1.0
+                } else {
+                    shared.store.manifest(cell).map_or_else(
+                        |_| cell.work.episodes as f64 * stage.kind.seconds_per_episode(),
+                        |m| m.timings.wall_s,
+                    )
+                };
                 pending.push(Pending {
                     stage: index,
                     cell,
                     given,
                     recorded,
                     cost,
+                    complete_before,
                 });
             }
         }
@@ -316,18 +346,24 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
 /// Computes a cell, records the outcome, and starts what became ready.
 fn finish_cell<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, p: Pending<'a>) {
     let began = std::time::Instant::now();
-    let result = compute(shared, &p);
+    let settled = cell::settle(shared, &p);
     let busy = began.elapsed().as_secs_f64();
+    let failed_here = matches!(settled, Settled::Failed(_));
     let stage_done = {
         let mut state = shared.state.lock().unwrap();
-        state.summary.busy_seconds += busy;
-        if let Err(e) = &result {
-            state
-                .summary
-                .failed
-                .push((p.cell.id.clone(), format!("{e:#}")));
-        } else {
-            state.summary.computed += 1;
+        match settled {
+            Settled::Computed => {
+                state.summary.computed += 1;
+                state.summary.busy_seconds += busy;
+            }
+            Settled::ByOther => state.summary.by_others += 1,
+            Settled::Failed(e) => {
+                state.summary.busy_seconds += busy;
+                state
+                    .summary
+                    .failed
+                    .push((p.cell.id.clone(), format!("{e:#}")));
+            }
         }
         let status = &mut state.status[p.stage];
         if let Status::Running {
@@ -337,7 +373,7 @@ fn finish_cell<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, p: 
         } = status
         {
             *remaining -= 1;
-            *failed |= result.is_err();
+            *failed |= failed_here;
             if *remaining == 0 {
                 *status = if *failed {
                     Status::Failed
@@ -355,101 +391,12 @@ fn finish_cell<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, p: 
     }
 }
 
-/// Computes one cell into the store; the error with its chain of context.
-fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> anyhow::Result<()> {
-    let cell = p.cell;
-    let stage = &shared.plan.stages[p.stage];
-    let partial = shared.store.begin(cell).with_context(|| {
-        format!(
-            "cannot set up the cell's directory {} (config.toml)",
-            shared.store.partial_dir(cell).display()
-        )
-    })?;
-    let eval_sets: Vec<EvalSet> = shared
-        .plan
-        .eval_sets
-        .iter()
-        .filter(|s| cell.work.eval_sets.contains(&s.name))
-        .cloned()
-        .collect();
-    let progress = shared.reporter.start_cell(&cell.id, cell.work.episodes);
-    let started_unix_s = SystemTime::now()
-        .duration_since(UNIX_EPOCH)
-        .map_or(0.0, |d| d.as_secs_f64());
-    let run = CellRun {
-        id: &cell.id,
-        config_hash: &cell.config_hash,
-        seed: cell.seed,
-        condition: cell.condition,
-        replicate: cell.replicate,
-        eval_sets: &eval_sets,
-        inputs: &p.given,
-        dir: &partial,
-        progress: &progress,
-        plan: shared.plan,
-        store: shared.store,
-    };
-    let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params, &run))) {
-        Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(e),
-        Err(panic) => Err(anyhow::anyhow!(
-            "panicked: {}",
-            panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("(no message)")
-        )),
-    };
-    let committed = outcome.and_then(|()| {
-        let wall_s = progress.elapsed().as_secs_f64();
-        let episodes = progress.episodes();
-        shared
-            .store
-            .commit(cell, &partial, |files| Manifest {
-                format: manifest::FORMAT,
-                experiment: shared.plan.experiment.clone(),
-                stage: cell.stage.clone(),
-                cell: cell.id.clone(),
-                kind: stage.kind.name().to_string(),
-                config_hash: cell.config_hash.clone(),
-                seed: cell.seed,
-                inputs: p.recorded.clone(),
-                outputs_digest: manifest::outputs_digest(&files),
-                files,
-                provenance: shared.provenance.clone(),
-                timings: Timings {
-                    started_unix_s,
-                    wall_s,
-                    episodes,
-                    episodes_per_s: if wall_s > 0.0 {
-                        episodes as f64 / wall_s
-                    } else {
-                        0.0
-                    },
-                },
-            })
-            .context("cannot store the cell")
-    });
-    match committed {
-        Ok(m) => {
-            shared.reporter.finish_cell(
-                &progress,
-                &format!(
-                    "done     {}  {} episodes in {:.2} s ({:.1} episodes/s)",
-                    cell.id, m.timings.episodes, m.timings.wall_s, m.timings.episodes_per_s
-                ),
-            );
-            Ok(())
-        }
-        Err(e) => {
-            let _ = std::fs::remove_dir_all(&partial);
-            shared
-                .reporter
-                .finish_cell(&progress, &format!("FAILED   {}: {e:#}", cell.id));
-            Err(e)
-        }
-    }
+/// Refuses a directory this runner cannot write into, naming it (before any cell starts).
+fn check_writable(dir: &std::path::Path) -> Result<(), RunnerError> {
+    let probe = dir.join(format!(".write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| RunnerError::io("write into the artifacts directory", dir, e))
 }
 
 /// Removes `dir` and its subdirectories where they are empty (what commits leave behind).
