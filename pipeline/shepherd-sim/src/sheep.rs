@@ -82,6 +82,20 @@ impl SheepKernel {
     /// Moves every sheep one step (Eq. 2) given the dog's position (already updated).
     pub fn step(&mut self, params: &SheepParams, field: &Field, sheep: &mut [Vec2], dog: Vec2) {
         let n = sheep.len();
+        if n == 1 {
+            // No pairs: cohesion and separation are zero, only the dog moves the sheep (the
+            // sums below would give the same +0 offsets).
+            let p = sheep[0];
+            if params.responds(p, dog) {
+                let f_dog = dog_repulsion(p, dog, params.r_dog, 0, 1);
+                // The general sum's terms, zeros included, so the bits are its bits.
+                let v = Vec2::ZERO * params.w_cohesion
+                    + Vec2::ZERO * params.w_separation
+                    + f_dog * params.w_dog;
+                sheep[0] = field.clamp(p + v.clamp_norm(params.v_sheep));
+            }
+            return;
+        }
         let radius = params.r_cohesion.max(params.r_separation);
         let SheepKernel {
             grid,
