@@ -5,6 +5,10 @@
 //! twice. The scripts go to `<experiment>/.slurm/<stage>.sbatch`, the tasks' logs to
 //! `.slurm/logs/`, the submitted job ids to `.slurm/jobs.json` (read by `status`).
 //!
+//! Slurm refuses array indices of `MaxArraySize` (1001 by default) or more, so a stage of
+//! more cells is submitted as several arrays of at most [`ARRAY_SPAN`] indices each, task `t`
+//! of part `k` running the cell `base_k + t`; the stages after it wait for every part.
+//!
 //! Submitting again submits only what is not complete: a stage with every cell complete and
 //! nothing upstream resubmitted gets no job; otherwise its array lists the cells that are
 //! not complete (all of them below a resubmitted stage, whose inputs may change — a task
@@ -37,10 +41,17 @@ pub struct SlurmOptions {
     pub dry_run: bool,
 }
 
-/// One stage's job array.
+/// The array indices one job uses at most: Slurm's default `MaxArraySize` is 1001.
+pub const ARRAY_SPAN: usize = 1000;
+
+/// One job array: a stage's cells, or a part of them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StageJob {
     pub stage: String,
+    /// Which part of the stage (0 for a stage of one array).
+    pub part: usize,
+    /// The first cell index of the part: task `t` runs cell `base + t`.
+    pub base: usize,
     /// The cell indices the array runs.
     pub indices: Vec<usize>,
     /// The stages (with jobs of this submission) it waits for.
@@ -77,15 +88,31 @@ pub fn jobs(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<Vec<Stage
             continue;
         }
         submitted.push(&stage.name);
-        let script = script(plan, store, opts, &stage.name, &indices, lease);
-        jobs.push(StageJob {
-            stage: stage.name.clone(),
-            indices,
-            after,
-            script,
-        });
+        for (part, (base, indices)) in parts(indices).into_iter().enumerate() {
+            let script = script(plan, store, opts, &stage.name, base, &indices, lease);
+            jobs.push(StageJob {
+                stage: stage.name.clone(),
+                part,
+                base,
+                indices,
+                after: after.clone(),
+                script,
+            });
+        }
     }
     Ok(jobs)
+}
+
+/// Sorted cell indices split into arrays of at most [`ARRAY_SPAN`] indices: (base, cells).
+fn parts(indices: Vec<usize>) -> Vec<(usize, Vec<usize>)> {
+    let mut parts: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    for i in indices {
+        parts
+            .entry(i / ARRAY_SPAN * ARRAY_SPAN)
+            .or_default()
+            .push(i);
+    }
+    parts.into_iter().collect()
 }
 
 /// The sbatch script of one stage's array.
@@ -94,12 +121,14 @@ fn script(
     store: &Store,
     opts: &SlurmOptions,
     stage: &str,
+    base: usize,
     indices: &[usize],
     lease: Option<u64>,
 ) -> String {
     let s = &opts.settings;
     let logs = store.root.join(".slurm").join("logs");
-    let mut array = ranges(indices);
+    let offsets: Vec<usize> = indices.iter().map(|i| i - base).collect();
+    let mut array = ranges(&offsets);
     if let Some(k) = s.max_parallel {
         array.push_str(&format!("%{k}"));
     }
@@ -132,7 +161,12 @@ fn script(
     let _ = write!(
         out,
         "set -euo pipefail\ncd {workdir}\nexec {binary} run {spec} --artifacts {artifacts} \
-         --stage {stage} --cell-index \"$SLURM_ARRAY_TASK_ID\" --jobs {jobs}{lease}\n",
+         --stage {stage} --cell-index {index} --jobs {jobs}{lease}\n",
+        index = if base == 0 {
+            "\"$SLURM_ARRAY_TASK_ID\"".to_string()
+        } else {
+            format!("\"$(({base} + SLURM_ARRAY_TASK_ID))\"")
+        },
         workdir = quoted(&opts.workdir),
         binary = quoted(&opts.binary),
         spec = quoted(&opts.spec),
@@ -223,36 +257,37 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
         return Ok(out);
     }
     let dir = store.root.join(".slurm");
-    let script_path = |stage: &str| dir.join(format!("{stage}.sbatch"));
-    let command = |job: &StageJob, ids: &BTreeMap<String, String>| -> Vec<String> {
+    let script_path = |job: &StageJob| match job.part {
+        0 => dir.join(format!("{}.sbatch", job.stage)),
+        k => dir.join(format!("{}.{k}.sbatch", job.stage)),
+    };
+    let command = |job: &StageJob, ids: &BTreeMap<String, Vec<String>>| -> Vec<String> {
         let mut args = vec!["--parsable".to_string()];
         if !job.after.is_empty() {
-            let after: Vec<String> = job.after.iter().map(|s| ids[s].clone()).collect();
+            let after: Vec<String> = job.after.iter().flat_map(|s| ids[s].clone()).collect();
             args.push(format!("--dependency=afterok:{}", after.join(":")));
         }
-        args.push(script_path(&job.stage).display().to_string());
+        args.push(script_path(job).display().to_string());
         args
     };
+    let variable = |job: &StageJob| match job.part {
+        0 => format!("JOB_{}", job.stage.replace('-', "_")),
+        k => format!("JOB_{}_{k}", job.stage.replace('-', "_")),
+    };
     if opts.dry_run {
-        let mut ids = BTreeMap::new();
+        let mut ids: BTreeMap<String, Vec<String>> = BTreeMap::new();
         for job in &jobs {
-            ids.insert(
-                job.stage.clone(),
-                format!("$JOB_{}", job.stage.replace('-', "_")),
-            );
+            let _ = writeln!(out, "# {}\n{}", script_path(job).display(), job.script);
             let _ = writeln!(
                 out,
-                "# {}\n{}",
-                script_path(&job.stage).display(),
-                job.script
-            );
-            let _ = writeln!(
-                out,
-                "JOB_{}=$({} {})\n",
-                job.stage.replace('-', "_"),
+                "{}=$({} {})\n",
+                variable(job),
                 opts.sbatch,
                 command(job, &ids).join(" ")
             );
+            ids.entry(job.stage.clone())
+                .or_default()
+                .push(format!("${}", variable(job)));
         }
         return Ok(out);
     }
@@ -269,11 +304,11 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
     std::fs::create_dir_all(dir.join("logs"))
         .map_err(|e| RunnerError::io("create", &dir.join("logs"), e))?;
     for job in &jobs {
-        let path = script_path(&job.stage);
+        let path = script_path(job);
         shepherd_files::write_bytes(&path, job.script.as_bytes())
             .map_err(|e| RunnerError::io("write", &path, e))?;
     }
-    let mut ids: BTreeMap<String, String> = BTreeMap::new();
+    let mut ids: BTreeMap<String, Vec<String>> = BTreeMap::new();
     // Stages not resubmitted keep the job of the submission that ran them.
     let mut record_ids = submitted(store);
     for job in &jobs {
@@ -287,7 +322,7 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
                 .unwrap_or_default()
                 .to_string(),
             Ok(o) => {
-                cancel(&ids);
+                cancel(ids.values().flatten());
                 return Err(RunnerError::BadInput(format!(
                     "sbatch refused the job of stage {} (nothing submitted): {}",
                     job.stage,
@@ -295,7 +330,7 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
                 )));
             }
             Err(e) => {
-                cancel(&ids);
+                cancel(ids.values().flatten());
                 return Err(RunnerError::BadInput(format!(
                     "cannot run {} (nothing submitted): {e}",
                     opts.sbatch
@@ -306,7 +341,7 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
             out,
             "submitted {:<20} job {id}  array {} ({} cells){}",
             job.stage,
-            ranges(&job.indices),
+            ranges(&job.indices.iter().map(|i| i - job.base).collect::<Vec<_>>()),
             job.indices.len(),
             if job.after.is_empty() {
                 String::new()
@@ -314,9 +349,9 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
                 format!("  after {}", job.after.join(", "))
             }
         );
-        ids.insert(job.stage.clone(), id);
+        ids.entry(job.stage.clone()).or_default().push(id);
     }
-    record_ids.extend(ids);
+    record_ids.extend(ids.into_iter().map(|(stage, ids)| (stage, ids.join(","))));
     let record = dir.join("jobs.json");
     let json = serde_json::to_vec_pretty(&record_ids).expect("ids serialise");
     shepherd_files::write_bytes(&record, &json)
@@ -354,7 +389,7 @@ fn still_queued(ids: &BTreeMap<String, String>) -> Vec<String> {
             let mut jobs: Vec<String> = String::from_utf8_lossy(&o.stdout)
                 .lines()
                 .map(|l| l.trim().to_string())
-                .filter(|l| ids.values().any(|id| id == l))
+                .filter(|l| ids.values().any(|id| id.split(',').any(|i| i == l)))
                 .collect();
             jobs.sort();
             jobs.dedup();
@@ -364,9 +399,10 @@ fn still_queued(ids: &BTreeMap<String, String>) -> Vec<String> {
 }
 
 /// Cancels jobs submitted by a call that then failed.
-fn cancel(ids: &BTreeMap<String, String>) {
+fn cancel<'a>(ids: impl Iterator<Item = &'a String>) {
+    let ids: Vec<&String> = ids.collect();
     if !ids.is_empty() {
-        let _ = Command::new("scancel").args(ids.values()).output();
+        let _ = Command::new("scancel").args(ids).output();
     }
 }
 
@@ -386,6 +422,21 @@ mod tests {
     fn indices_become_slurm_ranges() {
         assert_eq!(ranges(&[0, 1, 2, 3, 5, 7, 8]), "0-3,5,7-8");
         assert_eq!(ranges(&[4]), "4");
+    }
+
+    #[test]
+    fn a_stage_beyond_max_array_size_becomes_several_arrays() {
+        let indices: Vec<usize> = (0..2500).filter(|i| i % 7 != 3).collect();
+        let split = parts(indices.clone());
+        assert_eq!(
+            split.iter().map(|(base, _)| *base).collect::<Vec<_>>(),
+            [0, 1000, 2000]
+        );
+        assert!(split
+            .iter()
+            .all(|(base, cells)| cells.iter().all(|c| c - base < ARRAY_SPAN)));
+        let joined: Vec<usize> = split.into_iter().flat_map(|(_, cells)| cells).collect();
+        assert_eq!(joined, indices);
     }
 
     #[test]
