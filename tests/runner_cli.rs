@@ -1,8 +1,10 @@
 //! Integration tests of the `shepherd` binary on small experiment specs: every bad input
 //! (exit status 2, the file, line and column, key path and value named, nothing written),
-//! resuming over corrupted artifacts, crash safety under kill -9, a full disk, the lock,
-//! provenance, determinism across thread counts, and sharding. (One long file: a catalogue
-//! of independent cases, each its own small spec; the shared harness is `tests/common`.)
+//! resuming over corrupted artifacts, crash safety under kill -9, a full disk, a read-only
+//! directory, many runners on one store (claims), provenance, determinism across thread
+//! counts and SIMD paths, and sharding. (One long file: a catalogue of independent cases,
+//! each its own small spec, kept in one test binary because every binary links the runner
+//! with polars and rerun; the shared harness is `tests/common`.)
 
 use std::collections::BTreeMap;
 use std::fs;
