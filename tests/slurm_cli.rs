@@ -131,7 +131,10 @@ fn assert_same_tables(a: &Path, b: &Path) {
 fn wait_for_process(needle: &str, timeout: Duration) -> String {
     let start = Instant::now();
     while start.elapsed() < timeout {
-        let out = Command::new("pgrep").args(["-f", "--", needle]).output().unwrap();
+        let out = Command::new("pgrep")
+            .args(["-f", "--", needle])
+            .output()
+            .unwrap();
         if let Some(pid) = String::from_utf8_lossy(&out.stdout).lines().next() {
             return pid.to_string();
         }
