@@ -13,29 +13,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{text, Case, BIN};
-
-/// Every file under `dir`, relative path → bytes.
-fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else {
-                let rel = path
-                    .strip_prefix(dir)
-                    .unwrap()
-                    .to_string_lossy()
-                    .into_owned();
-                out.insert(rel, fs::read(&path).unwrap());
-            }
-        }
-    }
-    out
-}
+use common::{assert_same_tables, files, text, Case, BIN};
 
 /// The outputs of a run: every file but manifests (which hold timings), locks and Rerun
 /// recordings (the SDK stamps random ids and wall-clock time into them; `record_cli` and
@@ -771,21 +749,10 @@ fn two_runners_on_one_store_compute_each_cell_once_and_match_one_runner() {
         computed_cells(&one).len(),
         "together the two runners computed every cell"
     );
-    let tables = |dir: &Path| -> BTreeMap<String, Vec<u8>> {
-        outputs(&dir.join("artifacts"))
-            .into_iter()
-            .filter(|(name, _)| name.ends_with(".parquet"))
-            .collect()
-    };
-    let (two, one) = (tables(shared.path()), tables(single.path()));
-    assert_eq!(
-        two.keys().collect::<Vec<_>>(),
-        one.keys().collect::<Vec<_>>()
-    );
-    let differ: Vec<&String> = two.keys().filter(|k| two[*k] != one[*k]).collect();
-    assert!(
-        differ.is_empty(),
-        "tables differ from one runner's: {differ:?}"
+    assert_same_tables(
+        &shared.path().join("artifacts"),
+        &single.path().join("artifacts"),
+        50,
     );
     assert!(!shared.path().join("artifacts/quick/.claims").exists());
 }
@@ -978,19 +945,10 @@ fn the_portable_and_the_fastest_simd_path_give_identical_tables_on_quick() {
         let out = run_quick(dir.path(), simd);
         assert!(out.status.success(), "{simd:?}: {}", text(&out));
     }
-    let tables = |dir: &Path| -> BTreeMap<String, Vec<u8>> {
-        outputs(&dir.join("artifacts"))
-            .into_iter()
-            .filter(|(name, _)| name.ends_with(".parquet"))
-            .collect()
-    };
-    let (a, b) = (tables(portable.path()), tables(fastest.path()));
-    assert!(a.len() > 50, "quick.toml writes its tables: {}", a.len());
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
-    assert!(
-        differ.is_empty(),
-        "tables differ between SIMD paths: {differ:?}"
+    assert_same_tables(
+        &portable.path().join("artifacts"),
+        &fastest.path().join("artifacts"),
+        50,
     );
     // Each manifest names the path its cell ran on.
     let manifest = |dir: &Path| {

@@ -7,9 +7,7 @@
 
 mod common;
 
-use common::{text, BIN};
-use std::collections::BTreeMap;
-use std::fs;
+use common::{assert_same_tables, text, BIN};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -97,36 +95,6 @@ fn queue_is_empty() -> bool {
         .is_empty()
 }
 
-/// Every Parquet table under `dir`, by path.
-fn tables(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for entry in fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "parquet") {
-                let rel = path.strip_prefix(dir).unwrap().display().to_string();
-                out.insert(rel, fs::read(&path).unwrap());
-            }
-        }
-    }
-    out
-}
-
-/// Asserts two artifact directories hold the same Parquet tables, byte for byte.
-fn assert_same_tables(a: &Path, b: &Path) {
-    let (a, b) = (tables(a), tables(b));
-    assert!(a.len() > 50, "{} tables", a.len());
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
-    assert!(
-        differ.is_empty(),
-        "tables differ from a local run: {differ:?}"
-    );
-}
-
 /// The pid of the first process whose command line contains `needle`.
 fn wait_for_process(needle: &str, timeout: Duration) -> String {
     let start = Instant::now();
@@ -154,36 +122,21 @@ fn quick_through_slurm_matches_a_local_run_and_bad_input_submits_nothing() {
     let spec = quick();
 
     // Bad input: no sbatch, an unknown partition. Exit 2, nothing submitted.
-    let out = shepherd(
-        slurm.path(),
-        &[
-            "slurm",
-            &spec,
-            "--artifacts",
-            &artifacts,
-            "--sbatch",
-            "/nonexistent/sbatch",
-        ],
-    );
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    assert!(text(&out).contains("nothing submitted"), "{}", text(&out));
-    let out = shepherd(
-        slurm.path(),
-        &[
-            "slurm",
-            &spec,
-            "--artifacts",
-            &artifacts,
-            "--partition",
-            "no-such-partition",
-        ],
-    );
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
-    let said = text(&out);
-    assert!(
-        said.contains("nothing submitted") && said.contains("partition"),
-        "{said}"
-    );
+    for (flag, value, named) in [
+        ("--sbatch", "/nonexistent/sbatch", "/nonexistent/sbatch"),
+        ("--partition", "no-such-partition", "partition"),
+    ] {
+        let out = shepherd(
+            slurm.path(),
+            &["slurm", &spec, "--artifacts", &artifacts, flag, value],
+        );
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+        let said = text(&out);
+        assert!(
+            said.contains("nothing submitted") && said.contains(named),
+            "{said}"
+        );
+    }
     assert!(queue_is_empty(), "a refused submission left jobs queued");
 
     // The real thing.
@@ -209,6 +162,7 @@ fn quick_through_slurm_matches_a_local_run_and_bad_input_submits_nothing() {
     assert_same_tables(
         &slurm.path().join("artifacts"),
         &local.path().join("artifacts"),
+        50,
     );
 
     // kill -9 of an array task mid-cell: its stage and those after it do not complete; the
@@ -242,6 +196,7 @@ fn quick_through_slurm_matches_a_local_run_and_bad_input_submits_nothing() {
     assert_same_tables(
         &killed.path().join("artifacts"),
         &local.path().join("artifacts"),
+        50,
     );
     eprintln!(
         "quick.toml through the local Slurm and a local run: {:.1} s",
