@@ -143,6 +143,14 @@ fn quick_through_slurm_matches_a_local_run_and_bad_input_submits_nothing() {
     let out = shepherd(slurm.path(), &["slurm", &spec, "--artifacts", &artifacts]);
     assert!(out.status.success(), "{}", text(&out));
     assert!(text(&out).contains("submitted report"), "{}", text(&out));
+    // The tasks run the submitting binary's copy inside the shared artifacts directory.
+    let script = std::fs::read_to_string(
+        slurm
+            .path()
+            .join("artifacts/quick/.slurm/push-train.sbatch"),
+    )
+    .unwrap();
+    assert!(script.contains("/quick/.slurm/bin/shepherd-"), "{script}");
     wait_for_queue(Duration::from_secs(300));
     let status = shepherd(slurm.path(), &["status", &spec, "--artifacts", &artifacts]);
     let said = text(&status);

@@ -2,7 +2,9 @@
 //! left, chained with `--dependency=afterok:` in the order of the stage DAG. Task `i` of a
 //! stage's array runs `shepherd run SPEC --stage NAME --cell-index i`; the cells' claims
 //! keep tasks (and any other runner on the same artifacts directory) from computing a cell
-//! twice. The scripts go to `<experiment>/.slurm/<stage>.sbatch`, the tasks' logs to
+//! twice. The tasks run a copy of the submitting binary in `.slurm/bin/` (see
+//! [`SlurmOptions::binary`]). The scripts go to `<experiment>/.slurm/<stage>.sbatch`, the
+//! tasks' logs to
 //! `.slurm/logs/`, the submitted job ids to `.slurm/jobs.json` (read by `status`).
 //!
 //! Slurm refuses array indices of `MaxArraySize` (1001 by default) or more, so a stage of
@@ -28,7 +30,8 @@ use std::process::Command;
 pub struct SlurmOptions {
     /// The settings: the spec's `[slurm]` with the flags laid over it.
     pub settings: SlurmSpec,
-    /// The `shepherd` binary the tasks run (this one, by absolute path).
+    /// The `shepherd` binary (this one, by absolute path); the tasks run a copy of it in
+    /// the artifacts directory.
     pub binary: PathBuf,
     /// The spec and the artifacts directory, as absolute paths.
     pub spec: PathBuf,
@@ -246,7 +249,12 @@ pub fn time_seconds(text: &str) -> Result<u64, RunnerError> {
 /// print. A failed `sbatch` cancels the jobs this call already submitted, so a submission
 /// is all or nothing.
 pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String, RunnerError> {
-    let jobs = jobs(plan, store, opts)?;
+    let staged = staged_binary(store, &opts.binary)?;
+    let tasks_run = SlurmOptions {
+        binary: staged.clone(),
+        ..opts.clone()
+    };
+    let jobs = jobs(plan, store, &tasks_run)?;
     let mut out = String::new();
     if jobs.is_empty() {
         let _ = writeln!(
@@ -292,6 +300,7 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
         return Ok(out);
     }
     check_sbatch(&opts.sbatch)?;
+    stage_binary(&opts.binary, &staged)?;
     let queued = still_queued(&submitted(store));
     if !queued.is_empty() {
         return Err(RunnerError::BadInput(format!(
@@ -362,6 +371,49 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
         dir.display()
     );
     Ok(out)
+}
+
+/// Where the tasks' copy of `binary` goes: `.slurm/bin/shepherd-<16 hex digits>`, inside
+/// the artifacts directory every node shares, named by the build's revision and the file's
+/// size and modification time (a rebuilt binary gets a new name without hashing hundreds of
+/// megabytes). The tasks run this copy, so a rebuild while jobs wait cannot change the code
+/// they run, and the nodes need no binary of their own.
+fn staged_binary(store: &Store, binary: &Path) -> Result<PathBuf, RunnerError> {
+    let meta = std::fs::metadata(binary).map_err(|e| RunnerError::io("read", binary, e))?;
+    let modified = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos());
+    let identity = format!(
+        "{} {} {modified}",
+        crate::provenance::BUILD_REVISION,
+        meta.len()
+    );
+    let hash = crate::hash::sha256_hex(identity.as_bytes());
+    Ok(absolute(&store.root)
+        .join(".slurm")
+        .join("bin")
+        .join(format!("shepherd-{}", &hash[..16])))
+}
+
+/// Puts `binary` at `staged` unless it is there: a hard link where both are on one file
+/// system (a rebuild replaces the build's file, never the linked one), else a copy; through
+/// a temporary name, then renamed.
+fn stage_binary(binary: &Path, staged: &Path) -> Result<(), RunnerError> {
+    if staged.is_file() {
+        return Ok(());
+    }
+    let dir = staged.parent().expect("a staged binary has a directory");
+    std::fs::create_dir_all(dir).map_err(|e| RunnerError::io("create", dir, e))?;
+    let temporary = staged.with_extension(format!("tmp-{}", std::process::id()));
+    std::fs::hard_link(binary, &temporary)
+        .or_else(|_| std::fs::copy(binary, &temporary).map(|_| ()))
+        .and_then(|()| std::fs::rename(&temporary, staged))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&temporary);
+            RunnerError::io("copy the shepherd binary to", staged, e)
+        })
 }
 
 /// Refuses early, naming the command, when `sbatch` cannot be run at all.
