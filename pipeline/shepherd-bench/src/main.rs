@@ -73,7 +73,16 @@ fn positive() -> RangedI64ValueParser<usize> {
 }
 
 fn main() -> ExitCode {
-    match Cli::parse().benchmark {
+    let cli = Cli::parse();
+    // A SHEPHERD_SIMD the simulator cannot honour: say so and stop, before any kernel.
+    match shepherd_sim::simd::selected() {
+        Ok(path) => eprintln!("SIMD path of the Eq. 2 sweep: {}", path.name()),
+        Err(e) => {
+            eprintln!("shepherd-bench: {e}");
+            return ExitCode::from(2);
+        }
+    }
+    match cli.benchmark {
         Benchmark::Sim(args) => sim::run(&args),
         Benchmark::Strombom(args) => strombom::run(&args),
         Benchmark::Mode(args) => mode::run(&args),
