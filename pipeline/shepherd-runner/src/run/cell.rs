@@ -64,9 +64,8 @@ pub fn settle(shared: &Shared<'_>, p: &Pending<'_>) -> Settled {
                 };
             }
             Ok(Attempt::Held(by)) => {
-                if complete_with_inputs(shared, p) {
-                    return Settled::ByOther;
-                }
+                // The holder releases its claim only after committing (or failing), and the
+                // claim is then checked once above: no checksumming while it works.
                 if !waiting {
                     waiting = true;
                     shared.reporter.note(&format!(
