@@ -7,9 +7,10 @@ use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
 use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
 
 /// The shepherding environment: a row of Table 3, fields overridable
-/// (e.g. `env = { preset = "main", n_sheep = 30 }`).
+/// (e.g. `env = { preset = "main", n_sheep = 30 }`), the side, goal and budget optionally
+/// following N by a rule (e.g. `env = { n_sheep = 500, side_rule = "constant-density" }`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(from = "HerdingEnvInput", into = "HerdingEnvInput")]
+#[serde(try_from = "HerdingEnvInput", into = "HerdingEnvInput")]
 pub struct HerdingEnvConfig {
     /// The Table 3 row the fields start from.
     pub preset: HerdingPreset,
@@ -19,7 +20,17 @@ pub struct HerdingEnvConfig {
 
 impl Default for HerdingEnvConfig {
     fn default() -> Self {
-        HerdingEnvInput::default().into()
+        HerdingEnvConfig::from_preset(HerdingPreset::Main)
+    }
+}
+
+impl HerdingEnvConfig {
+    /// A row of Table 3 as it stands.
+    pub fn from_preset(preset: HerdingPreset) -> Self {
+        HerdingEnvConfig {
+            preset,
+            params: HerdingEnvParams::preset(preset),
+        }
     }
 }
 
@@ -40,6 +51,46 @@ pub struct HerdingEnvInput {
     pub t_max_decisions: Option<u32>,
     /// τ_max: the longest option, in steps.
     pub tau_max: Option<u32>,
+    /// How L follows N when `side` is not given: `"fixed"` (default: the preset's L) or
+    /// `"constant-density"` (L = L₀·√(N/N₀), the preset's L₀ and N₀: 200·√(N/50) for
+    /// `main`).
+    pub side_rule: Option<SideRule>,
+    /// How R_G follows N when `goal_radius` is not given: `"fixed"` (default: the preset's
+    /// R_G) or `"sqrt-5n"` (R_G = √(5N), which Table 3's 2.2, 8.7 and 15.8 at N = 1, 15, 50
+    /// follow).
+    pub goal_rule: Option<GoalRule>,
+    /// How T_max follows L when `t_max_decisions` is not given: `"fixed"` (default: the
+    /// preset's) or `"with-side"` (T_max = round(T₀·L/L₀): the dog's walk across the field
+    /// grows with L).
+    pub budget_rule: Option<BudgetRule>,
+}
+
+/// How the field's side follows the number of sheep (see [`HerdingEnvInput::side_rule`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SideRule {
+    #[default]
+    Fixed,
+    ConstantDensity,
+}
+
+/// How the goal radius follows the number of sheep (see [`HerdingEnvInput::goal_rule`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GoalRule {
+    #[default]
+    Fixed,
+    #[serde(rename = "sqrt-5n")]
+    Sqrt5N,
+}
+
+/// How the decision budget follows the field's side (see [`HerdingEnvInput::budget_rule`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum BudgetRule {
+    #[default]
+    Fixed,
+    WithSide,
 }
 
 fn main_preset() -> HerdingPreset {
@@ -55,23 +106,71 @@ impl Default for HerdingEnvInput {
             goal_radius: None,
             t_max_decisions: None,
             tau_max: None,
+            side_rule: None,
+            goal_rule: None,
+            budget_rule: None,
         }
     }
 }
 
-impl From<HerdingEnvInput> for HerdingEnvConfig {
-    fn from(i: HerdingEnvInput) -> Self {
+/// A rule and the explicit value it would compute, both given.
+fn both(rule: &str, key: &str) -> String {
+    format!("`{rule}` computes `{key}`: give one of them, not both")
+}
+
+impl TryFrom<HerdingEnvInput> for HerdingEnvConfig {
+    type Error = String;
+
+    /// Fills in the preset's values, then applies the rules (side from N, goal from N,
+    /// budget from the side). The resolved values are checked later by
+    /// `HerdingEnvParams::validate`; here only what a rule cannot compute is refused.
+    fn try_from(i: HerdingEnvInput) -> Result<Self, String> {
         let p = HerdingEnvParams::preset(i.preset);
-        HerdingEnvConfig {
+        let n_sheep = i.n_sheep.unwrap_or(p.n_sheep);
+        let rule_needs_sheep =
+            i.side_rule == Some(SideRule::ConstantDensity) || i.goal_rule == Some(GoalRule::Sqrt5N);
+        if n_sheep == 0 && rule_needs_sheep {
+            return Err("n_sheep = 0: must be at least 1".into());
+        }
+        let side = match (i.side, i.side_rule.unwrap_or_default()) {
+            (Some(_), SideRule::ConstantDensity) => return Err(both("side_rule", "side")),
+            (Some(side), SideRule::Fixed) => side,
+            (None, SideRule::Fixed) => p.side,
+            (None, SideRule::ConstantDensity) => {
+                p.side * (n_sheep as f64 / p.n_sheep as f64).sqrt()
+            }
+        };
+        let goal_radius = match (i.goal_radius, i.goal_rule.unwrap_or_default()) {
+            (Some(_), GoalRule::Sqrt5N) => return Err(both("goal_rule", "goal_radius")),
+            (Some(r), GoalRule::Fixed) => r,
+            (None, GoalRule::Fixed) => p.goal_radius,
+            (None, GoalRule::Sqrt5N) => (5.0 * n_sheep as f64).sqrt(),
+        };
+        let t_max_decisions = match (i.t_max_decisions, i.budget_rule.unwrap_or_default()) {
+            (Some(_), BudgetRule::WithSide) => return Err(both("budget_rule", "t_max_decisions")),
+            (Some(t), BudgetRule::Fixed) => t,
+            (None, BudgetRule::Fixed) => p.t_max_decisions,
+            (None, BudgetRule::WithSide) => {
+                let scaled = (f64::from(p.t_max_decisions) * side / p.side).round();
+                if !(scaled.is_finite() && scaled >= 1.0 && scaled <= f64::from(u32::MAX)) {
+                    return Err(format!(
+                        "budget_rule = \"with-side\" gives T_max = {scaled} decisions at \
+                         side = {side}: must be at least 1"
+                    ));
+                }
+                scaled as u32
+            }
+        };
+        Ok(HerdingEnvConfig {
             preset: i.preset,
             params: HerdingEnvParams {
-                side: i.side.unwrap_or(p.side),
-                n_sheep: i.n_sheep.unwrap_or(p.n_sheep),
-                goal_radius: i.goal_radius.unwrap_or(p.goal_radius),
-                t_max_decisions: i.t_max_decisions.unwrap_or(p.t_max_decisions),
+                side,
+                n_sheep,
+                goal_radius,
+                t_max_decisions,
                 tau_max: i.tau_max.unwrap_or(p.tau_max),
             },
-        }
+        })
     }
 }
 
@@ -85,6 +184,10 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
             goal_radius: Some(p.goal_radius),
             t_max_decisions: Some(p.t_max_decisions),
             tau_max: Some(p.tau_max),
+            // The resolved form holds the values the rules computed.
+            side_rule: None,
+            goal_rule: None,
+            budget_rule: None,
         }
     }
 }
@@ -185,5 +288,60 @@ mod tests {
         assert_eq!(back, c);
         let s: SheepConfig = toml::from_str("preset = \"paper-literal\"").unwrap();
         assert_eq!(s.params.v_dog, 1.0);
+    }
+
+    #[test]
+    fn the_rules_scale_side_goal_and_budget_with_n() {
+        let rules = "side_rule = \"constant-density\"\ngoal_rule = \"sqrt-5n\"\nbudget_rule = \"with-side\"";
+        let at = |n: usize| -> HerdingEnvParams {
+            let c: HerdingEnvConfig = toml::from_str(&format!("n_sheep = {n}\n{rules}")).unwrap();
+            c.params
+        };
+        // N = 50 is the main row itself (R_G = √250 = 15.81 against Table 3's 15.8).
+        let p = at(50);
+        assert_eq!((p.side, p.t_max_decisions), (200.0, 350));
+        assert!((p.goal_radius - 15.8).abs() < 0.02);
+        let p = at(200);
+        assert_eq!((p.side, p.t_max_decisions), (400.0, 700));
+        assert!((p.goal_radius - 1000f64.sqrt()).abs() < 1e-12);
+        let p = at(10);
+        assert!((p.side - 200.0 * 0.2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(p.t_max_decisions, (350.0 * 0.2f64.sqrt()).round() as u32);
+        // Fixed side: only the goal follows N; the resolved form holds the numbers.
+        let c: HerdingEnvConfig =
+            toml::from_str("n_sheep = 500\ngoal_rule = \"sqrt-5n\"\nbudget_rule = \"with-side\"")
+                .unwrap();
+        assert_eq!(
+            (
+                c.params.side,
+                c.params.goal_radius,
+                c.params.t_max_decisions
+            ),
+            (200.0, 50.0, 350)
+        );
+        let written = toml::to_string(&c).unwrap();
+        assert!(!written.contains("rule"), "{written}");
+        assert_eq!(toml::from_str::<HerdingEnvConfig>(&written).unwrap(), c);
+    }
+
+    #[test]
+    fn a_rule_and_its_value_together_are_refused() {
+        for (text, rule) in [
+            (
+                "side = 100.0\nside_rule = \"constant-density\"",
+                "side_rule",
+            ),
+            ("goal_radius = 5.0\ngoal_rule = \"sqrt-5n\"", "goal_rule"),
+            (
+                "t_max_decisions = 5\nbudget_rule = \"with-side\"",
+                "budget_rule",
+            ),
+            ("n_sheep = 0\nside_rule = \"constant-density\"", "n_sheep"),
+        ] {
+            let e = toml::from_str::<HerdingEnvConfig>(text)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(rule), "{text}: {e}");
+        }
     }
 }

@@ -12,7 +12,7 @@ use crate::stages::mode_tables::ModeTables;
 use crate::stages::mode_train::prefixed;
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::{recording, trained_world};
-use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
+use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
@@ -56,11 +56,7 @@ pub struct ModeEvalParams {
 }
 
 fn simplified_env() -> HerdingEnvConfig {
-    HerdingEnvInput {
-        preset: HerdingPreset::Simplified,
-        ..HerdingEnvInput::default()
-    }
-    .into()
+    HerdingEnvConfig::from_preset(HerdingPreset::Simplified)
 }
 
 /// Reads a mode policy file, naming it in any error.

@@ -10,7 +10,7 @@ use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, InputCell, PlanContext, StageKind};
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::push_train::config_error;
-use crate::world_config::{HerdingEnvConfig, HerdingEnvInput, SheepConfig};
+use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::learner::ModeLearnerConfig;
@@ -50,11 +50,7 @@ impl Default for ModeTrainParams {
         ModeTrainParams {
             simplified_episodes: c.simplified_episodes,
             main_episodes: c.main_episodes,
-            simplified: HerdingEnvInput {
-                preset: HerdingPreset::Simplified,
-                ..HerdingEnvInput::default()
-            }
-            .into(),
+            simplified: HerdingEnvConfig::from_preset(HerdingPreset::Simplified),
             main: HerdingEnvConfig::default(),
             sheep: SheepConfig::default(),
             options: c.options,
