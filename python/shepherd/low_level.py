@@ -86,6 +86,11 @@ class LowLevelHerdingEnv(gym.Env):
         """The Strömbom dog's action for the current state (SPEC §5, default distances)."""
         return np.array(self._core.strombom_action())
 
+    @property
+    def steps(self) -> int:
+        """Steps taken in the current episode."""
+        return self._core.steps
+
     def positions(self) -> dict[str, Any]:
         """The sheep (``[N, 2]``), the dog, the goal centre and radius, in field units."""
         (gx, gy), radius = self._core.goal
