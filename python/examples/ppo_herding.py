@@ -54,7 +54,7 @@ def main() -> None:
     try:
         from stable_baselines3 import PPO
     except ImportError:
-        raise SystemExit('this example needs Stable-Baselines3: pip install "./python[sb3]"')
+        raise SystemExit('this example needs Stable-Baselines3: pip install "./python[sb3]"') from None
 
     kwargs = dict(preset=args.preset, push_policy=args.push_policy)
     env = shepherd.HerdingEnv(**kwargs)

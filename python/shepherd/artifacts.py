@@ -177,10 +177,8 @@ def _axes(cell: Cell, cells: Mapping[str, Cell]) -> dict[str, Any]:
     return axes
 
 
-def verify_experiment(path: str | Path) -> list[str]:
-    """Checks every cell of a store; returns one ``ok <cell>`` line per cell, or raises
-    ``ArtifactError`` listing every mismatch."""
-    root = Path(path)
+def _checked_cells(root: Path) -> dict[str, Cell]:
+    """Every cell of the store at ``root``, verified; ``ArtifactError`` on any mismatch."""
     if not root.is_dir():
         raise ArtifactError([f"{root}: nothing to verify, no such directory"])
     cells, problems = _verified_cells(root)
@@ -188,7 +186,13 @@ def verify_experiment(path: str | Path) -> list[str]:
         raise ArtifactError(problems)
     if not cells:
         raise ArtifactError([f"{root}: no cells (is this artifacts/<experiment>?)"])
-    return [f"ok {cell_id}" for cell_id in sorted(cells)]
+    return cells
+
+
+def verify_experiment(path: str | Path) -> list[str]:
+    """Checks every cell of a store; returns one ``ok <cell>`` line per cell, or raises
+    ``ArtifactError`` listing every mismatch."""
+    return [f"ok {cell_id}" for cell_id in sorted(_checked_cells(Path(path)))]
 
 
 class Experiment(Mapping[str, dict[str, Any]]):
@@ -253,13 +257,11 @@ def read_experiment(path: str | Path, *, verify: bool = True) -> Experiment:
     import polars as pl
 
     root = Path(path)
-    if verify:
-        verify_experiment(root)
-    cells, problems = _verified_cells(root) if verify else _unverified_cells(root)
+    cells = _checked_cells(root) if verify else _unverified_cells(root)
     cells = {cid: Cell(**{**c.__dict__, "axes": _axes(c, cells)}) for cid, c in cells.items()}
     parts: dict[str, dict[str, list[Any]]] = {}
     for cell in cells.values():
-        for name, entry in sorted(cell.manifest["files"].items()):
+        for name in sorted(cell.manifest["files"]):
             if name.endswith(".parquet"):
                 frame = _with_axes(pl.read_parquet(cell.file(name)), cell)
                 parts.setdefault(cell.stage, {}).setdefault(name[: -len(".parquet")], []).append(frame)
@@ -270,7 +272,7 @@ def read_experiment(path: str | Path, *, verify: bool = True) -> Experiment:
     return Experiment(root, cells, tables)
 
 
-def _unverified_cells(root: Path) -> tuple[dict[str, Cell], list[str]]:
+def _unverified_cells(root: Path) -> dict[str, Cell]:
     cells = {}
     for path in cell_dirs(root):
         manifest_path = path / MANIFEST
@@ -282,4 +284,4 @@ def _unverified_cells(root: Path) -> tuple[dict[str, Cell], list[str]]:
             id=manifest["cell"], stage=manifest["stage"], kind=manifest["kind"],
             path=path, config=config, manifest=manifest,
         )
-    return cells, []
+    return cells

@@ -5,10 +5,10 @@ towards the largest cluster's centre) or ``1`` = drive (push that centre to the 
 runs the option to its end (Eq. 4 for its P_a and P_b, τ_max steps, or the episode's end)
 with a push policy: a trained ``policy.bin`` of a ``push-train`` cell, or the built-in
 scripted pusher (one unit behind P_a). The observation is Eq. 5, the reward the option's
-(+30 on success, else −0.005·τ); ``info["discount"]`` is its γ^τ (γ = 0.999 per step),
-``info["tau"]`` its length. Success (Eq. 1) terminates; T_max decisions or the
-T_max·τ_max step budget truncate. The options run exactly as in the runner's
-``mode-train``, ``mode-eval`` and ``selector-eval`` cells.
+(+30 on success, else −0.005·τ; also ``info["option_reward"]``); ``info["discount"]`` is
+its γ^τ (γ = 0.999 per step), ``info["tau"]`` its length. Success (Eq. 1) terminates;
+T_max decisions or the T_max·τ_max step budget truncate. The options run exactly as in the
+runner's ``mode-train``, ``mode-eval`` and ``selector-eval`` cells.
 """
 
 from __future__ import annotations
@@ -111,6 +111,7 @@ class HerdingEnv(gym.Env):
         obs, info = self._core.step(int(action))
         info["mode"] = "drive" if int(action) == 1 else "collect"
         info["is_success"] = info["terminated"]
+        info["option_reward"] = info["reward"]
         return obs, info.pop("reward"), info.pop("terminated"), info.pop("truncated"), info
 
     def positions(self) -> dict[str, Any]:

@@ -61,7 +61,7 @@ def test_same_seed_same_trajectory_other_seed_another(name: str) -> None:
     a = rollout(ENVS[name](), seed=11, steps=steps)
     b = rollout(ENVS[name](), seed=11, steps=steps)
     c = rollout(ENVS[name](), seed=12, steps=steps)
-    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
     assert not np.array_equal(a[0], c[0])
 
 
@@ -100,7 +100,7 @@ def test_herding_info_reports_the_option() -> None:
     _, reward, terminated, truncated, info = env.step(1)
     assert 1 <= info["tau"] <= 10 and info["mode"] == "drive"
     assert info["discount"] == pytest.approx(0.999 ** info["tau"], rel=1e-15)
-    assert reward == (30.0 if terminated else pytest.approx(-0.005 * info["tau"]))
+    assert reward == info["option_reward"] == (30.0 if terminated else pytest.approx(-0.005 * info["tau"]))
     assert info["steps"] == info["tau"] and info["decisions"] == 1
 
 

@@ -49,7 +49,7 @@ def test_strombom_actions_herd_the_batch() -> None:
         if not done[1]:
             assert np.array_equal(actions[1], single.strombom_action())
             single.step(actions[1])
-        _, _, terminated, truncated, _ = vec.step(actions)
+        terminated = vec.step(actions)[2]
         done |= terminated
         if done.all():
             break
@@ -80,7 +80,10 @@ def test_reset_mask_resets_only_the_masked_envs() -> None:
 
 
 def test_make_vec_builds_the_rust_batch() -> None:
-    vec = gym.make_vec("shepherd/LowLevelHerding-v0", num_envs=5, vectorization_mode="vector_entry_point", preset="simplified")
+    vec = gym.make_vec(
+        "shepherd/LowLevelHerding-v0", num_envs=5, vectorization_mode="vector_entry_point",
+        preset="simplified",
+    )
     assert isinstance(vec.unwrapped, shepherd.LowLevelHerdingVectorEnv)
     obs, _ = vec.reset(seed=0)
     assert obs.shape == (5, 4 + 2 * 15) and obs in vec.observation_space
