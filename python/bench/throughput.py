@@ -174,9 +174,14 @@ def main() -> None:
     wall, cpu = rate(decisions, "low_level_steps")
     print(f"| HerdingEnv, low-level steps inside the options | {wall:,.0f} | {cpu:,.0f} |")
     if args.shepherd_gym:
-        base = rate(rows[-1][1])[1]
-        print(f"# vector env / shepherd_gym (CPU): {rate(rows[1][1])[1] / base:,.0f}x; "
-              f"single env / shepherd_gym: {rate(rows[0][1])[1] / base:,.0f}x")
+        gym_steps = rows[-1][1]
+        updates = {**gym_steps, "updates": 3 * gym_steps["steps"]}
+        wall, cpu = rate(updates, "updates")
+        print(f"| shepherd_gym, its simulation updates (3 per step) | {wall:,.0f} | {cpu:,.0f} |")
+        ours = [rate(rows[k][1])[1] for k in (1, 0)]
+        print(f"# per CPU-second, vector env / shepherd_gym: {ours[0] / rate(gym_steps)[1]:,.0f}x "
+              f"per step, {ours[0] / cpu:,.0f}x per simulation update; single env: "
+              f"{ours[1] / rate(gym_steps)[1]:,.0f}x, {ours[1] / cpu:,.0f}x")
 
 
 if __name__ == "__main__":
