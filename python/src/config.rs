@@ -65,17 +65,18 @@ pub fn sheep_params(sheep: &Bound<'_, PyAny>) -> PyResult<SheepParams> {
         match key.as_str() {
             "preset" => {}
             "respond" => {
-                p.respond =
-                    match value.extract::<String>()?.as_str() {
-                        "always" => Respond::Always,
-                        "dog-in-range" => Respond::DogInRange,
-                        other => return Err(value_error(
+                p.respond = match value.extract::<String>()?.as_str() {
+                    "always" => Respond::Always,
+                    "dog-in-range" => Respond::DogInRange,
+                    other => {
+                        return Err(value_error(
                             &name,
                             format!(
                                 "unknown value {other:?}; expected one of: always, dog-in-range"
                             ),
-                        )),
+                        ))
                     }
+                }
             }
             k if SHEEP_NUMBERS.contains(&k) => {
                 *sheep_number(&mut p, k) = finite(&name, value.extract::<f64>()?)?;
