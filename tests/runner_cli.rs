@@ -159,6 +159,44 @@ fn out_of_range_values_are_refused() {
 }
 
 #[test]
+fn impossible_worlds_of_the_size_rules_are_refused_naming_the_cell() {
+    let stage = |grid: &str, env: &str| {
+        Case::new(&format!(
+            "{HEADER}[[stage]]\nname = \"a\"\nkind = \"strombom-eval\"\nparams.eval_set = \"herding\"\nparams.env = {{ {env} }}\n{grid}\n"
+        ))
+    };
+    // N = 0 under a rule that computes L from N.
+    stage(
+        "grid.params.\"env.n_sheep\" = [10, 0]",
+        "side_rule = \"constant-density\"",
+    )
+    .refused(&[
+        "stage[0].params.env",
+        "n_sheep = 0",
+        "(cell a/env.n_sheep-0)",
+    ]);
+    // L ≤ 0, set by an axis.
+    stage("grid.params.\"env.side\" = [200.0, 0.0]", "n_sheep = 20").refused(&[
+        "stage[0].params.env.side",
+        "> 0",
+        "(cell a/env.side-0.0)",
+    ]);
+    // A goal wider than the field: R_G = √(5·5000) = 158 on L = 200.
+    stage(
+        "grid.params.\"env.n_sheep\" = [50, 5000]",
+        "goal_rule = \"sqrt-5n\"",
+    )
+    .refused(&[
+        "env.goal_radius",
+        "must fit in the field",
+        "(cell a/env.n_sheep-5000)",
+    ]);
+    // A rule beside the value it computes.
+    stage("", "side = 100.0, side_rule = \"constant-density\"")
+        .refused(&["stage[0].params.env", "give one of them, not both"]);
+}
+
+#[test]
 fn an_experiment_without_stages_is_refused() {
     let case = Case::new("experiment = \"empty\"\n[eval_sets.herding]\nscenarios = 2\n");
     case.refused(&["no `[[stage]]`", "nothing to run"]);

@@ -194,7 +194,7 @@ pub fn comparisons(runs: &[&EvalRun], metrics: &[Metric]) -> Vec<GroupComparison
     for a in present.iter().filter(|g| g.who == Who::Curriculum) {
         let b = Group {
             who: Who::NonCurriculum,
-            variant: a.variant.clone(),
+            ..a.clone()
         };
         if present.contains(&b) {
             pairs.push((a.clone(), b, Unit::Runs));

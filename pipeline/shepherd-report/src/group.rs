@@ -18,6 +18,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use crate::contract::{PUSH_STROMBOM, SELECTOR_EVAL, STROMBOM_EVAL};
 use crate::input::CellInput;
+use crate::world::World;
 
 /// Who produced a result.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -183,15 +184,19 @@ impl PartialOrd for Variant {
 pub struct Group {
     pub who: Who,
     pub variant: Variant,
+    /// The main env of an evaluation ([`World`]); `None` for training cells and the
+    /// Strömbom dog's simplified env.
+    pub world: Option<World>,
 }
 
 impl Ord for Group {
     /// Learned groups first, variant by variant (curriculum before non-curriculum within
     /// one), then the reference selectors, then the Strömbom dog.
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        (self.who.class(), &self.variant, &self.who).cmp(&(
+        (self.who.class(), &self.variant, self.world, &self.who).cmp(&(
             other.who.class(),
             &other.variant,
+            other.world,
             &other.who,
         ))
     }
@@ -216,6 +221,7 @@ impl Group {
         Group {
             who,
             variant: Variant::NONE,
+            world: None,
         }
     }
 
@@ -264,6 +270,7 @@ impl Group {
                 stage: with_stage.then(|| cell.stage.clone()),
                 axes,
             },
+            world: World::of(cell),
         }
     }
 
@@ -299,8 +306,14 @@ impl Group {
     /// without a default compared only where both have it). The stage is not compared. So
     /// a learned group meets the Strömbom dog of its own Table 1 reading, and a reference
     /// selector of its own drive offset; `actions` applies to learners only, `options.*`
-    /// to learners and selectors, not to the Strömbom dog.
+    /// to learners and selectors, not to the Strömbom dog. Two groups of different
+    /// worlds ([`World`]: N and L of the main env) never meet.
     pub fn meets(&self, other: &Group) -> bool {
+        if let (Some(a), Some(b)) = (self.world, other.world) {
+            if a != b {
+                return false;
+            }
+        }
         fn applies(who: &Who, key: &str) -> bool {
             if key == "actions" {
                 who.class() == 0
@@ -457,18 +470,22 @@ mod tests {
             Group {
                 who: Who::Selector("drive-only".into()),
                 variant: Variant::NONE,
+                world: None,
             },
             Group {
                 who: Who::NonCurriculum,
                 variant: v("greedy"),
+                world: None,
             },
             Group {
                 who: Who::Curriculum,
                 variant: v("sample"),
+                world: None,
             },
             Group {
                 who: Who::Curriculum,
                 variant: v("greedy"),
+                world: None,
             },
         ];
         groups.sort();
@@ -496,6 +513,7 @@ mod tests {
                     .map(|(k, v)| (k.to_string(), v.to_string()))
                     .collect(),
             },
+            world: None,
         };
         let learned = group(
             Who::Curriculum,

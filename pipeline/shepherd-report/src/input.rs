@@ -29,6 +29,9 @@ pub struct CellInput {
     pub tables: BTreeMap<String, DataFrame>,
     /// Wall time of the cell, from its manifest.
     pub wall_seconds: Option<f64>,
+    /// The upstream cell this one was made from (`each = true` input), e.g. the training
+    /// cell of an evaluation: `mode-train-n50/curriculum/seed-00`.
+    pub each_input: Option<String>,
     pub config_hash: String,
     /// Resolved configuration worth showing a reader (preset, features, step sizes,
     /// retargeting rule, ...), key → value.

@@ -43,10 +43,12 @@ pub mod mode_shares;
 pub mod output;
 pub mod paper;
 pub mod runs;
+pub mod scaling;
 mod sections;
 pub mod stats;
 pub mod table;
 pub mod training;
+pub mod world;
 
 pub use error::ReportError;
 pub use input::{CellInput, ExperimentInput, ReportOptions, TrajectoryInput};

@@ -102,6 +102,17 @@ pub struct EvalRun {
     pub push_policy: Option<u32>,
 }
 
+/// How a reference selector's run id names the push policy after its cell's id:
+/// `drive-only/single (push policy 2)`.
+const PUSH_POLICY_SUFFIX: &str = " (push policy ";
+
+/// The cell a run id (of an [`EvalRun`] or a [`DecisionLog`]) comes from.
+pub fn cell_of(run_id: &str) -> &str {
+    run_id
+        .split_once(PUSH_POLICY_SUFFIX)
+        .map_or(run_id, |(cell, _)| cell)
+}
+
 impl EvalRun {
     /// Share of scenarios solved, in percent.
     pub fn success_rate(&self) -> f64 {
@@ -443,7 +454,7 @@ fn read_herding_eval(
             })
             .collect();
         let cell_id = match p {
-            Some(k) => format!("{} (push policy {k})", cell.cell_id),
+            Some(k) => format!("{}{PUSH_POLICY_SUFFIX}{k})", cell.cell_id),
             None => cell.cell_id.clone(),
         };
         logs.push(DecisionLog {

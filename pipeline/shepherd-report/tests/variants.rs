@@ -411,3 +411,77 @@ fn a_selector_table_without_push_policy_breaks_the_contract() {
         "{err}"
     );
 }
+
+#[test]
+fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
+    let (dir, md) = report(&synthetic::swarm::swarm_like());
+    assert!(
+        md.contains("## Swarm size and density (beyond the paper)"),
+        "{md}"
+    );
+    let rows = table(dir.path(), "swarm_size");
+    let row = |family: &str, n: &str| {
+        rows.iter()
+            .find(|r| r["family"] == family && r["N"] == n)
+            .unwrap_or_else(|| panic!("a row for {family} at N = {n}: {rows:?}"))
+            .clone()
+    };
+    let transferred = "curriculum, trained at N = 50";
+    close(num(&row(transferred, "200"), "success (%)"), 100.0);
+    close(num(&row(transferred, "200"), "steps, solved"), 1000.0);
+    close(
+        num(&row("curriculum, trained at N = 200", "200"), "success (%)"),
+        50.0,
+    );
+    close(num(&row("Strömbom", "200"), "success (%)"), 0.0);
+    assert_eq!(row("Strömbom", "50")["density"], "Table 3 (main)");
+    assert_eq!(row(transferred, "200")["density"], "constant");
+    // Paired within the world only: at N = 200 the transferred selector solves every
+    // scenario the Strömbom dog fails, eight differences of +100, tied ranks 4.5:
+    // σ² = (8·9·17 − ½·(8³ − 8))/24 = 40.5, z = −18/√40.5, p = erfc(|z|/√2) = 0.00468;
+    // at N = 50 they are equal.
+    let paired = table(dir.path(), "swarm_paired");
+    let at = |n: &str, metric: &str| {
+        paired
+            .iter()
+            .find(|r| {
+                r["family"] == transferred
+                    && r["against"] == "Strömbom"
+                    && r["N"] == n
+                    && r["metric"] == metric
+            })
+            .unwrap_or_else(|| panic!("a paired row at N = {n}, {metric}"))
+            .clone()
+    };
+    let s = at("200", "success rate (%)");
+    close(num(&s, "mean difference"), 100.0);
+    assert_eq!(s["verdict"], "better");
+    assert!(
+        (num(&s, "Wilcoxon p") - 0.004_677_734_98).abs() < 1e-9,
+        "{s:?}"
+    );
+    assert_eq!(
+        at("50", "success rate (%)")["verdict"],
+        "no detectable difference"
+    );
+    // Three learned (family, world) points, each against its own world's dog, two metrics.
+    assert_eq!(paired.len(), 6, "{paired:?}");
+    // The transfer: trained at 200 against trained at 50, at N = 200: −50 points.
+    let transfer = table(dir.path(), "swarm_transfer");
+    let t = transfer
+        .iter()
+        .find(|r| r["metric"] == "success rate (%)")
+        .expect("a transfer row");
+    assert_eq!(t["family"], "curriculum, trained at N = 200");
+    assert_eq!(t["against"], transferred);
+    close(num(t, "mean difference"), -50.0);
+    assert!(md.contains("the transferred selector does better"), "{md}");
+    // The generic Strömbom comparison never pairs a learned world with another world's dog.
+    for r in table(dir.path(), "strombom_paired") {
+        let learned_at_200 = r
+            .values()
+            .any(|v| v.contains("main.n_sheep=200") || v.contains("own-eval-n200"));
+        let dog_at_50 = r.values().any(|v| v.contains("env.n_sheep=50"));
+        assert!(!(learned_at_200 && dog_at_50), "{r:?}");
+    }
+}

@@ -147,6 +147,7 @@ fn cell_input(cell: &CellPlan, kind: &str) -> anyhow::Result<CellInput> {
         complete: false,
         tables: BTreeMap::new(),
         wall_seconds: None,
+        each_input: cell.each_input.clone(),
         config_hash: cell.config_hash.clone(),
         config_summary: config_summary(&cell.config_text)
             .with_context(|| format!("while reading the planned config of {}", cell.id))?,
@@ -244,9 +245,18 @@ fn git_revisions<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> String {
     }
 }
 
-/// The top view of the first recorded trajectory of the first complete evaluation cell that
-/// recorded one: `mode-eval` cells before `strombom-eval` cells (mode selection before the
-/// Strömbom dog), in plan order.
+/// The sheep of a cell's recorded env: `main.n_sheep` (mode selection) or `env.n_sheep`
+/// (the Strömbom dog), 0 when the params do not say.
+fn recorded_sheep(cell: &CellPlan) -> i64 {
+    ["main", "env"]
+        .iter()
+        .find_map(|env| cell.params.get(*env)?.get("n_sheep")?.as_integer())
+        .unwrap_or(0)
+}
+
+/// The top view of the first recorded trajectory of the complete evaluation cell that
+/// recorded one with the most sheep: among equals, `mode-eval` cells before
+/// `strombom-eval` cells (mode selection before the Strömbom dog), in plan order.
 fn top_view(
     plan: &Plan,
     store: &Store,
@@ -260,8 +270,16 @@ fn top_view(
     });
     let path = recorded
         .filter(|c| complete.contains_key(c.id.as_str()))
-        .map(|c| store.cell_dir(c).join(shepherd_record::TOP_VIEW_FILE))
-        .find(|path| path.exists());
+        .map(|c| {
+            (
+                recorded_sheep(c),
+                store.cell_dir(c).join(shepherd_record::TOP_VIEW_FILE),
+            )
+        })
+        .filter(|(_, path)| path.exists())
+        // The first of the largest (`max_by_key` would keep the last).
+        .reduce(|best, next| if next.0 > best.0 { next } else { best })
+        .map(|(_, path)| path);
     let Some(path) = path else {
         return Ok(None);
     };

@@ -6,6 +6,7 @@
 mod bars;
 mod curves;
 mod decisions;
+mod scaling;
 mod scatter;
 mod trajectory;
 
@@ -21,6 +22,7 @@ use crate::group::{Group, Variant};
 pub use bars::{EvaluationBars, GroupBar};
 pub use curves::{CurvePanel, TrainingCurves};
 pub use decisions::DecisionBars;
+pub use scaling::{ScalingPanel, ScalingPlot, ScalingSeries};
 pub use scatter::{PairedPanel, PairedScatter};
 pub use trajectory::TrajectoryView;
 

@@ -13,6 +13,7 @@ mod readings;
 mod selectors;
 mod strombom;
 mod summarised;
+mod swarm;
 
 use crate::document::{Block, Document};
 use crate::error::ReportError;
@@ -111,6 +112,7 @@ pub fn build(
     mode::write(&mut b, inventory, runs, &mode)?;
     selectors::write(&mut b, inventory, runs, &mode);
     strombom::write(&mut b, inventory, runs)?;
+    swarm::write(&mut b, input, runs)?;
     summarised::write(&mut b, inventory, &Grouping::of(&input.cells))?;
     overview::write_trajectory(&mut b, input)?;
     provenance::write(&mut b, input, inventory);

@@ -366,8 +366,8 @@ fn with_actions(g: &Group, actions: &str) -> Group {
         .push(("actions".to_string(), actions.to_string()));
     variant.axes.sort();
     Group {
-        who: g.who.clone(),
         variant,
+        ..g.clone()
     }
 }
 

@@ -158,12 +158,13 @@ pub fn write_trajectory(b: &mut Builder<'_>, input: &ExperimentInput) -> Result<
         },
         "fig7_trajectory",
         format!(
-            "Top view of {}: the field [0, {}]², the goal disc (radius {}), each sheep's path \
-             from its start (hollow) to its end (filled), and the dog's path from its start \
-             (triangle); {} steps, drawn at {} frames.",
+            "Top view of {}: {} sheep in the field [0, {}]², the goal disc (radius {}), each \
+             sheep's path from its start (hollow) to its end (filled), and the dog's path from \
+             its start (triangle); {} steps, drawn at {} frames.",
             trajectory.title,
-            trajectory.field_size,
-            trajectory.goal_radius,
+            trajectory.sheep.len(),
+            crate::world::trim(trajectory.field_size),
+            crate::world::trim(trajectory.goal_radius),
             trajectory.steps,
             trajectory.dog.len()
         ),

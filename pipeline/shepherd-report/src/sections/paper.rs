@@ -7,6 +7,7 @@ use crate::evaluation::GroupSummary;
 use crate::group::{same_value, Group, Who};
 use crate::paper::{self, PaperNumber};
 use crate::table::{Table, Value};
+use crate::world::World;
 
 const PUSH_ROLE: &str = "default push evaluation";
 
@@ -168,6 +169,8 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         .iter()
         .map(|s| &s.group)
         .filter(|g| matches!(g.who, Who::Curriculum | Who::NonCurriculum))
+        // The paper's numbers are of Table 3's main env; other worlds are not set beside them.
+        .filter(|g| World::is_table3_main(g.world))
         .filter_map(|g| Role::of(g).map(|r| (r, g)))
         .collect();
     learned.sort();
@@ -226,7 +229,7 @@ pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     for s in mode
         .shares
         .iter()
-        .filter(|s| s.env == "main" && s.group.is_learned())
+        .filter(|s| s.env == "main" && s.group.is_learned() && World::is_table3_main(s.group.world))
     {
         let ours = s.intervals.first().map_or(f64::NAN, |i| {
             let total = i.collect + i.drive;

@@ -5,6 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use super::overview::duration;
 use super::Builder;
+use crate::contract::TableReader;
 use crate::input::{CellInput, ExperimentInput};
 use crate::inventory::Inventory;
 use crate::table::{Table, Value};
@@ -106,7 +107,14 @@ pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory
             "status",
             "config hash",
             "wall time (s)",
+            "steps",
+            "steps/s",
         ],
+    )
+    .with_note(
+        "Steps: low-level steps the cell simulated (its training episodes or evaluation \
+         scenarios), learning and I/O included in the wall time; steps/s per cell shows \
+         which sheep counts the simulator handles slowly.",
     );
     for cell in &input.cells {
         let status = inventory
@@ -124,6 +132,7 @@ pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory
                 |m| format!("missing: {}", m.reason),
             );
         let axes: Vec<String> = cell.axes.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let steps = simulated_steps(cell).unwrap_or(f64::NAN);
         cells.push(vec![
             Value::text(cell.cell_id.clone()),
             Value::text(cell.stage.clone()),
@@ -132,7 +141,22 @@ pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory
             Value::text(status),
             Value::text(cell.config_hash.clone()),
             Value::Num(cell.wall_seconds.unwrap_or(f64::NAN)),
+            Value::Num(steps),
+            Value::Num(steps / cell.wall_seconds.unwrap_or(f64::NAN)),
         ]);
     }
     b.table(cells);
+}
+
+/// Low-level steps a cell simulated: the sum of `steps` (mode selection, the Strömbom dog)
+/// or `length` (pushing) over its `episodes` or `evaluation` table.
+fn simulated_steps(cell: &CellInput) -> Option<f64> {
+    ["episodes", "evaluation"].iter().find_map(|table| {
+        let frame = cell.tables.get(*table)?;
+        let reader = TableReader::new(&cell.cell_id, table, frame);
+        ["steps", "length"]
+            .iter()
+            .find_map(|column| reader.numbers(column).ok())
+            .map(|v| v.iter().sum())
+    })
 }

@@ -78,7 +78,8 @@ pub fn welch_t_test(a: &[f64], b: &[f64]) -> Welch {
     let (na, nb) = (a.len() as f64, b.len() as f64);
     let (va, vb) = (a.variance() / na, b.variance() / nb);
     let se2 = va + vb;
-    if se2 == 0.0 {
+    // Zero spread, or an undefined value among the samples: no test.
+    if se2 == 0.0 || !se2.is_finite() {
         return undefined;
     }
     let t = (a.mean() - b.mean()) / se2.sqrt();

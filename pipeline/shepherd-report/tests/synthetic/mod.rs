@@ -4,6 +4,7 @@
 
 #![allow(dead_code)]
 
+pub mod swarm;
 pub mod variants;
 pub mod written;
 
@@ -52,6 +53,7 @@ pub fn cell(stage: &str, kind: &str, id: &str, axes: BTreeMap<String, String>) -
         complete: true,
         tables: BTreeMap::new(),
         wall_seconds: Some(1.5),
+        each_input: None,
         config_hash: format!("{:016x}", id.len() * 7919),
         config_summary,
     }
