@@ -1,8 +1,8 @@
 # Recipes for the shepherding reproduction. `just --list` shows them.
 
-# Run the whole test suite (the command CI runs).
+# Run the whole test suite (the command CI runs): the Rust tests, then the Python package's.
 test:
-    cargo test --workspace --locked
+    ./.ci/run
 
 # Simulator throughput: environment steps per second on one thread.
 bench:
@@ -24,6 +24,11 @@ experiment spec:
     cargo run --release --locked -p shepherd-runner -- run {{spec}}
     cargo run --release --locked -p shepherd-runner -- verify {{spec}}
     cargo run --release --locked -p shepherd-runner -- report {{spec}}
+
+# Beyond the paper: the learned and the Strömbom dog from N = 10 to 500 sheep, constant
+# density and L = 200 (experiments/swarm-size.toml, about 18 min on 2 cores).
+swarm-size:
+    just experiment experiments/swarm-size.toml
 
 # The same pipeline, small (experiments/quick.toml), ending with reports/quick/.
 quick:
