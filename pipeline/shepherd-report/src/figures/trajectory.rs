@@ -87,11 +87,14 @@ impl Plot for TrajectoryView {
                 .map(|p| Circle::new(*p, 3, sheep.filled())),
         )?;
         let dog = rgb(DOG);
+        // Segment by segment: a wide polyline's joins at the dog's sharp turns rasterise as
+        // long spikes in the PNG (plotters' bitmap backend).
         chart
-            .draw_series(std::iter::once(PathElement::new(
-                t.dog.clone(),
-                dog.stroke_width(2),
-            )))?
+            .draw_series(
+                t.dog
+                    .windows(2)
+                    .map(|w| PathElement::new(w.to_vec(), dog.stroke_width(2))),
+            )?
             .label("dog path")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], dog.stroke_width(2)));
         if let Some(start) = t.dog.first() {
