@@ -16,7 +16,7 @@ use crate::evaluation::{groups, scenario_means, Metric, LENGTH, LENGTH_SOLVED, S
 use crate::group::{same_value, Group, Who};
 use crate::inventory::Inventory;
 use crate::runs::{EvalRun, Runs};
-use crate::stats::{compare_paired, BootstrapSpec, PairedComparison, Verdict};
+use crate::stats::{compare_paired, BootstrapSpec, PairedComparison};
 use crate::table::{Table, Value};
 
 /// The level of the paired test behind a verdict.
@@ -249,11 +249,7 @@ fn write_paired(b: &mut Builder<'_>, paired: &[Paired]) {
 /// `better (Δ +2.0 points, Wilcoxon p = 0.012)`.
 fn verdict_phrase(p: &Paired) -> String {
     let r = &p.result;
-    let word = match r.verdict(p.metric.better, ALPHA) {
-        Verdict::Better => "better",
-        Verdict::Worse => "worse",
-        Verdict::NoDetectableDifference => "no detectable difference",
-    };
+    let word = r.verdict(p.metric.better, ALPHA).word();
     let unit = if p.metric.key == SUCCESS.key {
         "points"
     } else {

@@ -217,14 +217,6 @@ fn write_figures(b: &mut Builder<'_>, s: &Scaling<'_>) -> Result<(), ReportError
     )
 }
 
-fn verdict_text(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Better => "better",
-        Verdict::Worse => "worse",
-        Verdict::NoDetectableDifference => "no detectable difference",
-    }
-}
-
 fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Table {
     let mut t = Table::new(
         stem,
@@ -257,7 +249,7 @@ fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Tab
             Value::Num(r.ci.0),
             Value::Num(r.ci.1),
             Value::P(r.wilcoxon.p),
-            Value::text(verdict_text(r.verdict(p.metric.better, ALPHA))),
+            Value::text(r.verdict(p.metric.better, ALPHA).word()),
         ]);
     }
     t
@@ -278,7 +270,7 @@ fn verdicts_along(pairs: &[&ScalingPair]) -> String {
             .map(|p| p.world.n_sheep.to_string())
             .collect();
         if !ns.is_empty() {
-            parts.push(format!("{} at N = {}", verdict_text(v), ns.join(", ")));
+            parts.push(format!("{} at N = {}", v.word(), ns.join(", ")));
         }
     }
     parts.join("; ")

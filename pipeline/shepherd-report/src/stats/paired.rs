@@ -125,6 +125,17 @@ pub enum Verdict {
     NoDetectableDifference,
 }
 
+impl Verdict {
+    /// How a verdict reads in a table or a sentence.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Better => "better",
+            Verdict::Worse => "worse",
+            Verdict::NoDetectableDifference => "no detectable difference",
+        }
+    }
+}
+
 impl PairedComparison {
     /// Better or worse when the paired test gives p < `alpha`, by the sign of the mean
     /// difference oriented by `better`; otherwise no detectable difference.
