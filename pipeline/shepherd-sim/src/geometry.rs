@@ -4,7 +4,9 @@
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
-/// A point or displacement in the field, in field units.
+/// A point or displacement in the field, in field units. `repr(C)`: a slice of them is
+/// the f64 sequence x, y, x, y, …, which the SIMD sheep update loads whole.
+#[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Vec2 {
     pub x: f64,

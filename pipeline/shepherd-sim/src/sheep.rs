@@ -8,6 +8,7 @@
 //! nearby sheep (a neighbour grid for large flocks) and sweeps rows of them in SIMD lanes
 //! (`sweeps`). The tests below hold the fast one to the reference.
 
+mod motion;
 mod reference;
 mod separation;
 mod sweeps;
@@ -18,8 +19,9 @@ use crate::field::Field;
 use crate::geometry::{unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
+use motion::Motion;
 use std::ops::Range;
-use sweeps::{GroupSweep, RowSums, Sweep, SweepPath, GROUP, LANES};
+use sweeps::{pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES};
 
 /// Below this distance the dog-repulsion magnitude `1/d` is taken at this distance, so a
 /// dog standing on a sheep gives a huge but finite force (the velocity cap then applies).
@@ -38,7 +40,7 @@ pub struct SheepKernel {
     offsets: Vec<Vec2>,
     away: Vec<Vec2>,
     close_masks: Vec<u8>,
-    close_pairs: Vec<(u32, u32)>,
+    close_pairs: Vec<u64>,
     /// The cohesion sweep's implementation (all give the same bits).
     sweep_path: SweepPath,
 }
@@ -131,10 +133,9 @@ impl SheepKernel {
         xs.resize(n + LANES, f64::NAN);
         ys.resize(n + LANES, f64::NAN);
         close_masks.clear();
-        close_masks.resize(GROUP * n.div_ceil(LANES), 0);
+        close_masks.resize((GROUP * GROUP_MASKS).max(n.div_ceil(LANES)), 0);
         away.clear();
         away.resize(n, Vec2::ZERO);
-        close_pairs.clear();
         let mut forces = PairForces {
             xs,
             ys,
@@ -142,18 +143,29 @@ impl SheepKernel {
             away,
             close_masks,
             close_pairs,
+            pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
             sweep_path: *sweep_path,
         };
         offsets.clear();
-        if brute_force {
+        if brute_force && n.div_ceil(LANES) <= GROUP_MASKS {
             // Every sheep sweeps the same row, so GROUP sheep at a time share its loads.
             let grouped = n - n % GROUP;
             for first in (0..grouped).step_by(GROUP) {
-                forces.of_group(first, n, offsets);
+                forces.of_group(first, 0, n, offsets);
             }
-            for slot in grouped..n {
+            if !n.is_multiple_of(GROUP) && n >= GROUP {
+                // The last slots in a group that repeats some before them (each sheep's
+                // sums are those of its own sweep, whatever group it is in).
+                forces.of_group(n - GROUP, GROUP - n % GROUP, n, offsets);
+            } else {
+                for slot in grouped..n {
+                    offsets.push(forces.of_slot(slot, std::iter::once(0..n)));
+                }
+            }
+        } else if brute_force {
+            for slot in 0..n {
                 offsets.push(forces.of_slot(slot, std::iter::once(0..n)));
             }
         } else {
@@ -162,22 +174,16 @@ impl SheepKernel {
             }
         }
         forces.add_separation();
-        // A loop of its own: each sheep's square roots and divisions are independent of the
-        // others', so the CPU overlaps them.
-        for (slot, &i) in order.iter().enumerate() {
-            let i = i as usize;
-            let p = sheep[i];
-            if !params.responds(p, dog) {
-                continue;
-            }
-            let f_cohesion = offsets[slot].unit_or_zero();
-            let f_separation = away[slot].unit_or_zero();
-            let f_dog = dog_repulsion(p, dog, params.r_dog, i, n);
-            let v = f_cohesion * params.w_cohesion
-                + f_separation * params.w_separation
-                + f_dog * params.w_dog;
-            sheep[i] = field.clamp(p + v.clamp_norm(params.v_sheep));
+        Motion {
+            params,
+            field,
+            dog,
+            xs,
+            ys,
+            offsets,
+            away,
         }
+        .apply(*sweep_path, order, sheep);
     }
 }
 
@@ -198,8 +204,11 @@ struct PairForces<'a> {
     /// Per chunk of [`LANES`] slots of the current row: which lanes are within R_ππ (room
     /// for [`GROUP`] sweeps of the longest row, sheep after sheep).
     close_masks: &'a mut [u8],
-    /// The close pairs `(s, t)`, `s < t`, in the order the sweeps found them.
-    close_pairs: &'a mut Vec<(u32, u32)>,
+    /// The close pairs `(s, t)`, `s < t` ([`sweeps::pair`]), in the order the sweeps found
+    /// them: by `s`, so the pairs of one slot are consecutive. The first `pairs_found`
+    /// entries; the buffer only grows, so a step neither allocates nor clears it.
+    close_pairs: &'a mut Vec<u64>,
+    pairs_found: usize,
     r_cohesion2: f64,
     r_separation2: f64,
     sweep_path: SweepPath,
@@ -225,9 +234,10 @@ impl PairForces<'_> {
     }
 
     /// [`Self::of_slot`] for the [`GROUP`] slots from `first`, each over the one row `0..n`
-    /// of all slots, their offsets pushed to `offsets` in slot order. The sweeps only read
+    /// of all slots, the offsets of those from `first + skip` on pushed to `offsets` in
+    /// slot order (the others were done by the group before). The sweeps only read
     /// positions, so running them first leaves the close pairs in slot order.
-    fn of_group(&mut self, first: usize, n: usize, offsets: &mut Vec<Vec2>) {
+    fn of_group(&mut self, first: usize, skip: usize, n: usize, offsets: &mut Vec<Vec2>) {
         let chunks = n.div_ceil(LANES);
         let sums = GroupSweep {
             xi: std::array::from_fn(|k| self.xs[first + k]),
@@ -235,18 +245,46 @@ impl PairForces<'_> {
             xs: &self.xs[..chunks * LANES],
             ys: &self.ys[..chunks * LANES],
             len: n,
-            masks: &mut self.close_masks[..GROUP * chunks],
+            masks: &mut self.close_masks[..GROUP * GROUP_MASKS],
             r_coh2: self.r_cohesion2,
             r_sep2: self.r_separation2,
         }
         .run(self.sweep_path);
-        for (k, sums) in sums.iter().enumerate() {
+        for (k, sums) in sums.iter().enumerate().skip(skip) {
             let s = first + k;
             offsets.push(Vec2::ZERO + Vec2::new(sums.x, sums.y));
-            if sums.any_close && n > s + 1 {
-                self.separation_row(s, 0..n, k * chunks);
-            }
+            let masks = &self.close_masks[k * GROUP_MASKS..][..GROUP_MASKS];
+            let close = u128::from_le_bytes(masks.try_into().expect("GROUP_MASKS bytes"));
+            self.push_pairs(s, close);
         }
+    }
+
+    /// The pairs `(s, t)` for every bit `t > s` of `close` (bit t: slot t within R_ππ), in
+    /// slot order. Most slots have no or one such pair and which ones is random, so the
+    /// first two are stored without a branch (a store past the last pair is overwritten
+    /// by the next one, or never counted).
+    #[inline]
+    fn push_pairs(&mut self, s: usize, close: u128) {
+        let mut close = close & (u128::MAX << (s + 1));
+        // At most one pair per bit, and the two spare stores.
+        let needed = self.pairs_found + 128 + 2;
+        if self.close_pairs.len() < needed {
+            self.close_pairs
+                .resize(needed.max(2 * self.close_pairs.len()), 0);
+        }
+        // Locals, so the count stays in a register while pairs are stored.
+        let (found_pairs, mut found) = (&mut self.close_pairs[..], self.pairs_found);
+        for _ in 0..2 {
+            found_pairs[found] = pair(s, close.trailing_zeros() as usize);
+            found += usize::from(close != 0);
+            close &= close.wrapping_sub(1);
+        }
+        while close != 0 {
+            found_pairs[found] = pair(s, close.trailing_zeros() as usize);
+            found += 1;
+            close &= close - 1;
+        }
+        self.pairs_found = found;
     }
 
     /// Cohesion between slot `s` and every slot of `row`: the offsets summed for `s`, and
@@ -273,17 +311,26 @@ impl PairForces<'_> {
     fn separation_row(&mut self, s: usize, row: Range<usize>, masks_at: usize) {
         let first = (s + 1).max(row.start);
         let chunks = (first - row.start) / LANES..row.len().div_ceil(LANES);
+        // At most one pair per slot of the row.
+        let needed = self.pairs_found + row.len();
+        if self.close_pairs.len() < needed {
+            self.close_pairs
+                .resize(needed.max(2 * self.close_pairs.len()), 0);
+        }
+        // Locals, so the count stays in a register while pairs are stored.
+        let (found_pairs, mut found) = (&mut self.close_pairs[..], self.pairs_found);
         for chunk in chunks {
             let at = row.start + chunk * LANES;
             // Lanes below `first` are s itself or pairs taken from the other side.
             let mut mask = self.close_masks[masks_at + chunk]
                 & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
             while mask != 0 {
-                let t = at + mask.trailing_zeros() as usize;
+                found_pairs[found] = pair(s, at + mask.trailing_zeros() as usize);
+                found += 1;
                 mask &= mask - 1;
-                self.close_pairs.push((s as u32, t as u32));
             }
         }
+        self.pairs_found = found;
     }
 }
 

@@ -55,8 +55,8 @@ pub(super) struct GroupSweep<'a> {
     pub xs: &'a [f64],
     pub ys: &'a [f64],
     pub len: usize,
-    /// Per sheep, as [`Sweep::masks`]: `GROUP * len.div_ceil(LANES)` entries, sheep after
-    /// sheep.
+    /// Per sheep, as [`Sweep::masks`]: [`GROUP_MASKS`] entries per sheep, sheep after sheep,
+    /// of which the first `len.div_ceil(LANES)` are written.
     pub masks: &'a mut [u8],
     pub r_coh2: f64,
     pub r_sep2: f64,
@@ -64,6 +64,10 @@ pub(super) struct GroupSweep<'a> {
 
 /// Sheep per [`GroupSweep`].
 pub(super) const GROUP: usize = 4;
+
+/// Chunk masks per sheep of a [`GroupSweep`]: rows of up to 128 slots, so a sheep's masks
+/// read as one `u128` of flags.
+pub(super) const GROUP_MASKS: usize = 16;
 
 /// What a sweep returns: the row's summed offsets, and whether any slot is within R_ππ.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,6 +95,11 @@ impl SweepPath {
             Ok(path) => SweepPath::new(path).expect("selected paths are supported"),
             Err(e) => panic!("{e}"),
         }
+    }
+
+    /// The instruction set the path names.
+    pub fn simd(self) -> SimdPath {
+        self.0
     }
 
     /// Every path this CPU runs, portable first.
@@ -219,13 +228,25 @@ impl AwayUnits {
     }
 }
 
+/// A close pair `(s, t)` of sorted slots, `s < t`, packed as `s | t << 32`: the form the
+/// AVX-512F path stores [`LANES`] at a time.
+pub(super) fn pair(s: usize, t: usize) -> u64 {
+    s as u64 | (t as u64) << 32
+}
+
+/// The slots of a [`pair`].
+pub(super) fn unpair(p: u64) -> (usize, usize) {
+    ((p & 0xffff_ffff) as usize, (p >> 32) as usize)
+}
+
 impl GroupSweep<'_> {
     /// Runs the [`GROUP`] sweeps on `path`, each giving its own [`Sweep::run`]'s result.
     #[inline]
     pub fn run(self, path: SweepPath) -> [RowSums; GROUP] {
         let chunks = self.len.div_ceil(LANES);
         assert!(
-            self.masks.len() == GROUP * chunks
+            chunks <= GROUP_MASKS
+                && self.masks.len() == GROUP * GROUP_MASKS
                 && self.xs.len() >= chunks * LANES
                 && self.ys.len() >= chunks * LANES
         );
@@ -241,7 +262,7 @@ impl GroupSweep<'_> {
     /// The sweeps one after the other, each on `path`.
     fn one_by_one(self, path: SweepPath) -> [RowSums; GROUP] {
         let chunks = self.len.div_ceil(LANES);
-        let mut masks = self.masks.chunks_exact_mut(chunks);
+        let mut masks = self.masks.chunks_exact_mut(GROUP_MASKS);
         std::array::from_fn(|k| {
             Sweep {
                 xi: self.xi[k],
@@ -249,7 +270,7 @@ impl GroupSweep<'_> {
                 xs: self.xs,
                 ys: self.ys,
                 len: self.len,
-                masks: masks.next().expect("GROUP mask rows"),
+                masks: &mut masks.next().expect("GROUP mask rows")[..chunks],
                 r_coh2: self.r_coh2,
                 r_sep2: self.r_sep2,
             }
@@ -309,7 +330,7 @@ mod tests {
         /// A group sweep gives each sheep its own portable sweep's bits, on every path.
         #[test]
         fn every_group_sweep_gives_each_sheeps_portable_bits(
-            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..120),
+            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..=128),
             sheep in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), GROUP),
             r_coh in proptest::sample::select(vec![0.0, 2.0, 5.0, 55.0]),
         ) {
@@ -318,7 +339,7 @@ mod tests {
             let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
             let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
             for path in SweepPath::available() {
-                let mut masks = vec![0xAAu8; GROUP * chunks];
+                let mut masks = vec![0xAAu8; GROUP * GROUP_MASKS];
                 let sums = GroupSweep {
                     xi: std::array::from_fn(|k| sheep[k].0),
                     yi: std::array::from_fn(|k| sheep[k].1),
@@ -337,7 +358,7 @@ mod tests {
                     proptest::prop_assert_eq!(one.x.to_bits(), sums[k].x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.any_close, sums[k].any_close, "{:?}", path);
-                    proptest::prop_assert_eq!(&own[..], &masks[k * chunks..(k + 1) * chunks], "{:?}", path);
+                    proptest::prop_assert_eq!(&own[..], &masks[k * GROUP_MASKS..][..chunks], "{:?}", path);
                 }
             }
         }

@@ -4,7 +4,7 @@
 //! (+0 offsets, no R_ππ flag), and reduces the lanes in the same tree, so all give the
 //! portable sweep's bits. Loads are plain ones: masked loads measured far slower here.
 
-use super::{AwayUnits, GroupSweep, RowSums, Sweep, GROUP, LANES};
+use super::{AwayUnits, GroupSweep, RowSums, Sweep, GROUP, GROUP_MASKS, LANES};
 use std::arch::x86_64::*;
 
 /// Lane masks of the last chunk: the eight entries from `LANES − t` select the first t lanes.
@@ -200,7 +200,7 @@ impl GroupSweep<'_> {
     ///
     /// # Safety
     /// The CPU must support AVX-512F, `xs`, `ys` must hold `len.div_ceil(LANES) * LANES`
-    /// elements and `masks` `GROUP` times `len.div_ceil(LANES)`.
+    /// elements and `masks` `GROUP` times `GROUP_MASKS` (at least `len.div_ceil(LANES)`).
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
         let GroupSweep {
@@ -237,7 +237,7 @@ impl GroupSweep<'_> {
                 sx[k] = _mm512_mask_add_pd(sx[k], inside, sx[k], dx);
                 sy[k] = _mm512_mask_add_pd(sy[k], inside, sy[k], dy);
                 let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
-                masks[k * chunks + c] = close;
+                masks[k * GROUP_MASKS + c] = close;
                 any[k] |= close;
             }
         }
