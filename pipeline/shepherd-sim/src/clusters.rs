@@ -2,7 +2,7 @@
 //! mass of the largest cluster (LCCM), the global centre of mass (GCM), the sheep furthest
 //! from the GCM (π*), and each sheep's neighbour count (for Eq. 5) — one pass over pairs.
 
-use crate::geometry::Vec2;
+use crate::geometry::{all_within, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::simd::SimdPath;
 
@@ -66,7 +66,13 @@ impl FlockKernel {
         flock.labels.clear();
         flock.cluster_sizes.clear();
         flock.neighbour_counts.clear();
-        if n <= BRUTE_FORCE_MAX {
+        if all_within(sheep, r_cohesion * r_cohesion) {
+            // One cluster, every sheep the neighbour of every other: what either pass below
+            // finds, without visiting the pairs (the usual case of a gathered flock).
+            flock.labels.resize(n, 0);
+            flock.cluster_sizes.push(n as u32);
+            flock.neighbour_counts.resize(n, n as u32 - 1);
+        } else if n <= BRUTE_FORCE_MAX {
             self.components_by_bitsets(sheep, r_cohesion, flock);
         } else {
             self.components_by_union_find(sheep, r_cohesion, flock);
@@ -302,6 +308,11 @@ mod tests {
             prop_assert_eq!(&a.labels, &b.labels);
             prop_assert_eq!(&a.cluster_sizes, &b.cluster_sizes);
             prop_assert_eq!(&a.neighbour_counts, &b.neighbour_counts);
+            // The whole analysis (with its one-cluster shortcut) finds the same.
+            let c = analyse(&sheep, r);
+            prop_assert_eq!(&a.labels, &c.labels);
+            prop_assert_eq!(&a.cluster_sizes, &c.cluster_sizes);
+            prop_assert_eq!(&a.neighbour_counts, &c.neighbour_counts);
         }
     }
 

@@ -109,6 +109,27 @@ pub fn fallback_direction(i: usize, j: usize) -> Vec2 {
     }
 }
 
+/// Whether every pair of `points` is closer than √`r2` as the kernels measure it (the
+/// squared distance `dx·dx + dy·dy` of `dx = x_j − x_i`, `dy = y_j − y_i`, each rounded),
+/// decided from the bounding box alone. Exact, not approximate: rounding is monotone, so
+/// `|dx|` never exceeds the box's rounded width `w`, nor `dx·dx` the rounded `w·w`, nor the
+/// pair's squared distance the box's `w·w + h·h`; when that is below `r2`, every pair's is.
+/// False when a coordinate is not finite.
+pub fn all_within(points: &[Vec2], r2: f64) -> bool {
+    let Some(first) = points.first() else {
+        return true;
+    };
+    let (mut lo, mut hi) = (*first, *first);
+    let mut finite = true;
+    for p in points {
+        finite &= p.is_finite();
+        (lo.x, hi.x) = (lo.x.min(p.x), hi.x.max(p.x));
+        (lo.y, hi.y) = (lo.y.min(p.y), hi.y.max(p.y));
+    }
+    let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+    finite && w * w + h * h < r2
+}
+
 /// `unit(from − to)` with the pair's fallback direction when the points coincide.
 pub fn unit_away(from: Vec2, to: Vec2, i: usize, j: usize) -> Vec2 {
     let d = from - to;
@@ -188,6 +209,39 @@ mod tests {
             assert!((a.norm() - 1.0).abs() < 1e-12);
             assert!((a + b).norm() < 1e-12);
         }
+    }
+
+    proptest::proptest! {
+        /// The bounding-box test never claims a pair the direct test would refuse.
+        #[test]
+        fn all_within_agrees_with_every_pair(
+            pts in proptest::collection::vec((-1.0f64..1.0, -1.0f64..1.0), 1..40),
+            scale in proptest::sample::select(vec![1e-3, 1.0, 7.0, 55.0, 1e6]),
+            r in proptest::sample::select(vec![0.0, 0.4, 5.0, 55.0, 100.0]),
+        ) {
+            let points: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(100.0 + x * scale, 50.0 + y * scale)).collect();
+            let r2 = r * r;
+            if all_within(&points, r2) {
+                for a in &points {
+                    for b in &points {
+                        proptest::prop_assert!((*b - *a).norm_squared() < r2);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn all_within_decides_from_the_box() {
+        let square = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(3.0, 4.0),
+            Vec2::new(1.0, 1.0),
+        ];
+        assert!(all_within(&square, 25.000001));
+        assert!(!all_within(&square, 25.0));
+        assert!(!all_within(&[Vec2::new(f64::NAN, 0.0), Vec2::ZERO], 1e9));
+        assert!(all_within(&[Vec2::new(2.0, 2.0)], 1e-9));
     }
 
     #[test]

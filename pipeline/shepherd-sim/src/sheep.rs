@@ -16,7 +16,7 @@ mod sweeps;
 pub use reference::reference_sheep_step;
 
 use crate::field::Field;
-use crate::geometry::{unit_away, Vec2};
+use crate::geometry::{all_within, unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use motion::Motion;
@@ -146,6 +146,7 @@ impl SheepKernel {
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
+            all_within: brute_force && all_within(sheep, params.r_cohesion * params.r_cohesion),
             sweep_path: *sweep_path,
         };
         offsets.clear();
@@ -211,6 +212,8 @@ struct PairForces<'a> {
     pairs_found: usize,
     r_cohesion2: f64,
     r_separation2: f64,
+    /// Every pair within R_Λ ([`all_within`]), known before the sweeps.
+    all_within: bool,
     sweep_path: SweepPath,
 }
 
@@ -248,6 +251,7 @@ impl PairForces<'_> {
             masks: &mut self.close_masks[..GROUP * GROUP_MASKS],
             r_coh2: self.r_cohesion2,
             r_sep2: self.r_separation2,
+            all_within: self.all_within,
         }
         .run(self.sweep_path);
         for (k, sums) in sums.iter().enumerate().skip(skip) {

@@ -60,6 +60,10 @@ pub(super) struct GroupSweep<'a> {
     pub masks: &'a mut [u8],
     pub r_coh2: f64,
     pub r_sep2: f64,
+    /// Known beforehand: every slot of the row is within R_Λ of every sheep of the group
+    /// ([`crate::geometry::all_within`]), so a path may skip that comparison (its result
+    /// would be true) and give the same bits.
+    pub all_within: bool,
 }
 
 /// Sheep per [`GroupSweep`].
@@ -282,6 +286,7 @@ impl GroupSweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::all_within;
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
@@ -338,6 +343,8 @@ mod tests {
             let chunks = n.div_ceil(LANES);
             let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
             let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
+            // The row and the group's sheep, as the kernel tests them for the shortcut.
+            let points: Vec<crate::geometry::Vec2> = pts.iter().chain(&sheep).map(|&(x, y)| crate::geometry::Vec2::new(x, y)).collect();
             for path in SweepPath::available() {
                 let mut masks = vec![0xAAu8; GROUP * GROUP_MASKS];
                 let sums = GroupSweep {
@@ -349,6 +356,7 @@ mod tests {
                     masks: &mut masks,
                     r_coh2: r_coh * r_coh,
                     r_sep2: 4.0,
+                    all_within: all_within(&points, r_coh * r_coh),
                 }
                 .run(path);
                 for (k, &(xi, yi)) in sheep.iter().enumerate() {

@@ -212,13 +212,14 @@ impl GroupSweep<'_> {
             masks,
             r_coh2,
             r_sep2,
+            all_within,
         } = self;
         let chunks = len.div_ceil(LANES);
         let xi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xi[k]));
         let yi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(yi[k]));
         let (rc2, rs2) = (_mm512_set1_pd(r_coh2), _mm512_set1_pd(r_sep2));
         let (mut sx, mut sy) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
-        let mut any = [0u8; GROUP];
+        assert!(chunks <= GROUP_MASKS && masks.len() == GROUP * GROUP_MASKS);
         for c in 0..chunks {
             let at = c * LANES;
             let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
@@ -233,15 +234,25 @@ impl GroupSweep<'_> {
                 let dx = _mm512_sub_pd(lx, xi8[k]);
                 let dy = _mm512_sub_pd(ly, yi8[k]);
                 let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-                let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2);
+                let inside = if all_within {
+                    valid
+                } else {
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2)
+                };
                 sx[k] = _mm512_mask_add_pd(sx[k], inside, sx[k], dx);
                 sy[k] = _mm512_mask_add_pd(sy[k], inside, sy[k], dy);
                 let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
                 masks[k * GROUP_MASKS + c] = close;
-                any[k] |= close;
             }
         }
-        std::array::from_fn(|k| finish(halve512(sx[k]), halve512(sy[k]), any[k]))
+        // Whether a sheep has a close slot, from its stored masks (an OR in the loop would
+        // cost the sweep a mask move per chunk).
+        let any = |k: usize| {
+            masks[k * GROUP_MASKS..][..chunks]
+                .iter()
+                .fold(0, |a, &m| a | m)
+        };
+        std::array::from_fn(|k| finish(halve512(sx[k]), halve512(sy[k]), any(k)))
     }
 }
 
