@@ -116,18 +116,35 @@ pub fn fallback_direction(i: usize, j: usize) -> Vec2 {
 /// pair's squared distance the box's `w·w + h·h`; when that is below `r2`, every pair's is.
 /// False when a coordinate is not finite.
 pub fn all_within(points: &[Vec2], r2: f64) -> bool {
-    let Some(first) = points.first() else {
-        return true;
+    // Eight lanes of running minima and maxima over the coordinates x, y, x, y, … of four
+    // points at a time, as selects LLVM turns into vector min / max (f64::min's NaN rules
+    // cost a fifth of a step here, measured).
+    const LANES: usize = 8;
+    let (mut lo, mut hi) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
+    let mut finite = [true; LANES];
+    let mut fold = |l: usize, v: f64| {
+        lo[l] = if v < lo[l] { v } else { lo[l] };
+        hi[l] = if v > hi[l] { v } else { hi[l] };
+        finite[l] &= v.is_finite();
     };
-    let (mut lo, mut hi) = (*first, *first);
-    let mut finite = true;
-    for p in points {
-        finite &= p.is_finite();
-        (lo.x, hi.x) = (lo.x.min(p.x), hi.x.max(p.x));
-        (lo.y, hi.y) = (lo.y.min(p.y), hi.y.max(p.y));
+    let mut quads = points.chunks_exact(LANES / 2);
+    for quad in &mut quads {
+        for (k, p) in quad.iter().enumerate() {
+            fold(2 * k, p.x);
+            fold(2 * k + 1, p.y);
+        }
     }
-    let (w, h) = (hi.x - lo.x, hi.y - lo.y);
-    finite && w * w + h * h < r2
+    for (k, p) in quads.remainder().iter().enumerate() {
+        fold(2 * k, p.x);
+        fold(2 * k + 1, p.y);
+    }
+    let reduce = |v: &[f64; LANES], axis: usize, pick: fn(f64, f64) -> f64| {
+        (axis..LANES).step_by(2).map(|l| v[l]).fold(v[axis], pick)
+    };
+    let (x_lo, y_lo) = (reduce(&lo, 0, f64::min), reduce(&lo, 1, f64::min));
+    let (x_hi, y_hi) = (reduce(&hi, 0, f64::max), reduce(&hi, 1, f64::max));
+    let (w, h) = (x_hi - x_lo, y_hi - y_lo);
+    finite.iter().all(|&f| f) && w * w + h * h < r2
 }
 
 /// `unit(from − to)` with the pair's fallback direction when the points coincide.

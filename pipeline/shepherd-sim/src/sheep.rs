@@ -252,6 +252,7 @@ impl PairForces<'_> {
             r_coh2: self.r_cohesion2,
             r_sep2: self.r_separation2,
             all_within: self.all_within,
+            from: first,
         }
         .run(self.sweep_path);
         for (k, sums) in sums.iter().enumerate().skip(skip) {

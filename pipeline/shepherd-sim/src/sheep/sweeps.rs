@@ -64,6 +64,9 @@ pub(super) struct GroupSweep<'a> {
     /// ([`crate::geometry::all_within`]), so a path may skip that comparison (its result
     /// would be true) and give the same bits.
     pub all_within: bool,
+    /// Only slots from `from` on need flags: the masks of chunks wholly below it are set to
+    /// 0 (the caller's pairs `(s, t)` have `t > s ≥ from`), on every path.
+    pub from: usize,
 }
 
 /// Sheep per [`GroupSweep`].
@@ -268,17 +271,23 @@ impl GroupSweep<'_> {
         let chunks = self.len.div_ceil(LANES);
         let mut masks = self.masks.chunks_exact_mut(GROUP_MASKS);
         std::array::from_fn(|k| {
-            Sweep {
+            let masks = &mut masks.next().expect("GROUP mask rows")[..chunks];
+            let sums = Sweep {
                 xi: self.xi[k],
                 yi: self.yi[k],
                 xs: self.xs,
                 ys: self.ys,
                 len: self.len,
-                masks: &mut masks.next().expect("GROUP mask rows")[..chunks],
+                masks,
                 r_coh2: self.r_coh2,
                 r_sep2: self.r_sep2,
             }
-            .run(path)
+            .run(path);
+            masks[..(self.from / LANES).min(chunks)].fill(0);
+            RowSums {
+                any_close: masks.iter().any(|&m| m != 0),
+                ..sums
+            }
         })
     }
 }
@@ -338,6 +347,7 @@ mod tests {
             pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..=128),
             sheep in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), GROUP),
             r_coh in proptest::sample::select(vec![0.0, 2.0, 5.0, 55.0]),
+            from in 0usize..130,
         ) {
             let n = pts.len();
             let chunks = n.div_ceil(LANES);
@@ -357,12 +367,17 @@ mod tests {
                     r_coh2: r_coh * r_coh,
                     r_sep2: 4.0,
                     all_within: all_within(&points, r_coh * r_coh),
+                    from,
                 }
                 .run(path);
+                // Chunks wholly below `from` are not flagged.
+                let flagged = from / LANES;
                 for (k, &(xi, yi)) in sheep.iter().enumerate() {
                     let mut own = vec![0x55u8; chunks];
                     let one = Sweep { xi, yi, xs: &xs, ys: &ys, len: n, masks: &mut own, r_coh2: r_coh * r_coh, r_sep2: 4.0 }
                         .run(SweepPath::portable());
+                    own[..flagged.min(chunks)].fill(0);
+                    let one = RowSums { any_close: own.iter().any(|&m| m != 0), ..one };
                     proptest::prop_assert_eq!(one.x.to_bits(), sums[k].x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.any_close, sums[k].any_close, "{:?}", path);

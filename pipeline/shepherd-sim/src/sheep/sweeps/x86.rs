@@ -213,6 +213,7 @@ impl GroupSweep<'_> {
             r_coh2,
             r_sep2,
             all_within,
+            from,
         } = self;
         let chunks = len.div_ceil(LANES);
         let xi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xi[k]));
@@ -230,6 +231,15 @@ impl GroupSweep<'_> {
                     _mm512_loadu_pd(ys.as_ptr().add(at)),
                 )
             };
+            if all_within && at + LANES <= from.min(len) {
+                // A whole chunk, every slot within R_Λ and none to flag: the offsets alone.
+                for k in 0..GROUP {
+                    sx[k] = _mm512_add_pd(sx[k], _mm512_sub_pd(lx, xi8[k]));
+                    sy[k] = _mm512_add_pd(sy[k], _mm512_sub_pd(ly, yi8[k]));
+                    masks[k * GROUP_MASKS + c] = 0;
+                }
+                continue;
+            }
             for k in 0..GROUP {
                 let dx = _mm512_sub_pd(lx, xi8[k]);
                 let dy = _mm512_sub_pd(ly, yi8[k]);
@@ -241,8 +251,11 @@ impl GroupSweep<'_> {
                 };
                 sx[k] = _mm512_mask_add_pd(sx[k], inside, sx[k], dx);
                 sy[k] = _mm512_mask_add_pd(sy[k], inside, sy[k], dy);
-                let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
-                masks[k * GROUP_MASKS + c] = close;
+                masks[k * GROUP_MASKS + c] = if at + LANES > from {
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2)
+                } else {
+                    0
+                };
             }
         }
         // Whether a sheep has a close slot, from its stored masks (an OR in the loop would
