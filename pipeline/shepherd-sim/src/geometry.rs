@@ -143,8 +143,13 @@ pub fn all_within(points: &[Vec2], r2: f64) -> bool {
     };
     let (x_lo, y_lo) = (reduce(&lo, 0, f64::min), reduce(&lo, 1, f64::min));
     let (x_hi, y_hi) = (reduce(&hi, 0, f64::max), reduce(&hi, 1, f64::max));
-    let (w, h) = (x_hi - x_lo, y_hi - y_lo);
-    finite.iter().all(|&f| f) && w * w + h * h < r2
+    finite.iter().all(|&f| f) && box_within(Vec2::new(x_lo, y_lo), Vec2::new(x_hi, y_hi), r2)
+}
+
+/// The test of [`all_within`] on the bounding box `lo`–`hi` of finite points.
+pub(crate) fn box_within(lo: Vec2, hi: Vec2, r2: f64) -> bool {
+    let (w, h) = (hi.x - lo.x, hi.y - lo.y);
+    w * w + h * h < r2
 }
 
 /// `unit(from − to)` with the pair's fallback direction when the points coincide.

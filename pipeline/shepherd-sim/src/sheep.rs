@@ -16,7 +16,7 @@ mod sweeps;
 pub use reference::reference_sheep_step;
 
 use crate::field::Field;
-use crate::geometry::{all_within, unit_away, Vec2};
+use crate::geometry::{unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use motion::Motion;
@@ -146,7 +146,7 @@ impl SheepKernel {
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
-            all_within: brute_force && all_within(sheep, params.r_cohesion * params.r_cohesion),
+            all_within: brute_force && slots_within(*sweep_path, xs, ys, n, params.r_cohesion),
             sweep_path: *sweep_path,
         };
         offsets.clear();
@@ -258,21 +258,28 @@ impl PairForces<'_> {
         for (k, sums) in sums.iter().enumerate().skip(skip) {
             let s = first + k;
             offsets.push(Vec2::ZERO + Vec2::new(sums.x, sums.y));
-            let masks = &self.close_masks[k * GROUP_MASKS..][..GROUP_MASKS];
-            let close = u128::from_le_bytes(masks.try_into().expect("GROUP_MASKS bytes"));
-            self.push_pairs(s, close);
+            // The sheep's masks as 64-bit words of flags (bit t of word w: slot 64 w + t),
+            // only the words that hold slots above s.
+            let masks: [u8; GROUP_MASKS] = self.close_masks[k * GROUP_MASKS..][..GROUP_MASKS]
+                .try_into()
+                .expect("GROUP_MASKS bytes");
+            for w in (s + 1) / 64..chunks.div_ceil(8) {
+                let word = u64::from_le_bytes(masks[8 * w..][..8].try_into().expect("8 bytes"));
+                // Bits t ≤ s of the word are s itself or pairs taken from the other side.
+                let above = (s + 1).saturating_sub(64 * w);
+                self.push_pairs(s, 64 * w, word & (u64::MAX << above));
+            }
         }
     }
 
-    /// The pairs `(s, t)` for every bit `t > s` of `close` (bit t: slot t within R_ππ), in
-    /// slot order. Most slots have no or one such pair and which ones is random, so the
-    /// first two are stored without a branch (a store past the last pair is overwritten
-    /// by the next one, or never counted).
+    /// The pairs `(s, at + b)` for every bit `b` of `close`, in slot order. Most slots
+    /// have no or one such pair and which ones is random, so the first two are stored
+    /// without a branch (a store past the last pair is overwritten by the next one, or
+    /// never counted).
     #[inline]
-    fn push_pairs(&mut self, s: usize, close: u128) {
-        let mut close = close & (u128::MAX << (s + 1));
+    fn push_pairs(&mut self, s: usize, at: usize, mut close: u64) {
         // At most one pair per bit, and the two spare stores.
-        let needed = self.pairs_found + 128 + 2;
+        let needed = self.pairs_found + 64 + 2;
         if self.close_pairs.len() < needed {
             self.close_pairs
                 .resize(needed.max(2 * self.close_pairs.len()), 0);
@@ -280,12 +287,12 @@ impl PairForces<'_> {
         // Locals, so the count stays in a register while pairs are stored.
         let (found_pairs, mut found) = (&mut self.close_pairs[..], self.pairs_found);
         for _ in 0..2 {
-            found_pairs[found] = pair(s, close.trailing_zeros() as usize);
+            found_pairs[found] = pair(s, at + close.trailing_zeros() as usize);
             found += usize::from(close != 0);
             close &= close.wrapping_sub(1);
         }
         while close != 0 {
-            found_pairs[found] = pair(s, close.trailing_zeros() as usize);
+            found_pairs[found] = pair(s, at + close.trailing_zeros() as usize);
             found += 1;
             close &= close - 1;
         }
@@ -336,6 +343,21 @@ impl PairForces<'_> {
             }
         }
         self.pairs_found = found;
+    }
+}
+
+/// [`crate::geometry::all_within`] R_Λ of the first `n` slots, where the sweep can use it:
+/// only the AVX-512F sweep skips its comparison (the others compare anyway, with the same
+/// result), so the others are told false.
+fn slots_within(path: SweepPath, xs: &[f64], ys: &[f64], n: usize, r_cohesion: f64) -> bool {
+    match path.simd() {
+        // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; xs and ys hold
+        // n + LANES slots (padded by the caller).
+        #[cfg(target_arch = "x86_64")]
+        crate::simd::SimdPath::Avx512 => unsafe {
+            sweeps::all_within_avx512(xs, ys, n, r_cohesion * r_cohesion)
+        },
+        _ => false,
     }
 }
 

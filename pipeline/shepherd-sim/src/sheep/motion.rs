@@ -18,7 +18,7 @@ pub(super) struct Motion<'a> {
     pub params: &'a SheepParams,
     pub field: &'a Field,
     pub dog: Vec2,
-    /// Positions by sorted slot (at least `offsets.len()` of them).
+    /// Positions before the step by sorted slot (at least `offsets.len()` of them).
     pub xs: &'a [f64],
     pub ys: &'a [f64],
     /// The summed cohesion offsets and separation directions, one per slot.
@@ -34,19 +34,22 @@ impl Motion<'_> {
         assert!(self.xs.len() >= n && self.ys.len() >= n);
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
-        if path.simd() == SimdPath::Avx512 {
-            while done + LANES <= n {
+        if path.simd() == SimdPath::Avx512 && n >= LANES {
+            while done < n {
+                // The last block ends at n and repeats slots before `done`, which it leaves
+                // alone: each lane reads only its own slot's old position.
+                let at = done.min(n - LANES);
                 // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; the
-                // slots done..done + LANES exist in every slice (asserted above).
-                match unsafe { self.avx512(done) } {
+                // slots at..at + LANES exist in every slice (asserted above).
+                match unsafe { self.avx512(at) } {
                     Some((x, y)) => {
-                        for l in 0..LANES {
-                            sheep[order[done + l] as usize] = Vec2::new(x[l], y[l]);
+                        for l in done - at..LANES {
+                            sheep[order[at + l] as usize] = Vec2::new(x[l], y[l]);
                         }
                     }
-                    None => self.scalar(done..done + LANES, order, sheep),
+                    None => self.scalar(done..at + LANES, order, sheep),
                 }
-                done += LANES;
+                done = at + LANES;
             }
         }
         #[cfg(not(target_arch = "x86_64"))]

@@ -23,6 +23,9 @@ use crate::simd::SimdPath;
 #[cfg(target_arch = "x86_64")]
 mod x86;
 
+#[cfg(target_arch = "x86_64")]
+pub(super) use x86::all_within as all_within_avx512;
+
 /// Lanes of the sweep: eight independent partial sums in a fixed order, which map to SIMD
 /// registers while the result stays the same on every machine.
 pub(super) const LANES: usize = 8;
@@ -404,6 +407,33 @@ mod tests {
                     proptest::prop_assert_eq!(u.x[l].to_bits(), unit.x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(u.y[l].to_bits(), unit.y.to_bits(), "{:?}", path);
                 }
+            }
+        }
+    }
+
+    proptest::proptest! {
+        /// The AVX-512F box test decides as the portable one, NaN padding and non-finite
+        /// positions included.
+        #[test]
+        fn the_avx512_box_test_is_the_portable_one(
+            pts in proptest::collection::vec((0.0f64..60.0, 0.0f64..60.0), 1..100),
+            r in proptest::sample::select(vec![0.0, 5.0, 40.0, 55.0, 90.0]),
+            spoil in proptest::option::of((0usize..100, proptest::sample::select(vec![f64::NAN, f64::INFINITY]))),
+        ) {
+            #[cfg(target_arch = "x86_64")]
+            if SimdPath::Avx512.is_supported() {
+                let mut points: Vec<crate::geometry::Vec2> = pts.iter().map(|&(x, y)| crate::geometry::Vec2::new(x, y)).collect();
+                if let Some((at, v)) = spoil {
+                    let at = at % points.len();
+                    points[at].y = v;
+                }
+                let n = points.len();
+                let pad = |v: Vec<f64>| v.into_iter().chain(std::iter::repeat(f64::NAN)).take(n + LANES).collect::<Vec<_>>();
+                let xs = pad(points.iter().map(|p| p.x).collect());
+                let ys = pad(points.iter().map(|p| p.y).collect());
+                // SAFETY: AVX-512F detected above; n + LANES slots.
+                let fast = unsafe { all_within_avx512(&xs, &ys, n, r * r) };
+                proptest::prop_assert_eq!(fast, crate::geometry::all_within(&points, r * r));
             }
         }
     }

@@ -203,6 +203,9 @@ impl GroupSweep<'_> {
     /// elements and `masks` `GROUP` times `GROUP_MASKS` (at least `len.div_ceil(LANES)`).
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
+        // Field by field: a destructuring read `from` and `all_within` in one 16-byte load
+        // that the caller's two stores could not forward to (an eighth of the sweep's time).
+        let all_within = self.all_within;
         let GroupSweep {
             xi,
             yi,
@@ -212,8 +215,8 @@ impl GroupSweep<'_> {
             masks,
             r_coh2,
             r_sep2,
-            all_within,
             from,
+            ..
         } = self;
         let chunks = len.div_ceil(LANES);
         let xi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xi[k]));
@@ -292,4 +295,46 @@ impl AwayUnits {
         }
         u
     }
+}
+
+/// [`crate::geometry::all_within`] of the first `len` slots of `xs`, `ys` in AVX-512F: the
+/// box from lane-wise minima and maxima (exact in any order), the lanes past `len` masked.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and `xs`, `ys` must hold `len.div_ceil(LANES) * LANES`
+/// elements.
+#[target_feature(enable = "avx512f")]
+pub(in crate::sheep) unsafe fn all_within(xs: &[f64], ys: &[f64], len: usize, r2: f64) -> bool {
+    let chunks = len.div_ceil(LANES);
+    assert!(xs.len() >= chunks * LANES && ys.len() >= chunks * LANES);
+    let (mut lo_x, mut hi_x) = (
+        _mm512_set1_pd(f64::INFINITY),
+        _mm512_set1_pd(f64::NEG_INFINITY),
+    );
+    let (mut lo_y, mut hi_y) = (lo_x, hi_x);
+    let (inf, mut finite) = (_mm512_set1_pd(f64::INFINITY), 0xffu8);
+    for c in 0..chunks {
+        let at = c * LANES;
+        let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
+        // SAFETY: at + 7 < chunks * LANES, within both slices (asserted above).
+        let (x, y) = unsafe {
+            (
+                _mm512_loadu_pd(xs.as_ptr().add(at)),
+                _mm512_loadu_pd(ys.as_ptr().add(at)),
+            )
+        };
+        lo_x = _mm512_mask_min_pd(lo_x, valid, lo_x, x);
+        hi_x = _mm512_mask_max_pd(hi_x, valid, hi_x, x);
+        lo_y = _mm512_mask_min_pd(lo_y, valid, lo_y, y);
+        hi_y = _mm512_mask_max_pd(hi_y, valid, hi_y, y);
+        // |v| < ∞ fails for NaN and infinities.
+        let bounded = |v: __m512d| {
+            _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, _mm512_abs_pd(v), inf) | !valid
+        };
+        finite &= bounded(x) & bounded(y);
+    }
+    use crate::geometry::{box_within, Vec2};
+    let lo = Vec2::new(_mm512_reduce_min_pd(lo_x), _mm512_reduce_min_pd(lo_y));
+    let hi = Vec2::new(_mm512_reduce_max_pd(hi_x), _mm512_reduce_max_pd(hi_y));
+    finite == 0xff && box_within(lo, hi, r2)
 }
