@@ -194,6 +194,39 @@ fn halve512(v: __m512d) -> __m128d {
     ))
 }
 
+/// The totals of eight registers of lane sums, each reduced in the tree of `row_total`
+/// (the same additions, on the same operands, as [`halve512`] and [`finish`]), eight at a
+/// time: 21 operations instead of five per register.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn totals8(v: [__m512d; 8]) -> [f64; 8] {
+    // [a0..a3 | b0..b3] + [a4..a7 | b4..b7]: per register the pairs v_l + v_(l+4), l < 4.
+    let fours = |a: __m512d, b: __m512d| {
+        _mm512_add_pd(
+            _mm512_shuffle_f64x2::<0b01_00_01_00>(a, b),
+            _mm512_shuffle_f64x2::<0b11_10_11_10>(a, b),
+        )
+    };
+    // Per register, (v0+v4)+(v2+v6) and (v1+v5)+(v3+v7), as 128-bit lanes of four registers.
+    let twos = |p: __m512d, q: __m512d| {
+        _mm512_add_pd(
+            _mm512_shuffle_f64x2::<0b10_00_10_00>(p, q),
+            _mm512_shuffle_f64x2::<0b11_01_11_01>(p, q),
+        )
+    };
+    let first = twos(fours(v[0], v[1]), fours(v[2], v[3]));
+    let second = twos(fours(v[4], v[5]), fours(v[6], v[7]));
+    // Lanes [t0, t4, t1, t5, t2, t6, t3, t7] of the totals t.
+    let both = _mm512_add_pd(
+        _mm512_unpacklo_pd(first, second),
+        _mm512_unpackhi_pd(first, second),
+    );
+    let mut lanes = [0.0; 8];
+    // SAFETY: eight f64.
+    unsafe { _mm512_storeu_pd(lanes.as_mut_ptr(), both) };
+    std::array::from_fn(|r| lanes[2 * (r % 4) + r / 4])
+}
+
 impl GroupSweep<'_> {
     /// The [`GROUP`] sweeps in AVX-512F, chunk by chunk: each chunk's positions loaded once,
     /// then each sheep's operations of [`Sweep::avx512`] on it.
@@ -203,19 +236,25 @@ impl GroupSweep<'_> {
     /// elements and `masks` `GROUP` times `GROUP_MASKS` (at least `len.div_ceil(LANES)`).
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
-        // Field by field: a destructuring read `from` and `all_within` in one 16-byte load
-        // that the caller's two stores could not forward to (an eighth of the sweep's time).
-        let all_within = self.all_within;
+        // The scalars one load each: LLVM merged neighbouring fields into one vector load
+        // that the caller's separate stores just before could not forward to (measured at an
+        // eighth of the sweep's time, twice). A volatile read is never merged.
+        // SAFETY: each pointer is a reference to a field of `self`.
+        let (len, r_coh2, r_sep2, all_within, from) = unsafe {
+            (
+                std::ptr::read_volatile(&self.len),
+                std::ptr::read_volatile(&self.r_coh2),
+                std::ptr::read_volatile(&self.r_sep2),
+                std::ptr::read_volatile(&self.all_within),
+                std::ptr::read_volatile(&self.from),
+            )
+        };
         let GroupSweep {
             xi,
             yi,
             xs,
             ys,
-            len,
             masks,
-            r_coh2,
-            r_sep2,
-            from,
             ..
         } = self;
         let chunks = len.div_ceil(LANES);
@@ -268,7 +307,18 @@ impl GroupSweep<'_> {
                 .iter()
                 .fold(0, |a, &m| a | m)
         };
-        std::array::from_fn(|k| finish(halve512(sx[k]), halve512(sy[k]), any(k)))
+        let totals = totals8(std::array::from_fn(|r| {
+            if r % 2 == 0 {
+                sx[r / 2]
+            } else {
+                sy[r / 2]
+            }
+        }));
+        std::array::from_fn(|k| RowSums {
+            x: totals[2 * k],
+            y: totals[2 * k + 1],
+            any_close: any(k) != 0,
+        })
     }
 }
 
