@@ -150,6 +150,7 @@ impl SheepKernel {
             sweep_path: *sweep_path,
         };
         offsets.clear();
+        offsets.resize(n, Vec2::ZERO);
         if brute_force && n.div_ceil(LANES) <= GROUP_MASKS {
             // Every sheep sweeps the same row, so GROUP sheep at a time share its loads.
             let grouped = n - n % GROUP;
@@ -161,17 +162,17 @@ impl SheepKernel {
                 // sums are those of its own sweep, whatever group it is in).
                 forces.of_group(n - GROUP, GROUP - n % GROUP, n, offsets);
             } else {
-                for slot in grouped..n {
-                    offsets.push(forces.of_slot(slot, std::iter::once(0..n)));
+                for (slot, offset) in offsets.iter_mut().enumerate().skip(grouped) {
+                    *offset = forces.of_slot(slot, std::iter::once(0..n));
                 }
             }
         } else if brute_force {
-            for slot in 0..n {
-                offsets.push(forces.of_slot(slot, std::iter::once(0..n)));
+            for (slot, offset) in offsets.iter_mut().enumerate() {
+                *offset = forces.of_slot(slot, std::iter::once(0..n));
             }
         } else {
-            for slot in 0..n {
-                offsets.push(forces.of_slot(slot, grid.stencil_rows(slot)));
+            for (slot, offset) in offsets.iter_mut().enumerate() {
+                *offset = forces.of_slot(slot, grid.stencil_rows(slot));
             }
         }
         forces.add_separation();
@@ -184,7 +185,7 @@ impl SheepKernel {
             offsets,
             away,
         }
-        .apply(*sweep_path, order, sheep);
+        .apply(*sweep_path, (!brute_force).then_some(order), sheep);
     }
 }
 
@@ -230,17 +231,17 @@ impl PairForces<'_> {
             let sums = self.cohesion_row(s, row.clone());
             offsets += Vec2::new(sums.x, sums.y);
             if sums.any_close && row.end > s + 1 {
-                self.separation_row(s, row, 0);
+                self.separation_row(s, row);
             }
         }
         offsets
     }
 
     /// [`Self::of_slot`] for the [`GROUP`] slots from `first`, each over the one row `0..n`
-    /// of all slots, the offsets of those from `first + skip` on pushed to `offsets` in
-    /// slot order (the others were done by the group before). The sweeps only read
-    /// positions, so running them first leaves the close pairs in slot order.
-    fn of_group(&mut self, first: usize, skip: usize, n: usize, offsets: &mut Vec<Vec2>) {
+    /// of all slots, the offsets of those from `first + skip` on written to `offsets` (the
+    /// others were done by the group before). The sweeps only read positions, so running
+    /// them first leaves the close pairs in slot order.
+    fn of_group(&mut self, first: usize, skip: usize, n: usize, offsets: &mut [Vec2]) {
         let chunks = n.div_ceil(LANES);
         let sums = GroupSweep {
             xi: std::array::from_fn(|k| self.xs[first + k]),
@@ -255,46 +256,28 @@ impl PairForces<'_> {
             from: first,
         }
         .run(self.sweep_path);
-        for (k, sums) in sums.iter().enumerate().skip(skip) {
-            let s = first + k;
-            offsets.push(Vec2::ZERO + Vec2::new(sums.x, sums.y));
-            // The sheep's masks as 64-bit words of flags (bit t of word w: slot 64 w + t),
-            // only the words that hold slots above s.
-            let masks: [u8; GROUP_MASKS] = self.close_masks[k * GROUP_MASKS..][..GROUP_MASKS]
-                .try_into()
-                .expect("GROUP_MASKS bytes");
-            for w in (s + 1) / 64..chunks.div_ceil(8) {
-                let word = u64::from_le_bytes(masks[8 * w..][..8].try_into().expect("8 bytes"));
-                // Bits t ≤ s of the word are s itself or pairs taken from the other side.
-                let above = (s + 1).saturating_sub(64 * w);
-                self.push_pairs(s, 64 * w, word & (u64::MAX << above));
-            }
-        }
-    }
-
-    /// The pairs `(s, at + b)` for every bit `b` of `close`, in slot order. Most slots
-    /// have no or one such pair and which ones is random, so the first two are stored
-    /// without a branch (a store past the last pair is overwritten by the next one, or
-    /// never counted).
-    #[inline]
-    fn push_pairs(&mut self, s: usize, at: usize, mut close: u64) {
-        // At most one pair per bit, and the two spare stores.
-        let needed = self.pairs_found + 64 + 2;
+        // Room for every pair the group can add (fewer than n per sheep) and two spare
+        // stores, checked once.
+        let needed = self.pairs_found + GROUP * n + 2;
         if self.close_pairs.len() < needed {
             self.close_pairs
                 .resize(needed.max(2 * self.close_pairs.len()), 0);
         }
         // Locals, so the count stays in a register while pairs are stored.
-        let (found_pairs, mut found) = (&mut self.close_pairs[..], self.pairs_found);
-        for _ in 0..2 {
-            found_pairs[found] = pair(s, at + close.trailing_zeros() as usize);
-            found += usize::from(close != 0);
-            close &= close.wrapping_sub(1);
-        }
-        while close != 0 {
-            found_pairs[found] = pair(s, at + close.trailing_zeros() as usize);
-            found += 1;
-            close &= close - 1;
+        let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
+        let mut found = self.pairs_found;
+        for (k, sums) in sums.iter().enumerate().skip(skip) {
+            let s = first + k;
+            offsets[s] = Vec2::ZERO + Vec2::new(sums.x, sums.y);
+            // The sheep's masks as 64-bit words of flags (bit b of word w: slot 64 w + b),
+            // only the words that hold slots above s.
+            for w in (s + 1) / 64..chunks.div_ceil(8) {
+                let bytes = &masks[k * GROUP_MASKS + 8 * w..][..8];
+                let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
+                // Bits b ≤ s of the word are s itself or pairs taken from the other side.
+                let above = (s + 1).saturating_sub(64 * w);
+                found = push_pairs(found_pairs, found, s, 64 * w, word & (u64::MAX << above));
+            }
         }
         self.pairs_found = found;
     }
@@ -318,32 +301,46 @@ impl PairForces<'_> {
         sweep.run(self.sweep_path)
     }
 
-    /// Each slot t > s of `row` flagged in `close_masks` from `masks_at` (by the sweep of
-    /// `s` over `row`), in slot order, as the close pair `(s, t)`.
-    fn separation_row(&mut self, s: usize, row: Range<usize>, masks_at: usize) {
+    /// Each slot t > s of `row` flagged in `close_masks` (by the sweep of `s` over `row`),
+    /// in slot order, as the close pair `(s, t)`.
+    fn separation_row(&mut self, s: usize, row: Range<usize>) {
         let first = (s + 1).max(row.start);
         let chunks = (first - row.start) / LANES..row.len().div_ceil(LANES);
-        // At most one pair per slot of the row.
-        let needed = self.pairs_found + row.len();
+        // At most one pair per slot of the row, and two spare stores.
+        let needed = self.pairs_found + row.len() + 2;
         if self.close_pairs.len() < needed {
             self.close_pairs
                 .resize(needed.max(2 * self.close_pairs.len()), 0);
         }
-        // Locals, so the count stays in a register while pairs are stored.
-        let (found_pairs, mut found) = (&mut self.close_pairs[..], self.pairs_found);
+        let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
+        let mut found = self.pairs_found;
         for chunk in chunks {
             let at = row.start + chunk * LANES;
             // Lanes below `first` are s itself or pairs taken from the other side.
-            let mut mask = self.close_masks[masks_at + chunk]
-                & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
-            while mask != 0 {
-                found_pairs[found] = pair(s, at + mask.trailing_zeros() as usize);
-                found += 1;
-                mask &= mask - 1;
-            }
+            let mask = masks[chunk] & (0xffu32 << first.saturating_sub(at).min(LANES)) as u8;
+            found = push_pairs(found_pairs, found, s, at, u64::from(mask));
         }
         self.pairs_found = found;
     }
+}
+
+/// Stores the pairs `(s, at + b)` for every bit `b` of `close` at `found`, in slot order,
+/// and returns the new count. Most slots have no or one such pair and which ones is
+/// random, so the first two are stored without a branch (a store past the last pair is
+/// overwritten by the next one, or never counted): `pairs` has room for them.
+#[inline]
+fn push_pairs(pairs: &mut [u64], mut found: usize, s: usize, at: usize, mut close: u64) -> usize {
+    for _ in 0..2 {
+        pairs[found] = pair(s, at + close.trailing_zeros() as usize);
+        found += usize::from(close != 0);
+        close &= close.wrapping_sub(1);
+    }
+    while close != 0 {
+        pairs[found] = pair(s, at + close.trailing_zeros() as usize);
+        found += 1;
+        close &= close - 1;
+    }
+    found
 }
 
 /// [`crate::geometry::all_within`] R_Λ of the first `n` slots, where the sweep can use it:

@@ -27,11 +27,13 @@ pub(super) struct Motion<'a> {
 }
 
 impl Motion<'_> {
-    /// Moves sheep `order[slot]` for every slot, on `path`.
-    pub fn apply(&self, path: SweepPath, order: &[u32], sheep: &mut [Vec2]) {
+    /// Moves sheep `order[slot]` for every slot, on `path`; `order` `None` is the identity
+    /// (small flocks keep their own order), which spares the look-ups.
+    pub fn apply(&self, path: SweepPath, order: Option<&[u32]>, sheep: &mut [Vec2]) {
         let n = self.offsets.len();
-        assert!(order.len() == n && self.away.len() == n);
-        assert!(self.xs.len() >= n && self.ys.len() >= n);
+        assert!(order.is_none_or(|o| o.len() == n) && sheep.len() == n);
+        assert!(self.away.len() == n && self.xs.len() >= n && self.ys.len() >= n);
+        let sheep_at = |slot: usize| order.map_or(slot, |o| o[slot] as usize);
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
         if path.simd() == SimdPath::Avx512 && n >= LANES {
@@ -44,7 +46,7 @@ impl Motion<'_> {
                 match unsafe { self.avx512(at) } {
                     Some((x, y)) => {
                         for l in done - at..LANES {
-                            sheep[order[at + l] as usize] = Vec2::new(x[l], y[l]);
+                            sheep[sheep_at(at + l)] = Vec2::new(x[l], y[l]);
                         }
                     }
                     None => self.scalar(done..at + LANES, order, sheep),
@@ -59,10 +61,10 @@ impl Motion<'_> {
 
     /// The update of the sheep in `slots`, one after the other: the definition the lanes
     /// follow.
-    fn scalar(&self, slots: std::ops::Range<usize>, order: &[u32], sheep: &mut [Vec2]) {
+    fn scalar(&self, slots: std::ops::Range<usize>, order: Option<&[u32]>, sheep: &mut [Vec2]) {
         let (params, dog, n) = (self.params, self.dog, self.offsets.len());
         for slot in slots {
-            let i = order[slot] as usize;
+            let i = order.map_or(slot, |o| o[slot] as usize);
             let p = sheep[i];
             if !params.responds(p, dog) {
                 continue;
