@@ -227,6 +227,70 @@ fn totals8(v: [__m512d; 8]) -> [f64; 8] {
     std::array::from_fn(|r| lanes[2 * (r % 4) + r / 4])
 }
 
+/// The state of a [`GroupSweep`] in AVX-512F: the group's sheep, the radii, and each
+/// sheep's eight lane sums of x and of y.
+struct Group {
+    xi: [__m512d; GROUP],
+    yi: [__m512d; GROUP],
+    rc2: __m512d,
+    rs2: __m512d,
+    sx: [__m512d; GROUP],
+    sy: [__m512d; GROUP],
+}
+
+impl Group {
+    /// Chunk `c` of the row for every sheep of the group: the offsets of the `valid` lanes
+    /// within R_Λ added to the lane sums (`COMPARE`: test R_Λ; otherwise every valid lane
+    /// is within it, as the caller knows), and (`FLAG`) the lanes within R_ππ stored in
+    /// `masks`, else 0.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F; slots `c·LANES .. c·LANES + LANES` of `xs` and `ys`
+    /// must exist, and `masks` hold `GROUP · GROUP_MASKS` entries with `c < GROUP_MASKS`.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    unsafe fn chunk<const COMPARE: bool, const FLAG: bool>(
+        &mut self,
+        xs: &[f64],
+        ys: &[f64],
+        c: usize,
+        valid: __mmask8,
+        masks: &mut [u8],
+    ) {
+        let at = c * LANES;
+        // SAFETY: the chunk's slots exist (caller's contract).
+        let (lx, ly) = unsafe {
+            (
+                _mm512_loadu_pd(xs.as_ptr().add(at)),
+                _mm512_loadu_pd(ys.as_ptr().add(at)),
+            )
+        };
+        for k in 0..GROUP {
+            let dx = _mm512_sub_pd(lx, self.xi[k]);
+            let dy = _mm512_sub_pd(ly, self.yi[k]);
+            let mut close = 0;
+            if COMPARE || FLAG {
+                let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+                let inside = if COMPARE {
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rc2)
+                } else {
+                    valid
+                };
+                self.sx[k] = _mm512_mask_add_pd(self.sx[k], inside, self.sx[k], dx);
+                self.sy[k] = _mm512_mask_add_pd(self.sy[k], inside, self.sy[k], dy);
+                if FLAG {
+                    close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rs2);
+                }
+            } else {
+                // Every lane valid and within R_Λ: plain sums.
+                self.sx[k] = _mm512_add_pd(self.sx[k], dx);
+                self.sy[k] = _mm512_add_pd(self.sy[k], dy);
+            }
+            masks[k * GROUP_MASKS + c] = close;
+        }
+    }
+}
+
 impl GroupSweep<'_> {
     /// The [`GROUP`] sweeps in AVX-512F, chunk by chunk: each chunk's positions loaded once,
     /// then each sheep's operations of [`Sweep::avx512`] on it.
@@ -236,9 +300,10 @@ impl GroupSweep<'_> {
     /// elements and `masks` `GROUP` times `GROUP_MASKS` (at least `len.div_ceil(LANES)`).
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
-        // The scalars one load each: LLVM merged neighbouring fields into one vector load
-        // that the caller's separate stores just before could not forward to (measured at an
-        // eighth of the sweep's time, twice). A volatile read is never merged.
+        // The scalars one load each: LLVM merged neighbouring fields (and the elements of
+        // `xi`, `yi`) into vector loads that the caller's separate stores just before could
+        // not forward to (measured at an eighth of the sweep's time, three times). A
+        // volatile read is never merged.
         // SAFETY: each pointer is a reference to a field of `self`.
         let (len, r_coh2, r_sep2, all_within, from) = unsafe {
             (
@@ -258,48 +323,52 @@ impl GroupSweep<'_> {
             ..
         } = self;
         let chunks = len.div_ceil(LANES);
-        let xi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xi[k]));
-        let yi8: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(yi[k]));
-        let (rc2, rs2) = (_mm512_set1_pd(r_coh2), _mm512_set1_pd(r_sep2));
-        let (mut sx, mut sy) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
         assert!(chunks <= GROUP_MASKS && masks.len() == GROUP * GROUP_MASKS);
-        for c in 0..chunks {
-            let at = c * LANES;
-            let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
-            // SAFETY: at + 7 < chunks * LANES, within both slices (caller's contract).
-            let (lx, ly) = unsafe {
-                (
-                    _mm512_loadu_pd(xs.as_ptr().add(at)),
-                    _mm512_loadu_pd(ys.as_ptr().add(at)),
-                )
-            };
-            if all_within && at + LANES <= from.min(len) {
-                // A whole chunk, every slot within R_Λ and none to flag: the offsets alone.
-                for k in 0..GROUP {
-                    sx[k] = _mm512_add_pd(sx[k], _mm512_sub_pd(lx, xi8[k]));
-                    sy[k] = _mm512_add_pd(sy[k], _mm512_sub_pd(ly, yi8[k]));
-                    masks[k * GROUP_MASKS + c] = 0;
+        assert!(xs.len() >= chunks * LANES && ys.len() >= chunks * LANES);
+        // SAFETY: references to elements of `xi` and `yi` (volatile, as the scalars above).
+        let each =
+            |v: &[f64; GROUP], k: usize| _mm512_set1_pd(unsafe { std::ptr::read_volatile(&v[k]) });
+        let mut group = Group {
+            xi: std::array::from_fn(|k| each(&xi, k)),
+            yi: std::array::from_fn(|k| each(&yi, k)),
+            rc2: _mm512_set1_pd(r_coh2),
+            rs2: _mm512_set1_pd(r_sep2),
+            sx: [_mm512_setzero_pd(); GROUP],
+            sy: [_mm512_setzero_pd(); GROUP],
+        };
+        // Three runs of chunks, so that no chunk computes a mask it does not need: whole
+        // chunks wholly below `from` (no flags), the other whole chunks, and the partial
+        // last one with its lanes masked. Every pair's operations are those of the loop
+        // over all chunks that `Sweep::avx512` runs.
+        let (whole, below) = (len / LANES, from.min(len) / LANES);
+        // SAFETY (every call): c < chunks, so the chunk's slots are readable (asserted
+        // above); `valid` masks the lanes past the row.
+        unsafe {
+            for c in 0..below {
+                if all_within {
+                    group.chunk::<false, false>(xs, ys, c, 0xff, masks);
+                } else {
+                    group.chunk::<true, false>(xs, ys, c, 0xff, masks);
                 }
-                continue;
             }
-            for k in 0..GROUP {
-                let dx = _mm512_sub_pd(lx, xi8[k]);
-                let dy = _mm512_sub_pd(ly, yi8[k]);
-                let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-                let inside = if all_within {
-                    valid
+            for c in below..whole {
+                if all_within {
+                    group.chunk::<false, true>(xs, ys, c, 0xff, masks);
                 } else {
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rc2)
-                };
-                sx[k] = _mm512_mask_add_pd(sx[k], inside, sx[k], dx);
-                sy[k] = _mm512_mask_add_pd(sy[k], inside, sy[k], dy);
-                masks[k * GROUP_MASKS + c] = if at + LANES > from {
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2)
+                    group.chunk::<true, true>(xs, ys, c, 0xff, masks);
+                }
+            }
+            if whole < chunks {
+                let valid = (0xffu32 >> (LANES - (len - whole * LANES))) as u8;
+                // Flagged unless all of its eight lanes lie below `from`, as on every path.
+                if (whole + 1) * LANES <= from {
+                    group.chunk::<true, false>(xs, ys, whole, valid, masks);
                 } else {
-                    0
-                };
+                    group.chunk::<true, true>(xs, ys, whole, valid, masks);
+                }
             }
         }
+        let Group { sx, sy, .. } = group;
         // Whether a sheep has a close slot, from its stored masks (an OR in the loop would
         // cost the sweep a mask move per chunk).
         let any = |k: usize| {
