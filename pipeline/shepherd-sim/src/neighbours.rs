@@ -96,6 +96,15 @@ impl NeighbourGrid {
         }
     }
 
+    /// The sorted-slot range of every non-empty cell, in slot order. The slots of a cell
+    /// share their [`Self::stencil_rows`].
+    pub fn cells(&self) -> impl Iterator<Item = Range<usize>> + '_ {
+        self.starts
+            .windows(2)
+            .map(|w| w[0] as usize..w[1] as usize)
+            .filter(|cell| !cell.is_empty())
+    }
+
     /// The sorted-slot ranges of the 3 × 3 cells around the cell of `slot`, one range per
     /// grid row (the cells of a grid row are consecutive in slot order), bottom to top;
     /// rows outside the grid are empty. Every point closer than the build radius to the

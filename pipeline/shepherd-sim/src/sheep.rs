@@ -23,6 +23,9 @@ use motion::Motion;
 use std::ops::Range;
 use sweeps::{pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES};
 
+/// Rows a sheep sweeps: one for small flocks, the three of its 3 × 3 cells otherwise.
+const ROWS: usize = 3;
+
 /// Below this distance the dog-repulsion magnitude `1/d` is taken at this distance, so a
 /// dog standing on a sheep gives a huge but finite force (the velocity cap then applies).
 const MIN_DOG_DISTANCE: f64 = 1e-9;
@@ -133,7 +136,7 @@ impl SheepKernel {
         xs.resize(n + LANES, f64::NAN);
         ys.resize(n + LANES, f64::NAN);
         close_masks.clear();
-        close_masks.resize((GROUP * GROUP_MASKS).max(n.div_ceil(LANES)), 0);
+        close_masks.resize((ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES)), 0);
         away.clear();
         away.resize(n, Vec2::ZERO);
         let mut forces = PairForces {
@@ -146,33 +149,19 @@ impl SheepKernel {
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
-            all_within: brute_force && slots_within(*sweep_path, xs, ys, n, params.r_cohesion),
+            all_within: slots_within(*sweep_path, xs, ys, n, params.r_cohesion),
             sweep_path: *sweep_path,
         };
         offsets.clear();
         offsets.resize(n, Vec2::ZERO);
-        if brute_force && n.div_ceil(LANES) <= GROUP_MASKS {
-            // Every sheep sweeps the same row, so GROUP sheep at a time share its loads.
-            let grouped = n - n % GROUP;
-            for first in (0..grouped).step_by(GROUP) {
-                forces.of_group(first, 0, n, offsets);
-            }
-            if !n.is_multiple_of(GROUP) && n >= GROUP {
-                // The last slots in a group that repeats some before them (each sheep's
-                // sums are those of its own sweep, whatever group it is in).
-                forces.of_group(n - GROUP, GROUP - n % GROUP, n, offsets);
-            } else {
-                for (slot, offset) in offsets.iter_mut().enumerate().skip(grouped) {
-                    *offset = forces.of_slot(slot, std::iter::once(0..n));
-                }
-            }
-        } else if brute_force {
-            for (slot, offset) in offsets.iter_mut().enumerate() {
-                *offset = forces.of_slot(slot, std::iter::once(0..n));
-            }
+        if brute_force {
+            // Every sheep sweeps the one row of all slots.
+            forces.of_slots(0..n, std::slice::from_ref(&(0..n)), offsets);
         } else {
-            for (slot, offset) in offsets.iter_mut().enumerate() {
-                *offset = forces.of_slot(slot, grid.stencil_rows(slot));
+            // The sheep of a cell share their three rows.
+            for cell in grid.cells() {
+                let rows = grid.stencil_rows(cell.start);
+                forces.of_slots(cell, &rows, offsets);
             }
         }
         forces.add_separation();
@@ -237,28 +226,57 @@ impl PairForces<'_> {
         offsets
     }
 
-    /// [`Self::of_slot`] for the [`GROUP`] slots from `first`, each over the one row `0..n`
-    /// of all slots, the offsets of those from `first + skip` on written to `offsets` (the
-    /// others were done by the group before). The sweeps only read positions, so running
-    /// them first leaves the close pairs in slot order.
-    fn of_group(&mut self, first: usize, skip: usize, n: usize, offsets: &mut [Vec2]) {
-        let chunks = n.div_ceil(LANES);
-        let sums = GroupSweep {
-            xi: std::array::from_fn(|k| self.xs[first + k]),
-            yi: std::array::from_fn(|k| self.ys[first + k]),
-            xs: &self.xs[..chunks * LANES],
-            ys: &self.ys[..chunks * LANES],
-            len: n,
-            masks: &mut self.close_masks[..GROUP * GROUP_MASKS],
-            r_coh2: self.r_cohesion2,
-            r_sep2: self.r_separation2,
-            all_within: self.all_within,
-            from: first,
+    /// [`Self::of_slot`] for each of `slots`, which share their `rows` (at most [`ROWS`]),
+    /// the sums written to `offsets`: [`GROUP`] slots at a time where every row fits a
+    /// group sweep (the last group repeating slots before it, each sheep's sums being
+    /// those of its own sweep whatever group it is in), one by one otherwise.
+    fn of_slots(&mut self, slots: Range<usize>, rows: &[Range<usize>], offsets: &mut [Vec2]) {
+        let fits = rows.iter().all(|r| r.len().div_ceil(LANES) <= GROUP_MASKS);
+        if !fits || slots.len() < GROUP {
+            for s in slots {
+                offsets[s] = self.of_slot(s, rows.iter().cloned());
+            }
+            return;
         }
-        .run(self.sweep_path);
-        // Room for every pair the group can add (fewer than n per sheep) and two spare
-        // stores, checked once.
-        let needed = self.pairs_found + GROUP * n + 2;
+        let mut next = slots.start;
+        while next < slots.end {
+            let first = next.min(slots.end - GROUP);
+            self.of_group(first, next - first, rows, offsets);
+            next = first + GROUP;
+        }
+    }
+
+    /// [`Self::of_slot`] for the [`GROUP`] slots from `first` over their shared `rows`
+    /// (each of at most [`GROUP_MASKS`] chunks), the offsets of those from `first + skip`
+    /// on written to `offsets` (the others were done by the group before). The sweeps only
+    /// read positions, so running them first leaves the close pairs in slot order.
+    fn of_group(&mut self, first: usize, skip: usize, rows: &[Range<usize>], offsets: &mut [Vec2]) {
+        // Per sheep of the group, per row.
+        let mut sums = [[RowSums::default(); ROWS]; GROUP];
+        for (r, row) in rows.iter().enumerate().filter(|(_, row)| !row.is_empty()) {
+            let whole = row.start..row.start + row.len().div_ceil(LANES) * LANES;
+            let row_sums = GroupSweep {
+                xi: std::array::from_fn(|k| self.xs[first + k]),
+                yi: std::array::from_fn(|k| self.ys[first + k]),
+                xs: &self.xs[whole.clone()],
+                ys: &self.ys[whole],
+                len: row.len(),
+                masks: &mut self.close_masks[r * GROUP * GROUP_MASKS..][..GROUP * GROUP_MASKS],
+                r_coh2: self.r_cohesion2,
+                r_sep2: self.r_separation2,
+                all_within: self.all_within,
+                // Pairs (s, t) have t > s ≥ first.
+                from: first.saturating_sub(row.start),
+            }
+            .run(self.sweep_path);
+            for (sheep, row_sums) in sums.iter_mut().zip(row_sums) {
+                sheep[r] = row_sums;
+            }
+        }
+        // Room for every pair the group can add (at most one per sheep and slot of a row)
+        // and two spare stores, checked once.
+        let reach: usize = rows.iter().map(|row| row.len()).sum();
+        let needed = self.pairs_found + GROUP * reach + 2;
         if self.close_pairs.len() < needed {
             self.close_pairs
                 .resize(needed.max(2 * self.close_pairs.len()), 0);
@@ -266,18 +284,29 @@ impl PairForces<'_> {
         // Locals, so the count stays in a register while pairs are stored.
         let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
         let mut found = self.pairs_found;
-        for (k, sums) in sums.iter().enumerate().skip(skip) {
+        for (k, sheep_sums) in sums.iter().enumerate().skip(skip) {
             let s = first + k;
-            offsets[s] = Vec2::ZERO + Vec2::new(sums.x, sums.y);
-            // The sheep's masks as 64-bit words of flags (bit b of word w: slot 64 w + b),
-            // only the words that hold slots above s.
-            for w in (s + 1) / 64..chunks.div_ceil(8) {
-                let bytes = &masks[k * GROUP_MASKS + 8 * w..][..8];
-                let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
-                // Bits b ≤ s of the word are s itself or pairs taken from the other side.
-                let above = (s + 1).saturating_sub(64 * w);
-                found = push_pairs(found_pairs, found, s, 64 * w, word & (u64::MAX << above));
+            let mut offset = Vec2::ZERO;
+            for (r, row) in rows.iter().enumerate().filter(|(_, row)| !row.is_empty()) {
+                offset += Vec2::new(sheep_sums[r].x, sheep_sums[r].y);
+                // The sheep's masks of the row as 64-bit words of flags (bit b of word w:
+                // slot row.start + 64 w + b); bits of slots t ≤ s are s itself or pairs
+                // taken from the other side, bits past the row's end are left from a
+                // longer row before.
+                let at = (r * GROUP + k) * GROUP_MASKS;
+                for w in 0..row.len().div_ceil(64) {
+                    let above = (s + 1).saturating_sub(row.start + 64 * w);
+                    if above >= 64 {
+                        continue;
+                    }
+                    let bytes = &masks[at + 8 * w..][..8];
+                    let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
+                    let in_row = u64::MAX >> (64 - (row.len() - 64 * w).min(64));
+                    let close = word & (u64::MAX << above) & in_row;
+                    found = push_pairs(found_pairs, found, s, row.start + 64 * w, close);
+                }
             }
+            offsets[s] = offset;
         }
         self.pairs_found = found;
     }

@@ -75,12 +75,12 @@ pub(super) struct GroupSweep<'a> {
 /// Sheep per [`GroupSweep`].
 pub(super) const GROUP: usize = 4;
 
-/// Chunk masks per sheep of a [`GroupSweep`]: rows of up to 128 slots, so a sheep's masks
-/// read as one `u128` of flags.
-pub(super) const GROUP_MASKS: usize = 16;
+/// Chunk masks per sheep of a [`GroupSweep`]: rows of up to 512 slots (a multiple of 8, so
+/// a sheep's masks read as 64-bit words of flags).
+pub(super) const GROUP_MASKS: usize = 64;
 
 /// What a sweep returns: the row's summed offsets, and whether any slot is within R_ππ.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct RowSums {
     pub x: f64,
     pub y: f64,
@@ -347,10 +347,10 @@ mod tests {
         /// A group sweep gives each sheep its own portable sweep's bits, on every path.
         #[test]
         fn every_group_sweep_gives_each_sheeps_portable_bits(
-            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..=128),
+            pts in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), 1..=300),
             sheep in proptest::collection::vec((0.0f64..12.0, 0.0f64..12.0), GROUP),
             r_coh in proptest::sample::select(vec![0.0, 2.0, 5.0, 55.0]),
-            from in 0usize..130,
+            from in 0usize..310,
         ) {
             let n = pts.len();
             let chunks = n.div_ceil(LANES);
