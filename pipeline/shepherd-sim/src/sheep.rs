@@ -154,14 +154,20 @@ impl SheepKernel {
         };
         offsets.clear();
         offsets.resize(n, Vec2::ZERO);
-        if brute_force {
+        if brute_force && n >= GROUP && n.div_ceil(LANES) <= GROUP_MASKS {
             // Every sheep sweeps the one row of all slots.
-            forces.of_slots(0..n, std::slice::from_ref(&(0..n)), offsets);
+            forces.grouped(0..n, |forces, first, skip| {
+                forces.of_group_in_row(first, skip, n, offsets)
+            });
+        } else if brute_force {
+            for (slot, offset) in offsets.iter_mut().enumerate() {
+                *offset = forces.of_slot(slot, std::iter::once(0..n));
+            }
         } else {
             // The sheep of a cell share their three rows.
             for cell in grid.cells() {
                 let rows = grid.stencil_rows(cell.start);
-                forces.of_slots(cell, &rows, offsets);
+                forces.of_cell(cell, &rows, offsets);
             }
         }
         forces.add_separation();
@@ -226,22 +232,31 @@ impl PairForces<'_> {
         offsets
     }
 
-    /// [`Self::of_slot`] for each of `slots`, which share their `rows` (at most [`ROWS`]),
-    /// the sums written to `offsets`: [`GROUP`] slots at a time where every row fits a
-    /// group sweep (the last group repeating slots before it, each sheep's sums being
-    /// those of its own sweep whatever group it is in), one by one otherwise.
-    fn of_slots(&mut self, slots: Range<usize>, rows: &[Range<usize>], offsets: &mut [Vec2]) {
+    /// [`Self::of_slot`] for each slot of a grid `cell`, whose slots share their `rows`, the
+    /// sums written to `offsets`: [`GROUP`] slots at a time where every row fits a group
+    /// sweep, one by one otherwise.
+    fn of_cell(&mut self, cell: Range<usize>, rows: &[Range<usize>; ROWS], offsets: &mut [Vec2]) {
         let fits = rows.iter().all(|r| r.len().div_ceil(LANES) <= GROUP_MASKS);
-        if !fits || slots.len() < GROUP {
-            for s in slots {
+        if !fits || cell.len() < GROUP {
+            for s in cell {
                 offsets[s] = self.of_slot(s, rows.iter().cloned());
             }
             return;
         }
+        self.grouped(cell, |forces, first, skip| {
+            forces.of_group(first, skip, rows, offsets)
+        });
+    }
+
+    /// Calls `group(self, first, skip)` for groups of [`GROUP`] slots that cover `slots`
+    /// (at least [`GROUP`] of them) in order, the last ending at `slots.end` and repeating
+    /// the `skip` slots before it that the group before did (each sheep's sums are those of
+    /// its own sweep, whatever group it is in).
+    fn grouped(&mut self, slots: Range<usize>, mut group: impl FnMut(&mut Self, usize, usize)) {
         let mut next = slots.start;
         while next < slots.end {
             let first = next.min(slots.end - GROUP);
-            self.of_group(first, next - first, rows, offsets);
+            group(self, first, next - first);
             next = first + GROUP;
         }
     }
@@ -250,65 +265,88 @@ impl PairForces<'_> {
     /// (each of at most [`GROUP_MASKS`] chunks), the offsets of those from `first + skip`
     /// on written to `offsets` (the others were done by the group before). The sweeps only
     /// read positions, so running them first leaves the close pairs in slot order.
-    fn of_group(&mut self, first: usize, skip: usize, rows: &[Range<usize>], offsets: &mut [Vec2]) {
-        // Per sheep of the group, per row.
-        let mut sums = [[RowSums::default(); ROWS]; GROUP];
-        for (r, row) in rows.iter().enumerate().filter(|(_, row)| !row.is_empty()) {
-            let whole = row.start..row.start + row.len().div_ceil(LANES) * LANES;
-            let row_sums = GroupSweep {
-                xi: std::array::from_fn(|k| self.xs[first + k]),
-                yi: std::array::from_fn(|k| self.ys[first + k]),
-                xs: &self.xs[whole.clone()],
-                ys: &self.ys[whole],
-                len: row.len(),
-                masks: &mut self.close_masks[r * GROUP * GROUP_MASKS..][..GROUP * GROUP_MASKS],
-                r_coh2: self.r_cohesion2,
-                r_sep2: self.r_separation2,
-                all_within: self.all_within,
-                // Pairs (s, t) have t > s ≥ first.
-                from: first.saturating_sub(row.start),
+    fn of_group(
+        &mut self,
+        first: usize,
+        skip: usize,
+        rows: &[Range<usize>; ROWS],
+        offsets: &mut [Vec2],
+    ) {
+        // Per row, per sheep of the group (an empty row sums to nothing and flags nothing).
+        let sums: [[RowSums; GROUP]; ROWS] = std::array::from_fn(|r| {
+            if rows[r].is_empty() {
+                [RowSums::default(); GROUP]
+            } else {
+                self.sweep_group(first, &rows[r], r)
             }
-            .run(self.sweep_path);
-            for (sheep, row_sums) in sums.iter_mut().zip(row_sums) {
-                sheep[r] = row_sums;
-            }
-        }
-        // Room for every pair the group can add (at most one per sheep and slot of a row)
-        // and two spare stores, checked once.
+        });
         let reach: usize = rows.iter().map(|row| row.len()).sum();
-        let needed = self.pairs_found + GROUP * reach + 2;
-        if self.close_pairs.len() < needed {
-            self.close_pairs
-                .resize(needed.max(2 * self.close_pairs.len()), 0);
-        }
-        // Locals, so the count stays in a register while pairs are stored.
+        self.reserve_pairs(GROUP * reach);
         let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
         let mut found = self.pairs_found;
-        for (k, sheep_sums) in sums.iter().enumerate().skip(skip) {
-            let s = first + k;
+        for (k, s) in (first..first + GROUP).enumerate().skip(skip) {
             let mut offset = Vec2::ZERO;
-            for (r, row) in rows.iter().enumerate().filter(|(_, row)| !row.is_empty()) {
-                offset += Vec2::new(sheep_sums[r].x, sheep_sums[r].y);
-                // The sheep's masks of the row as 64-bit words of flags (bit b of word w:
-                // slot row.start + 64 w + b); bits of slots t ≤ s are s itself or pairs
-                // taken from the other side, bits past the row's end are left from a
-                // longer row before.
-                let at = (r * GROUP + k) * GROUP_MASKS;
-                for w in 0..row.len().div_ceil(64) {
-                    let above = (s + 1).saturating_sub(row.start + 64 * w);
-                    if above >= 64 {
-                        continue;
-                    }
-                    let bytes = &masks[at + 8 * w..][..8];
-                    let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
-                    let in_row = u64::MAX >> (64 - (row.len() - 64 * w).min(64));
-                    let close = word & (u64::MAX << above) & in_row;
-                    found = push_pairs(found_pairs, found, s, row.start + 64 * w, close);
+            for (r, (row, row_sums)) in rows.iter().zip(&sums).enumerate() {
+                if !row.is_empty() {
+                    offset += Vec2::new(row_sums[k].x, row_sums[k].y);
+                    found = row_pairs(
+                        masks,
+                        (r * GROUP + k) * GROUP_MASKS,
+                        s,
+                        row,
+                        found_pairs,
+                        found,
+                    );
                 }
             }
             offsets[s] = offset;
         }
         self.pairs_found = found;
+    }
+
+    /// [`Self::of_group`] for a small flock: the one row `0..n` of all slots. Its own
+    /// function, as the general one cost a tenth of a 50-sheep step more (measured).
+    fn of_group_in_row(&mut self, first: usize, skip: usize, n: usize, offsets: &mut [Vec2]) {
+        let sums = self.sweep_group(first, &(0..n), 0);
+        self.reserve_pairs(GROUP * n);
+        let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
+        let mut found = self.pairs_found;
+        for (k, s) in (first..first + GROUP).enumerate().skip(skip) {
+            offsets[s] = Vec2::ZERO + Vec2::new(sums[k].x, sums[k].y);
+            found = row_pairs(masks, k * GROUP_MASKS, s, &(0..n), found_pairs, found);
+        }
+        self.pairs_found = found;
+    }
+
+    /// The [`GroupSweep`] of the [`GROUP`] slots from `first` over `row`, its masks in the
+    /// `r`-th region of `close_masks`.
+    #[inline]
+    fn sweep_group(&mut self, first: usize, row: &Range<usize>, r: usize) -> [RowSums; GROUP] {
+        let whole = row.start..row.start + row.len().div_ceil(LANES) * LANES;
+        GroupSweep {
+            xi: std::array::from_fn(|k| self.xs[first + k]),
+            yi: std::array::from_fn(|k| self.ys[first + k]),
+            xs: &self.xs[whole.clone()],
+            ys: &self.ys[whole],
+            len: row.len(),
+            masks: &mut self.close_masks[r * GROUP * GROUP_MASKS..][..GROUP * GROUP_MASKS],
+            r_coh2: self.r_cohesion2,
+            r_sep2: self.r_separation2,
+            all_within: self.all_within,
+            // Pairs (s, t) have t > s ≥ first.
+            from: first.saturating_sub(row.start),
+        }
+        .run(self.sweep_path)
+    }
+
+    /// Room for `more` pairs and the two spare stores of [`push_pairs`], checked once.
+    #[inline]
+    fn reserve_pairs(&mut self, more: usize) {
+        let needed = self.pairs_found + more + 2;
+        if self.close_pairs.len() < needed {
+            self.close_pairs
+                .resize(needed.max(2 * self.close_pairs.len()), 0);
+        }
     }
 
     /// Cohesion between slot `s` and every slot of `row`: the offsets summed for `s`, and
@@ -351,6 +389,29 @@ impl PairForces<'_> {
         }
         self.pairs_found = found;
     }
+}
+
+/// Stores the close pairs `(s, t)`, `t > s`, of a group sheep's sweep over `row`: its
+/// masks from `masks[at]` as 64-bit words of flags (bit b of word w: slot row.start +
+/// 64 w + b; 0 past the row's end), only the words that hold slots above s (bits of slots
+/// t ≤ s are s itself or pairs taken from the other side). Returns the new count.
+#[inline]
+fn row_pairs(
+    masks: &[u8],
+    at: usize,
+    s: usize,
+    row: &Range<usize>,
+    pairs: &mut [u64],
+    mut found: usize,
+) -> usize {
+    let above_s = (s + 1).saturating_sub(row.start);
+    for w in above_s / 64..row.len().div_ceil(64) {
+        let bytes = &masks[at + 8 * w..][..8];
+        let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
+        let close = word & (u64::MAX << above_s.saturating_sub(64 * w));
+        found = push_pairs(pairs, found, s, row.start + 64 * w, close);
+    }
+    found
 }
 
 /// Stores the pairs `(s, at + b)` for every bit `b` of `close` at `found`, in slot order,

@@ -59,7 +59,8 @@ pub(super) struct GroupSweep<'a> {
     pub ys: &'a [f64],
     pub len: usize,
     /// Per sheep, as [`Sweep::masks`]: [`GROUP_MASKS`] entries per sheep, sheep after sheep,
-    /// of which the first `len.div_ceil(LANES)` are written.
+    /// of which the first `len.div_ceil(LANES)` are written, and 0 up to a multiple of 8
+    /// (so a sheep's masks read as whole 64-bit words of flags).
     pub masks: &'a mut [u8],
     pub r_coh2: f64,
     pub r_sep2: f64,
@@ -238,8 +239,7 @@ impl AwayUnits {
     }
 }
 
-/// A close pair `(s, t)` of sorted slots, `s < t`, packed as `s | t << 32`: the form the
-/// AVX-512F path stores [`LANES`] at a time.
+/// A close pair `(s, t)` of sorted slots, `s < t`, packed as `s | t << 32`.
 pub(super) fn pair(s: usize, t: usize) -> u64 {
     s as u64 | (t as u64) << 32
 }
@@ -274,7 +274,9 @@ impl GroupSweep<'_> {
         let chunks = self.len.div_ceil(LANES);
         let mut masks = self.masks.chunks_exact_mut(GROUP_MASKS);
         std::array::from_fn(|k| {
-            let masks = &mut masks.next().expect("GROUP mask rows")[..chunks];
+            let masks = masks.next().expect("GROUP mask rows");
+            masks[chunks..chunks.next_multiple_of(8)].fill(0);
+            let masks = &mut masks[..chunks];
             let sums = Sweep {
                 xi: self.xi[k],
                 yi: self.yi[k],
@@ -385,6 +387,8 @@ mod tests {
                     proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.any_close, sums[k].any_close, "{:?}", path);
                     proptest::prop_assert_eq!(&own[..], &masks[k * GROUP_MASKS..][..chunks], "{:?}", path);
+                    let padding = &masks[k * GROUP_MASKS + chunks..k * GROUP_MASKS + chunks.next_multiple_of(8)];
+                    proptest::prop_assert!(padding.iter().all(|&m| m == 0), "{:?}", path);
                 }
             }
         }

@@ -368,6 +368,13 @@ impl GroupSweep<'_> {
                 }
             }
         }
+        // The masks up to whole 64-bit words of flags (byte stores: a fill here compiled
+        // to four calls of memset per group, measured at a tenth of a step).
+        for c in chunks..chunks.next_multiple_of(8) {
+            for k in 0..GROUP {
+                masks[k * GROUP_MASKS + c] = 0;
+            }
+        }
         let Group { sx, sy, .. } = group;
         // Whether a sheep has a close slot, from its stored masks (an OR in the loop would
         // cost the sweep a mask move per chunk).
