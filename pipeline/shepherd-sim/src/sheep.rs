@@ -5,8 +5,10 @@
 //!
 //! Two implementations of the same equation: [`reference_sheep_step`], written the way the
 //! paper states it, and [`SheepKernel::step`], the one the simulator runs, which visits only
-//! nearby sheep (a neighbour grid for large flocks) and sweeps rows of them in SIMD lanes
-//! (`sweeps`). The tests below hold the fast one to the reference.
+//! nearby sheep (a neighbour grid for large flocks), sweeps rows of them in SIMD lanes four
+//! sheep at a time (`sweeps`; the sheep of a grid cell share their rows), takes the close
+//! pairs once each (`separation`), and moves eight sheep at a time (`motion`). The tests
+//! below hold the fast one to the reference, and every SIMD path to the portable bits.
 
 mod motion;
 mod reference;
