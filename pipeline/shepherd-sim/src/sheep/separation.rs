@@ -8,8 +8,8 @@
 //! a register for its run of pairs and stored once: the same additions in the same order as
 //! adding to memory pair by pair, without each one waiting on the previous one's store.
 
+use super::pairs::PairForces;
 use super::sweeps::{unpair, AwayUnits, LANES};
-use super::PairForces;
 use crate::geometry::{fallback_direction, Vec2};
 
 impl PairForces<'_> {
