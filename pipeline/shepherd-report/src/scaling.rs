@@ -14,7 +14,6 @@ use crate::evaluation::{scenario_means, Metric, LENGTH_SOLVED, SUCCESS};
 use crate::group::{Group, Variant, Who};
 use crate::input::{CellInput, ExperimentInput};
 use crate::runs::{cell_of, DecisionLog, EvalRun};
-use crate::stats::Better;
 use crate::stats::{compare_paired, describe, BootstrapSpec, PairedComparison};
 use crate::world::World;
 
@@ -73,9 +72,7 @@ fn trained_at(cell: &CellInput, cells: &BTreeMap<&str, &CellInput>) -> Option<u6
 pub const TIME_CAPPED: Metric = Metric {
     key: "time_capped",
     label: "steps to the goal (a failure at the full budget)",
-    better: Better::Lower,
-    per_run: EvalRun::mean_length,
-    per_scenario: |r| r.length.clone(),
+    ..crate::evaluation::LENGTH
 };
 
 /// The step budget T_max·τ_max of a cell's main env (`main.*`, or `env.*` for the
