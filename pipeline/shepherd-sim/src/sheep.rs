@@ -138,8 +138,12 @@ impl SheepKernel {
         // Whole chunks of every row stay readable (the sweeps ignore the lanes past a row).
         xs.resize(n + LANES, f64::NAN);
         ys.resize(n + LANES, f64::NAN);
-        close_masks.clear();
-        close_masks.resize((ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES)), 0);
+        // Every sweep writes the masks it is read back through, so the buffer only grows
+        // (clearing it every step cost 1.6 % of a mode-training step).
+        let masks = (ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES));
+        if close_masks.len() < masks {
+            close_masks.resize(masks, 0);
+        }
         away.clear();
         away.resize(n, Vec2::ZERO);
         let mut forces = PairForces {
