@@ -200,6 +200,16 @@ pub fn try_claim(
     }
 }
 
+/// Removes `cell`'s claim when its holder is stale ([`Claimant::stale`]): a runner killed
+/// after committing the cell but before releasing its claim leaves one on a complete cell,
+/// which nobody would claim again. Live holders' claims stay.
+pub fn clear_stale(root: &Path, cell: &CellPlan, lease: Option<Duration>) -> std::io::Result<()> {
+    if holder(root, cell).is_some_and(|h| h.stale(lease).is_some()) {
+        take_away(&claim_path(root, cell))?;
+    }
+    Ok(())
+}
+
 /// Whether any claim file is present under `<root>/.claims` (some runner is computing).
 pub fn any_held(root: &Path) -> bool {
     fn walk(dir: &Path) -> bool {
@@ -320,6 +330,29 @@ mod tests {
             try_claim(dir.path(), &c, None).unwrap(),
             Attempt::Claimed(_, None)
         ));
+    }
+
+    #[test]
+    fn a_dead_holder_s_claim_is_cleared_and_a_live_one_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let c = cell("nested/seed-02");
+        let path = claim_path(dir.path(), &c);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        let dead = Claimant {
+            pid: u32::MAX - 1,
+            process_start: Some(1),
+            ..Claimant::this_process()
+        };
+        std::fs::write(&path, serde_json::to_string(&dead).unwrap()).unwrap();
+        clear_stale(dir.path(), &c, None).unwrap();
+        assert!(!path.exists());
+        let Attempt::Claimed(_claim, None) = try_claim(dir.path(), &c, None).unwrap() else {
+            panic!("a free cell is claimed");
+        };
+        clear_stale(dir.path(), &c, None).unwrap();
+        assert!(path.exists(), "a live holder's claim stays");
+        // No claim at all: nothing to do.
+        clear_stale(dir.path(), &cell("nested/seed-03"), None).unwrap();
     }
 
     #[test]

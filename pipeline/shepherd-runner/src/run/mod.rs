@@ -275,6 +275,12 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
                 if mine {
                     shared.reporter.skipped(cell.work.episodes);
                 }
+                if let Err(e) = claims::clear_stale(&shared.store.root, cell, shared.opts.lease) {
+                    shared.reporter.note(&format!(
+                        "cannot remove the stale claim of {}: {e}",
+                        cell.id
+                    ));
+                }
                 let by = made_by.map_or_else(String::new, |r| {
                     format!(
                         ", made by revision {r}; this binary: {}",
