@@ -41,6 +41,8 @@ pub use error::ParamError;
 
 /// The version of the simulator's results: bumped with any change that alters a
 /// trajectory's bits (the summation order of Eq. 2, a draw, a rule). The runner puts it
-/// into every simulating cell's config hash, so such a change recomputes them.
-pub const RESULTS_VERSION: u32 = 2;
+/// into every simulating cell's config hash, so such a change recomputes them. Version 2:
+/// the eight-lane summation order of the Eq. 2 sweep; 3: a gathered flock's cohesion from
+/// one total (`sheep::centroid`).
+pub const RESULTS_VERSION: u32 = 3;
 pub use geometry::Vec2;

@@ -7,9 +7,14 @@
 //! paper states it, and [`SheepKernel::step`], the one the simulator runs, which visits only
 //! nearby sheep (a neighbour grid for large flocks), sweeps rows of them in SIMD lanes four
 //! sheep at a time (`sweeps`; the sheep of a grid cell share their rows), takes the close
-//! pairs once each (`separation`), and moves eight sheep at a time (`motion`). The tests
-//! below hold the fast one to the reference, and every SIMD path to the portable bits.
+//! pairs once each (`separation`), and moves eight sheep at a time (`motion`). A gathered
+//! flock, every pair within R_Λ (the usual case once the dog has collected it), skips the
+//! sweeps: its cohesion comes from one total (`centroid`) and its close pairs from flags
+//! alone (`close`). The tests below hold the fast one to the reference, and every SIMD path
+//! to the portable bits.
 
+mod centroid;
+mod close;
 mod motion;
 mod pairs;
 mod reference;
@@ -19,11 +24,11 @@ mod sweeps;
 pub use reference::reference_sheep_step;
 
 use crate::field::Field;
-use crate::geometry::{unit_away, Vec2};
+use crate::geometry::{all_within, unit_away, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
 use crate::params::SheepParams;
 use motion::Motion;
-use pairs::{slots_within, PairForces};
+use pairs::{PairForces, GATHERED_FLAGS};
 use sweeps::{SweepPath, GROUP, GROUP_MASKS, LANES};
 
 /// Rows a sheep sweeps: one for small flocks, the three of its 3 × 3 cells otherwise.
@@ -116,7 +121,10 @@ impl SheepKernel {
             close_pairs,
             sweep_path,
         } = self;
-        let brute_force = n <= BRUTE_FORCE_MAX || radius <= 0.0;
+        // A gathered flock (every pair within R_Λ) takes its cohesion from one total, and
+        // its slots in the sheep's order: the sweeps then only look for close pairs.
+        let gathered = all_within(sheep, params.r_cohesion * params.r_cohesion);
+        let brute_force = gathered || n <= BRUTE_FORCE_MAX || radius <= 0.0;
         let order: &[u32] = if brute_force {
             xs.clear();
             xs.extend(sheep.iter().map(|p| p.x));
@@ -140,7 +148,14 @@ impl SheepKernel {
         ys.resize(n + LANES, f64::NAN);
         // Every sweep writes the masks it is read back through, so the buffer only grows
         // (clearing it every step cost 1.6 % of a mode-training step).
-        let masks = (ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES));
+        let flags = if gathered && n <= GATHERED_FLAGS {
+            n * close::stride(n)
+        } else {
+            0
+        };
+        let masks = (ROWS * GROUP * GROUP_MASKS)
+            .max(n.div_ceil(LANES))
+            .max(flags);
         if close_masks.len() < masks {
             close_masks.resize(masks, 0);
         }
@@ -156,19 +171,26 @@ impl SheepKernel {
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
-            all_within: slots_within(*sweep_path, xs, ys, n, params.r_cohesion),
             sweep_path: *sweep_path,
         };
         offsets.clear();
         offsets.resize(n, Vec2::ZERO);
-        if brute_force && n >= GROUP && n.div_ceil(LANES) <= GROUP_MASKS {
+        if gathered {
+            centroid::gathered_offsets(xs, ys, n, offsets);
+        }
+        if gathered && n <= GATHERED_FLAGS {
+            forces.of_gathered(n);
+        } else if brute_force && !gathered && n >= GROUP && n.div_ceil(LANES) <= GROUP_MASKS {
             // Every sheep sweeps the one row of all slots.
             forces.grouped(0..n, |forces, first, skip| {
                 forces.of_group_in_row(first, skip, n, offsets)
             });
         } else if brute_force {
             for (slot, offset) in offsets.iter_mut().enumerate() {
-                *offset = forces.of_slot(slot, std::iter::once(0..n));
+                let sums = forces.of_slot(slot, std::iter::once(0..n));
+                if !gathered {
+                    *offset = sums;
+                }
             }
         } else {
             // The sheep of a cell share their three rows.
@@ -344,8 +366,8 @@ mod tests {
     /// a 50-sheep flock takes the brute-force rows, a 300-sheep one the neighbour grid.
     #[test]
     fn a_seeded_strombom_episode_keeps_its_bits() {
-        assert_eq!(strombom_episode_bits(50), 0x4f35_6f00_910e_0679);
-        assert_eq!(strombom_episode_bits(300), 0x6119_34ed_e639_3d21);
+        assert_eq!(strombom_episode_bits(50), 0xb233_1655_764c_9c81);
+        assert_eq!(strombom_episode_bits(300), 0x5090_88b2_54b0_6643);
     }
 
     /// A flock of `pts` (unit square) spread over `spread` units, the dog, and the sheep

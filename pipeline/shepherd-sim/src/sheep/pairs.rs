@@ -2,6 +2,7 @@
 //! from the SIMD sweeps (four sheep at a time where they share their rows), and the close
 //! pairs `(s, t)`, `s < t`, in slot order, for the separation pass.
 
+use super::close::{self, close_flags};
 use super::sweeps::{pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES};
 use super::ROWS;
 use crate::geometry::Vec2;
@@ -31,8 +32,6 @@ pub(super) struct PairForces<'a> {
     pub(super) pairs_found: usize,
     pub(super) r_cohesion2: f64,
     pub(super) r_separation2: f64,
-    /// Every pair within R_Λ ([`all_within`]), known before the sweeps.
-    pub(super) all_within: bool,
     pub(super) sweep_path: SweepPath,
 }
 
@@ -109,9 +108,9 @@ impl PairForces<'_> {
         offsets: &mut [Vec2],
     ) {
         // Per row, per sheep of the group (an empty row sums to nothing and flags nothing).
-        let sums: [[RowSums; GROUP]; ROWS] = std::array::from_fn(|r| {
+        let sums: [[Vec2; GROUP]; ROWS] = std::array::from_fn(|r| {
             if rows[r].is_empty() {
-                [RowSums::default(); GROUP]
+                [Vec2::ZERO; GROUP]
             } else {
                 self.sweep_group(first, &rows[r], r)
             }
@@ -124,7 +123,7 @@ impl PairForces<'_> {
             let mut offset = Vec2::ZERO;
             for (r, (row, row_sums)) in rows.iter().zip(&sums).enumerate() {
                 if !row.is_empty() {
-                    offset += Vec2::new(row_sums[k].x, row_sums[k].y);
+                    offset += row_sums[k];
                     found = row_pairs(
                         masks,
                         (r * GROUP + k) * GROUP_MASKS,
@@ -154,8 +153,31 @@ impl PairForces<'_> {
         let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
         let mut found = self.pairs_found;
         for (k, s) in (first..first + GROUP).enumerate().skip(skip) {
-            offsets[s] = Vec2::ZERO + Vec2::new(sums[k].x, sums[k].y);
+            offsets[s] = Vec2::ZERO + sums[k];
             found = row_pairs(masks, k * GROUP_MASKS, s, &(0..n), found_pairs, found);
+        }
+        self.pairs_found = found;
+    }
+
+    /// The close pairs of a gathered flock of `n` slots (every pair within R_Λ, at most
+    /// [`GATHERED_FLAGS`] of them), from [`close_flags`]: slot by slot, each from its
+    /// 64-bit words of flags, in the order the sweeps give them. `close_masks` holds
+    /// `n · stride(n)` bytes.
+    pub(super) fn of_gathered(&mut self, n: usize) {
+        let stride = close::stride(n);
+        close_flags(
+            self.sweep_path,
+            self.xs,
+            self.ys,
+            n,
+            self.r_separation2,
+            self.close_masks,
+        );
+        self.reserve_pairs(n * (n - 1) / 2);
+        let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
+        let mut found = self.pairs_found;
+        for s in 0..n {
+            found = row_pairs(masks, s * stride, s, &(0..n), found_pairs, found);
         }
         self.pairs_found = found;
     }
@@ -163,18 +185,18 @@ impl PairForces<'_> {
     /// The [`GroupSweep`] of the [`GROUP`] slots from `first` over `row`, its masks in the
     /// `r`-th region of `close_masks`.
     #[inline]
-    fn sweep_group(&mut self, first: usize, row: &Range<usize>, r: usize) -> [RowSums; GROUP] {
+    fn sweep_group(&mut self, first: usize, row: &Range<usize>, r: usize) -> [Vec2; GROUP] {
         let whole = row.start..row.start + row.len().div_ceil(LANES) * LANES;
+        let group = first..first + GROUP;
         GroupSweep {
-            xi: std::array::from_fn(|k| self.xs[first + k]),
-            yi: std::array::from_fn(|k| self.ys[first + k]),
+            xi: self.xs[group.clone()].try_into().expect("GROUP slots"),
+            yi: self.ys[group].try_into().expect("GROUP slots"),
             xs: &self.xs[whole.clone()],
             ys: &self.ys[whole],
             len: row.len(),
             masks: &mut self.close_masks[r * GROUP * GROUP_MASKS..][..GROUP * GROUP_MASKS],
             r_coh2: self.r_cohesion2,
             r_sep2: self.r_separation2,
-            all_within: self.all_within,
             // Pairs (s, t) have t > s ≥ first.
             from: first.saturating_sub(row.start),
         }
@@ -233,11 +255,15 @@ impl PairForces<'_> {
     }
 }
 
+/// The largest gathered flock whose close pairs come from [`close_flags`] (its flags take
+/// `n²/8` bytes); a larger one sweeps its one row sheep by sheep.
+pub(super) const GATHERED_FLAGS: usize = GROUP_MASKS * LANES;
+
 /// Stores the close pairs `(s, t)`, `t > s`, of a group sheep's sweep over `row`: its
 /// masks from `masks[at]` as 64-bit words of flags (bit b of word w: slot row.start +
 /// 64 w + b; 0 past the row's end), only the words that hold slots above s (bits of slots
 /// t ≤ s are s itself or pairs taken from the other side). Returns the new count.
-#[inline]
+#[inline(always)]
 fn row_pairs(
     masks: &[u8],
     at: usize,
@@ -273,25 +299,4 @@ fn push_pairs(pairs: &mut [u64], mut found: usize, s: usize, at: usize, mut clos
         close &= close - 1;
     }
     found
-}
-
-/// [`crate::geometry::all_within`] R_Λ of the first `n` slots, where the sweep can use it:
-/// only the AVX-512F sweep skips its comparison (the others compare anyway, with the same
-/// result), so the others are told false.
-pub(super) fn slots_within(
-    path: SweepPath,
-    xs: &[f64],
-    ys: &[f64],
-    n: usize,
-    r_cohesion: f64,
-) -> bool {
-    match path.simd() {
-        // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; xs and ys hold
-        // n + LANES slots (padded by the caller).
-        #[cfg(target_arch = "x86_64")]
-        crate::simd::SimdPath::Avx512 => unsafe {
-            super::sweeps::all_within_avx512(xs, ys, n, r_cohesion * r_cohesion)
-        },
-        _ => false,
-    }
 }

@@ -4,9 +4,10 @@
 //! sheep never wait on each other's stores.
 //!
 //! Written four ways (`crate::simd`): portable Rust here, SSE2, AVX and AVX-512F in `x86`.
-//! LLVM leaves the portable loop scalar, and this loop is most of a step for a compact
-//! flock, hence the intrinsics. All four share one summation order, so they give the same
-//! bits (tested below) and a result never depends on the machine it ran on:
+//! LLVM leaves the portable loop scalar, and this loop is most of a step for a flock that
+//! is not gathered (a gathered one, every pair within R_Λ, takes its cohesion from
+//! `centroid` instead), hence the intrinsics. All four share one summation order, so they
+//! give the same bits (tested below) and a result never depends on the machine it ran on:
 //!
 //! - the row is cut into chunks of [`LANES`] slots, the last one partial; slot `k` belongs
 //!   to lane `k mod 8`;
@@ -18,13 +19,11 @@
 //! No operation is fused (no FMA): each product and sum is rounded on its own, as in the
 //! portable code.
 
+use crate::geometry::Vec2;
 use crate::simd::SimdPath;
 
 #[cfg(target_arch = "x86_64")]
 mod x86;
-
-#[cfg(target_arch = "x86_64")]
-pub(super) use x86::all_within as all_within_avx512;
 
 /// Lanes of the sweep: eight independent partial sums in a fixed order, which map to SIMD
 /// registers while the result stays the same on every machine.
@@ -52,8 +51,10 @@ pub(super) struct Sweep<'a> {
 /// sums are chains of dependent additions, and interleaving the chains of several sheep
 /// keeps the adder busy. Each sheep's result is the one its own [`Sweep`] gives.
 pub(super) struct GroupSweep<'a> {
-    pub xi: [f64; GROUP],
-    pub yi: [f64; GROUP],
+    /// The group's positions, in the slot arrays (written at the step's start, so loads
+    /// from them never wait on a store).
+    pub xi: &'a [f64; GROUP],
+    pub yi: &'a [f64; GROUP],
     /// As [`Sweep::xs`], `ys` and `len`.
     pub xs: &'a [f64],
     pub ys: &'a [f64],
@@ -64,10 +65,6 @@ pub(super) struct GroupSweep<'a> {
     pub masks: &'a mut [u8],
     pub r_coh2: f64,
     pub r_sep2: f64,
-    /// Known beforehand: every slot of the row is within R_Λ of every sheep of the group
-    /// ([`crate::geometry::all_within`]), so a path may skip that comparison (its result
-    /// would be true) and give the same bits.
-    pub all_within: bool,
     /// Only slots from `from` on need flags: the masks of chunks wholly below it are set to
     /// 0 (the caller's pairs `(s, t)` have `t > s ≥ from`), on every path.
     pub from: usize,
@@ -127,7 +124,7 @@ impl SweepPath {
 
 /// The lane sums' reduction, the same on every path.
 #[inline]
-fn row_total(v: [f64; LANES]) -> f64 {
+pub(super) fn row_total(v: [f64; LANES]) -> f64 {
     ((v[0] + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]))
 }
 
@@ -250,9 +247,10 @@ pub(super) fn unpair(p: u64) -> (usize, usize) {
 }
 
 impl GroupSweep<'_> {
-    /// Runs the [`GROUP`] sweeps on `path`, each giving its own [`Sweep::run`]'s result.
+    /// Runs the [`GROUP`] sweeps on `path`: each sheep's summed offsets and masks those of
+    /// its own [`Sweep::run`].
     #[inline]
-    pub fn run(self, path: SweepPath) -> [RowSums; GROUP] {
+    pub fn run(self, path: SweepPath) -> [Vec2; GROUP] {
         let chunks = self.len.div_ceil(LANES);
         assert!(
             chunks <= GROUP_MASKS
@@ -270,7 +268,7 @@ impl GroupSweep<'_> {
     }
 
     /// The sweeps one after the other, each on `path`.
-    fn one_by_one(self, path: SweepPath) -> [RowSums; GROUP] {
+    fn one_by_one(self, path: SweepPath) -> [Vec2; GROUP] {
         let chunks = self.len.div_ceil(LANES);
         let mut masks = self.masks.chunks_exact_mut(GROUP_MASKS);
         std::array::from_fn(|k| {
@@ -289,10 +287,7 @@ impl GroupSweep<'_> {
             }
             .run(path);
             masks[..(self.from / LANES).min(chunks)].fill(0);
-            RowSums {
-                any_close: masks.iter().any(|&m| m != 0),
-                ..sums
-            }
+            Vec2::new(sums.x, sums.y)
         })
     }
 }
@@ -300,7 +295,6 @@ impl GroupSweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::all_within;
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
@@ -358,20 +352,17 @@ mod tests {
             let chunks = n.div_ceil(LANES);
             let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
             let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
-            // The row and the group's sheep, as the kernel tests them for the shortcut.
-            let points: Vec<crate::geometry::Vec2> = pts.iter().chain(&sheep).map(|&(x, y)| crate::geometry::Vec2::new(x, y)).collect();
             for path in SweepPath::available() {
                 let mut masks = vec![0xAAu8; GROUP * GROUP_MASKS];
                 let sums = GroupSweep {
-                    xi: std::array::from_fn(|k| sheep[k].0),
-                    yi: std::array::from_fn(|k| sheep[k].1),
+                    xi: &std::array::from_fn(|k| sheep[k].0),
+                    yi: &std::array::from_fn(|k| sheep[k].1),
                     xs: &xs,
                     ys: &ys,
                     len: n,
                     masks: &mut masks,
                     r_coh2: r_coh * r_coh,
                     r_sep2: 4.0,
-                    all_within: all_within(&points, r_coh * r_coh),
                     from,
                 }
                 .run(path);
@@ -382,10 +373,8 @@ mod tests {
                     let one = Sweep { xi, yi, xs: &xs, ys: &ys, len: n, masks: &mut own, r_coh2: r_coh * r_coh, r_sep2: 4.0 }
                         .run(SweepPath::portable());
                     own[..flagged.min(chunks)].fill(0);
-                    let one = RowSums { any_close: own.iter().any(|&m| m != 0), ..one };
                     proptest::prop_assert_eq!(one.x.to_bits(), sums[k].x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
-                    proptest::prop_assert_eq!(one.any_close, sums[k].any_close, "{:?}", path);
                     proptest::prop_assert_eq!(&own[..], &masks[k * GROUP_MASKS..][..chunks], "{:?}", path);
                     let padding = &masks[k * GROUP_MASKS + chunks..k * GROUP_MASKS + chunks.next_multiple_of(8)];
                     proptest::prop_assert!(padding.iter().all(|&m| m == 0), "{:?}", path);
@@ -411,33 +400,6 @@ mod tests {
                     proptest::prop_assert_eq!(u.x[l].to_bits(), unit.x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(u.y[l].to_bits(), unit.y.to_bits(), "{:?}", path);
                 }
-            }
-        }
-    }
-
-    proptest::proptest! {
-        /// The AVX-512F box test decides as the portable one, NaN padding and non-finite
-        /// positions included.
-        #[test]
-        fn the_avx512_box_test_is_the_portable_one(
-            pts in proptest::collection::vec((0.0f64..60.0, 0.0f64..60.0), 1..100),
-            r in proptest::sample::select(vec![0.0, 5.0, 40.0, 55.0, 90.0]),
-            spoil in proptest::option::of((0usize..100, proptest::sample::select(vec![f64::NAN, f64::INFINITY]))),
-        ) {
-            #[cfg(target_arch = "x86_64")]
-            if SimdPath::Avx512.is_supported() {
-                let mut points: Vec<crate::geometry::Vec2> = pts.iter().map(|&(x, y)| crate::geometry::Vec2::new(x, y)).collect();
-                if let Some((at, v)) = spoil {
-                    let at = at % points.len();
-                    points[at].y = v;
-                }
-                let n = points.len();
-                let pad = |v: Vec<f64>| v.into_iter().chain(std::iter::repeat(f64::NAN)).take(n + LANES).collect::<Vec<_>>();
-                let xs = pad(points.iter().map(|p| p.x).collect());
-                let ys = pad(points.iter().map(|p| p.y).collect());
-                // SAFETY: AVX-512F detected above; n + LANES slots.
-                let fast = unsafe { all_within_avx512(&xs, &ys, n, r * r) };
-                proptest::prop_assert_eq!(fast, crate::geometry::all_within(&points, r * r));
             }
         }
     }

@@ -5,6 +5,7 @@
 //! portable sweep's bits. Loads are plain ones: masked loads measured far slower here.
 
 use super::{AwayUnits, GroupSweep, RowSums, Sweep, GROUP, GROUP_MASKS, LANES};
+use crate::geometry::Vec2;
 use std::arch::x86_64::*;
 
 /// Lane masks of the last chunk: the eight entries from `LANES − t` select the first t lanes.
@@ -240,8 +241,7 @@ struct Group {
 
 impl Group {
     /// Chunk `c` of the row for every sheep of the group: the offsets of the `valid` lanes
-    /// within R_Λ added to the lane sums (`COMPARE`: test R_Λ; otherwise every valid lane
-    /// is within it, as the caller knows), and (`FLAG`) the lanes within R_ππ stored in
+    /// within R_Λ added to the lane sums, and (`FLAG`) the lanes within R_ππ stored in
     /// `masks`, else 0.
     ///
     /// # Safety
@@ -249,7 +249,7 @@ impl Group {
     /// must exist, and `masks` hold `GROUP · GROUP_MASKS` entries with `c < GROUP_MASKS`.
     #[target_feature(enable = "avx512f")]
     #[inline]
-    unsafe fn chunk<const COMPARE: bool, const FLAG: bool>(
+    unsafe fn chunk<const FLAG: bool>(
         &mut self,
         xs: &[f64],
         ys: &[f64],
@@ -257,37 +257,40 @@ impl Group {
         valid: __mmask8,
         masks: &mut [u8],
     ) {
-        let at = c * LANES;
         // SAFETY: the chunk's slots exist (caller's contract).
-        let (lx, ly) = unsafe {
-            (
-                _mm512_loadu_pd(xs.as_ptr().add(at)),
-                _mm512_loadu_pd(ys.as_ptr().add(at)),
-            )
-        };
+        let (lx, ly) = unsafe { load_chunk(xs, ys, c) };
         for k in 0..GROUP {
             let dx = _mm512_sub_pd(lx, self.xi[k]);
             let dy = _mm512_sub_pd(ly, self.yi[k]);
-            let mut close = 0;
-            if COMPARE || FLAG {
-                let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-                let inside = if COMPARE {
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rc2)
-                } else {
-                    valid
-                };
-                self.sx[k] = _mm512_mask_add_pd(self.sx[k], inside, self.sx[k], dx);
-                self.sy[k] = _mm512_mask_add_pd(self.sy[k], inside, self.sy[k], dy);
-                if FLAG {
-                    close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rs2);
-                }
+            let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rc2);
+            self.sx[k] = _mm512_mask_add_pd(self.sx[k], inside, self.sx[k], dx);
+            self.sy[k] = _mm512_mask_add_pd(self.sy[k], inside, self.sy[k], dy);
+            masks[k * GROUP_MASKS + c] = if FLAG {
+                _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, self.rs2)
             } else {
-                // Every lane valid and within R_Λ: plain sums.
-                self.sx[k] = _mm512_add_pd(self.sx[k], dx);
-                self.sy[k] = _mm512_add_pd(self.sy[k], dy);
-            }
-            masks[k * GROUP_MASKS + c] = close;
+                0
+            };
         }
+    }
+}
+
+/// The positions of chunk `c`.
+///
+/// # Safety
+/// The CPU must support AVX-512F, and slots `c·LANES .. c·LANES + LANES` of `xs` and `ys`
+/// must exist.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn load_chunk(xs: &[f64], ys: &[f64], c: usize) -> (__m512d, __m512d) {
+    let at = c * LANES;
+    debug_assert!(xs.len() >= at + LANES && ys.len() >= at + LANES);
+    // SAFETY: the caller's contract.
+    unsafe {
+        (
+            _mm512_loadu_pd(xs.as_ptr().add(at)),
+            _mm512_loadu_pd(ys.as_ptr().add(at)),
+        )
     }
 }
 
@@ -299,18 +302,16 @@ impl GroupSweep<'_> {
     /// The CPU must support AVX-512F, `xs`, `ys` must hold `len.div_ceil(LANES) * LANES`
     /// elements and `masks` `GROUP` times `GROUP_MASKS` (at least `len.div_ceil(LANES)`).
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn avx512(self) -> [RowSums; GROUP] {
-        // The scalars one load each: LLVM merged neighbouring fields (and the elements of
-        // `xi`, `yi`) into vector loads that the caller's separate stores just before could
-        // not forward to (measured at an eighth of the sweep's time, three times). A
-        // volatile read is never merged.
+    pub(super) unsafe fn avx512(self) -> [Vec2; GROUP] {
+        // The scalars one load each: LLVM merged neighbouring fields into vector loads
+        // that the caller's separate stores just before could not forward to (measured at
+        // an eighth of the sweep's time, three times). A volatile read is never merged.
         // SAFETY: each pointer is a reference to a field of `self`.
-        let (len, r_coh2, r_sep2, all_within, from) = unsafe {
+        let (len, r_coh2, r_sep2, from) = unsafe {
             (
                 std::ptr::read_volatile(&self.len),
                 std::ptr::read_volatile(&self.r_coh2),
                 std::ptr::read_volatile(&self.r_sep2),
-                std::ptr::read_volatile(&self.all_within),
                 std::ptr::read_volatile(&self.from),
             )
         };
@@ -325,12 +326,9 @@ impl GroupSweep<'_> {
         let chunks = len.div_ceil(LANES);
         assert!(chunks <= GROUP_MASKS && masks.len() == GROUP * GROUP_MASKS);
         assert!(xs.len() >= chunks * LANES && ys.len() >= chunks * LANES);
-        // SAFETY: references to elements of `xi` and `yi` (volatile, as the scalars above).
-        let each =
-            |v: &[f64; GROUP], k: usize| _mm512_set1_pd(unsafe { std::ptr::read_volatile(&v[k]) });
         let mut group = Group {
-            xi: std::array::from_fn(|k| each(&xi, k)),
-            yi: std::array::from_fn(|k| each(&yi, k)),
+            xi: std::array::from_fn(|k| _mm512_set1_pd(xi[k])),
+            yi: std::array::from_fn(|k| _mm512_set1_pd(yi[k])),
             rc2: _mm512_set1_pd(r_coh2),
             rs2: _mm512_set1_pd(r_sep2),
             sx: [_mm512_setzero_pd(); GROUP],
@@ -341,31 +339,25 @@ impl GroupSweep<'_> {
         // last one with its lanes masked. Every pair's operations are those of the loop
         // over all chunks that `Sweep::avx512` runs.
         let (whole, below) = (len / LANES, from.min(len) / LANES);
+        // The partial last chunk: its valid lanes, and whether all of them lie below
+        // `from` (then it is not flagged, as on every path).
+        let last = (whole < chunks).then(|| {
+            let valid = (0xffu32 >> (LANES - (len - whole * LANES))) as u8;
+            (valid, (whole + 1) * LANES > from)
+        });
         // SAFETY (every call): c < chunks, so the chunk's slots are readable (asserted
         // above); `valid` masks the lanes past the row.
         unsafe {
             for c in 0..below {
-                if all_within {
-                    group.chunk::<false, false>(xs, ys, c, 0xff, masks);
-                } else {
-                    group.chunk::<true, false>(xs, ys, c, 0xff, masks);
-                }
+                group.chunk::<false>(xs, ys, c, 0xff, masks);
             }
             for c in below..whole {
-                if all_within {
-                    group.chunk::<false, true>(xs, ys, c, 0xff, masks);
-                } else {
-                    group.chunk::<true, true>(xs, ys, c, 0xff, masks);
-                }
+                group.chunk::<true>(xs, ys, c, 0xff, masks);
             }
-            if whole < chunks {
-                let valid = (0xffu32 >> (LANES - (len - whole * LANES))) as u8;
-                // Flagged unless all of its eight lanes lie below `from`, as on every path.
-                if (whole + 1) * LANES <= from {
-                    group.chunk::<true, false>(xs, ys, whole, valid, masks);
-                } else {
-                    group.chunk::<true, true>(xs, ys, whole, valid, masks);
-                }
+            match last {
+                Some((valid, true)) => group.chunk::<true>(xs, ys, whole, valid, masks),
+                Some((valid, false)) => group.chunk::<false>(xs, ys, whole, valid, masks),
+                None => {}
             }
         }
         // The masks up to whole 64-bit words of flags (byte stores: a fill here compiled
@@ -376,13 +368,6 @@ impl GroupSweep<'_> {
             }
         }
         let Group { sx, sy, .. } = group;
-        // Whether a sheep has a close slot, from its stored masks (an OR in the loop would
-        // cost the sweep a mask move per chunk).
-        let any = |k: usize| {
-            masks[k * GROUP_MASKS..][..chunks]
-                .iter()
-                .fold(0, |a, &m| a | m)
-        };
         let totals = totals8(std::array::from_fn(|r| {
             if r % 2 == 0 {
                 sx[r / 2]
@@ -390,11 +375,7 @@ impl GroupSweep<'_> {
                 sy[r / 2]
             }
         }));
-        std::array::from_fn(|k| RowSums {
-            x: totals[2 * k],
-            y: totals[2 * k + 1],
-            any_close: any(k) != 0,
-        })
+        std::array::from_fn(|k| Vec2::new(totals[2 * k], totals[2 * k + 1]))
     }
 }
 
@@ -421,46 +402,4 @@ impl AwayUnits {
         }
         u
     }
-}
-
-/// [`crate::geometry::all_within`] of the first `len` slots of `xs`, `ys` in AVX-512F: the
-/// box from lane-wise minima and maxima (exact in any order), the lanes past `len` masked.
-///
-/// # Safety
-/// The CPU must support AVX-512F, and `xs`, `ys` must hold `len.div_ceil(LANES) * LANES`
-/// elements.
-#[target_feature(enable = "avx512f")]
-pub(in crate::sheep) unsafe fn all_within(xs: &[f64], ys: &[f64], len: usize, r2: f64) -> bool {
-    let chunks = len.div_ceil(LANES);
-    assert!(xs.len() >= chunks * LANES && ys.len() >= chunks * LANES);
-    let (mut lo_x, mut hi_x) = (
-        _mm512_set1_pd(f64::INFINITY),
-        _mm512_set1_pd(f64::NEG_INFINITY),
-    );
-    let (mut lo_y, mut hi_y) = (lo_x, hi_x);
-    let (inf, mut finite) = (_mm512_set1_pd(f64::INFINITY), 0xffu8);
-    for c in 0..chunks {
-        let at = c * LANES;
-        let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
-        // SAFETY: at + 7 < chunks * LANES, within both slices (asserted above).
-        let (x, y) = unsafe {
-            (
-                _mm512_loadu_pd(xs.as_ptr().add(at)),
-                _mm512_loadu_pd(ys.as_ptr().add(at)),
-            )
-        };
-        lo_x = _mm512_mask_min_pd(lo_x, valid, lo_x, x);
-        hi_x = _mm512_mask_max_pd(hi_x, valid, hi_x, x);
-        lo_y = _mm512_mask_min_pd(lo_y, valid, lo_y, y);
-        hi_y = _mm512_mask_max_pd(hi_y, valid, hi_y, y);
-        // |v| < ∞ fails for NaN and infinities.
-        let bounded = |v: __m512d| {
-            _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, _mm512_abs_pd(v), inf) | !valid
-        };
-        finite &= bounded(x) & bounded(y);
-    }
-    use crate::geometry::{box_within, Vec2};
-    let lo = Vec2::new(_mm512_reduce_min_pd(lo_x), _mm512_reduce_min_pd(lo_y));
-    let hi = Vec2::new(_mm512_reduce_max_pd(hi_x), _mm512_reduce_max_pd(hi_y));
-    finite == 0xff && box_within(lo, hi, r2)
 }
