@@ -51,6 +51,7 @@ pub struct SheepKernel {
     offsets: Vec<Vec2>,
     away: Vec<Vec2>,
     close_masks: Vec<u8>,
+    close_words: Vec<u64>,
     close_pairs: Vec<u64>,
     /// The cohesion sweep's implementation (all give the same bits).
     sweep_path: SweepPath,
@@ -71,6 +72,7 @@ impl Default for SheepKernel {
             offsets: Vec::new(),
             away: Vec::new(),
             close_masks: Vec::new(),
+            close_words: Vec::new(),
             close_pairs: Vec::new(),
             sweep_path: SweepPath::selected(),
         }
@@ -118,6 +120,7 @@ impl SheepKernel {
             offsets,
             away,
             close_masks,
+            close_words,
             close_pairs,
             sweep_path,
         } = self;
@@ -148,14 +151,7 @@ impl SheepKernel {
         ys.resize(n + LANES, f64::NAN);
         // Every sweep writes the masks it is read back through, so the buffer only grows
         // (clearing it every step cost 1.6 % of a mode-training step).
-        let flags = if gathered && n <= GATHERED_FLAGS {
-            n * close::stride(n)
-        } else {
-            0
-        };
-        let masks = (ROWS * GROUP * GROUP_MASKS)
-            .max(n.div_ceil(LANES))
-            .max(flags);
+        let masks = (ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES));
         if close_masks.len() < masks {
             close_masks.resize(masks, 0);
         }
@@ -167,6 +163,7 @@ impl SheepKernel {
             order,
             away,
             close_masks,
+            close_words,
             close_pairs,
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,

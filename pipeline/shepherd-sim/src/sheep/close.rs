@@ -8,69 +8,63 @@
 use super::sweeps::{SweepPath, GROUP, LANES};
 use crate::simd::SimdPath;
 
-/// Bytes of flags per slot for a flock of `n`: one per chunk of [`LANES`] slots, padded to
-/// whole 64-bit words.
-pub(super) fn stride(n: usize) -> usize {
-    n.div_ceil(64) * 8
+/// 64-bit words of flags per slot for a flock of `n`.
+pub(super) fn words_per_slot(n: usize) -> usize {
+    n.div_ceil(64)
 }
 
-/// Writes the flags of each of the first `n` slots of `xs`, `ys` to its [`stride`] bytes of
-/// `masks` (slot after slot): byte `c`, bit `l` says whether slot `t = c·LANES + l` is
-/// within R_ππ (`r_sep2` = R_ππ²) and `t < n`. The bytes of chunks wholly below the slot's
-/// own chunk are left as they were (pairs are taken from their lower slot); the others,
-/// padding included, are written.
+/// Writes the flags of each of the first `n` slots of `xs`, `ys` to its [`words_per_slot`]
+/// words of `words` (slot after slot): bit `b` of word `w` says whether slot
+/// `t = 64·w + b` is within R_ππ (`r_sep2` = R_ππ²) and `t < n`. Only the bits of slots
+/// `t > s` are defined (pairs are taken from their lower slot); the others may hold
+/// anything.
 ///
-/// `xs`, `ys` hold `n` slots and are readable up to whole chunks.
+/// `xs`, `ys` hold `n` slots and are readable up to whole chunks of [`LANES`].
 pub(super) fn close_flags(
     path: SweepPath,
     xs: &[f64],
     ys: &[f64],
     n: usize,
     r_sep2: f64,
-    masks: &mut [u8],
+    words: &mut [u64],
 ) {
     let padded = n.div_ceil(LANES) * LANES;
-    assert!(xs.len() >= padded && ys.len() >= padded && masks.len() >= n * stride(n));
+    assert!(xs.len() >= padded && ys.len() >= padded && words.len() >= n * words_per_slot(n));
     match path.simd() {
         // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; lengths
         // asserted above.
         #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx512 if n >= GROUP => unsafe { avx512(xs, ys, n, r_sep2, masks) },
-        _ => portable(xs, ys, n, r_sep2, masks),
+        SimdPath::Avx512 if n >= GROUP => unsafe { avx512(xs, ys, n, r_sep2, words) },
+        _ => portable(xs, ys, n, r_sep2, words),
     }
 }
 
-/// [`close_flags`] slot by slot, lane by lane.
-fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, masks: &mut [u8]) {
-    let stride = stride(n);
+/// [`close_flags`] slot by slot, pair by pair (bits of slots `t ≤ s` left 0).
+fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
+    let per = words_per_slot(n);
     for s in 0..n {
-        let row = &mut masks[s * stride..][..stride];
-        for (c, mask) in row.iter_mut().enumerate().skip(s / LANES) {
-            let mut m = 0u8;
-            for l in 0..LANES {
-                let t = c * LANES + l;
-                if t < n {
-                    let (dx, dy) = (xs[t] - xs[s], ys[t] - ys[s]);
-                    m |= u8::from(dx * dx + dy * dy < r_sep2) << l;
-                }
-            }
-            *mask = m;
+        let row = &mut words[s * per..][..per];
+        row.fill(0);
+        for t in s + 1..n {
+            let (dx, dy) = (xs[t] - xs[s], ys[t] - ys[s]);
+            row[t / 64] |= u64::from(dx * dx + dy * dy < r_sep2) << (t % 64);
         }
     }
 }
 
-/// [`close_flags`] in AVX-512F: [`GROUP`] slots against each chunk from their first one's
-/// (the last group ends at `n`, repeating slots before it, which rewrites their flags with
-/// the same values).
+/// [`close_flags`] in AVX-512F: [`GROUP`] slots against each chunk of [`LANES`] slots from
+/// the chunk of the group's first one (the last group ends at `n`, repeating slots before
+/// it), each slot's flags gathered into its word in a register and stored once (eight byte
+/// stores read back as one word would wait for all of them to retire).
 ///
 /// # Safety
 /// The CPU must support AVX-512F; `n ≥ GROUP`, and the lengths are those [`close_flags`]
 /// asserts.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, masks: &mut [u8]) {
+unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
     use std::arch::x86_64::*;
-    let (stride, chunks, whole) = (stride(n), n.div_ceil(LANES), n / LANES);
+    let (per, chunks) = (words_per_slot(n), n.div_ceil(LANES));
     let rs2 = _mm512_set1_pd(r_sep2);
     let mut next = 0;
     while next < n {
@@ -78,8 +72,10 @@ unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, masks: &mut [u8]
         next = first + GROUP;
         let xi: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xs[first + k]));
         let yi: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(ys[first + k]));
-        let rows = &mut masks[first * stride..][..GROUP * stride];
-        let mut chunk = |c: usize, valid: __mmask8| {
+        let rows = &mut words[first * per..][..GROUP * per];
+        let mut word = [0u64; GROUP];
+        for c in first / LANES..chunks {
+            let valid = (0xffu32 >> (LANES - (n - c * LANES).min(LANES))) as u8;
             // SAFETY: c < chunks, so slots c·LANES .. c·LANES + LANES are readable.
             let (lx, ly) = unsafe {
                 (
@@ -91,18 +87,13 @@ unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, masks: &mut [u8]
                 let dx = _mm512_sub_pd(lx, xi[k]);
                 let dy = _mm512_sub_pd(ly, yi[k]);
                 let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-                rows[k * stride + c] = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
+                let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
+                word[k] |= u64::from(close) << (8 * (c % 8));
             }
-        };
-        for c in first / LANES..whole {
-            chunk(c, 0xff);
-        }
-        if whole < chunks {
-            chunk(whole, (0xffu32 >> (LANES - (n - whole * LANES))) as u8);
-        }
-        for c in chunks..stride {
-            for k in 0..GROUP {
-                rows[k * stride + c] = 0;
+            if c % 8 == 7 || c + 1 == chunks {
+                for k in 0..GROUP {
+                    rows[k * per + c / 8] = std::mem::take(&mut word[k]);
+                }
             }
         }
     }
@@ -114,7 +105,7 @@ mod tests {
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
-        /// Every path's flags are the portable ones, and those are every pair's comparison.
+        /// Every path flags exactly the pairs within R_ππ above each slot.
         #[test]
         fn every_path_flags_the_close_pairs(
             pts in proptest::collection::vec((0.0f64..3.0, 0.0f64..3.0), 1..140),
@@ -124,31 +115,23 @@ mod tests {
             let xs = pad(pts.iter().map(|p| p.0).collect());
             let ys = pad(pts.iter().map(|p| p.1).collect());
             let r_sep2 = 0.4 * 0.4;
-            let stride = stride(n);
-            let flags = |path: SweepPath| {
-                let mut masks = vec![0xA5u8; n * stride];
-                close_flags(path, &xs, &ys, n, r_sep2, &mut masks);
-                // Only the bytes from each slot's own chunk on are defined.
-                let defined = |s: usize| masks[s * stride..][s / LANES..stride].to_vec();
-                (0..n).flat_map(defined).collect::<Vec<u8>>()
-            };
-            let portable = flags(SweepPath::portable());
-            let mut at = 0;
-            for s in 0..n {
-                for c in s / LANES..stride {
-                    for l in 0..LANES {
-                        let t = c * LANES + l;
-                        let close = t < n && {
-                            let (dx, dy) = (pts[t].0 - pts[s].0, pts[t].1 - pts[s].1);
-                            dx * dx + dy * dy < r_sep2
-                        };
-                        proptest::prop_assert_eq!(portable[at] >> l & 1 == 1, close, "slot {} of {}", t, s);
-                    }
-                    at += 1;
-                }
-            }
+            let per = words_per_slot(n);
             for path in SweepPath::available() {
-                proptest::prop_assert_eq!(&flags(path), &portable, "{:?}", path);
+                let mut words = vec![0xA5A5_A5A5_A5A5_A5A5u64; n * per];
+                close_flags(path, &xs, &ys, n, r_sep2, &mut words);
+                for s in 0..n {
+                    for t in s + 1..n {
+                        let (dx, dy) = (pts[t].0 - pts[s].0, pts[t].1 - pts[s].1);
+                        let flagged = words[s * per + t / 64] >> (t % 64) & 1 == 1;
+                        proptest::prop_assert_eq!(flagged, dx * dx + dy * dy < r_sep2, "{:?}: {} of {}", path, t, s);
+                    }
+                    // Nothing past the flock.
+                    let past = |w: usize| (n - 64 * w).min(64);
+                    for w in (s + 1) / 64..per {
+                        let beyond = if past(w) == 64 { 0 } else { u64::MAX << past(w) };
+                        proptest::prop_assert_eq!(words[s * per + w] & beyond, 0, "{:?}", path);
+                    }
+                }
             }
         }
     }

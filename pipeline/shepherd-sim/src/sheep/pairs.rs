@@ -29,6 +29,8 @@ pub(super) struct PairForces<'a> {
     /// them: by `s`, so the pairs of one slot are consecutive. The first `pairs_found`
     /// entries; the buffer only grows, so a step neither allocates nor clears it.
     pub(super) close_pairs: &'a mut Vec<u64>,
+    /// A gathered flock's words of flags ([`close_flags`]); the buffer only grows.
+    pub(super) close_words: &'a mut Vec<u64>,
     pub(super) pairs_found: usize,
     pub(super) r_cohesion2: f64,
     pub(super) r_separation2: f64,
@@ -161,23 +163,27 @@ impl PairForces<'_> {
 
     /// The close pairs of a gathered flock of `n` slots (every pair within R_Λ, at most
     /// [`GATHERED_FLAGS`] of them), from [`close_flags`]: slot by slot, each from its
-    /// 64-bit words of flags, in the order the sweeps give them. `close_masks` holds
-    /// `n · stride(n)` bytes.
+    /// words of flags, in the order the sweeps give them.
     pub(super) fn of_gathered(&mut self, n: usize) {
-        let stride = close::stride(n);
+        let per = close::words_per_slot(n);
+        if self.close_words.len() < n * per {
+            self.close_words.resize(n * per, 0);
+        }
+        let words = &mut self.close_words[..];
         close_flags(
             self.sweep_path,
             self.xs,
             self.ys,
             n,
             self.r_separation2,
-            self.close_masks,
+            words,
         );
         self.reserve_pairs(n * (n - 1) / 2);
-        let (masks, found_pairs) = (&self.close_masks[..], &mut self.close_pairs[..]);
+        let found_pairs = &mut self.close_pairs[..];
         let mut found = self.pairs_found;
         for s in 0..n {
-            found = row_pairs(masks, s * stride, s, &(0..n), found_pairs, found);
+            let row = &self.close_words[s * per..][..per];
+            found = pairs_above(s, 0, per, |w| row[w], found_pairs, found);
         }
         self.pairs_found = found;
     }
@@ -270,14 +276,32 @@ fn row_pairs(
     s: usize,
     row: &Range<usize>,
     pairs: &mut [u64],
+    found: usize,
+) -> usize {
+    let word = |w: usize| {
+        let bytes = &masks[at + 8 * w..][..8];
+        u64::from_le_bytes(bytes.try_into().expect("8 bytes"))
+    };
+    pairs_above(s, row.start, row.len().div_ceil(64), word, pairs, found)
+}
+
+/// Stores the close pairs `(s, t)`, `t > s`, flagged in the `words` of flags of `s` over
+/// a row from slot `start` (bit b of word w: slot `start + 64 w + b`), reading only the
+/// words that hold slots above s (bits of slots t ≤ s are s itself or pairs taken from the
+/// other side). Returns the new count.
+#[inline(always)]
+fn pairs_above(
+    s: usize,
+    start: usize,
+    words: usize,
+    word: impl Fn(usize) -> u64,
+    pairs: &mut [u64],
     mut found: usize,
 ) -> usize {
-    let above_s = (s + 1).saturating_sub(row.start);
-    for w in above_s / 64..row.len().div_ceil(64) {
-        let bytes = &masks[at + 8 * w..][..8];
-        let word = u64::from_le_bytes(bytes.try_into().expect("8 bytes"));
-        let close = word & (u64::MAX << above_s.saturating_sub(64 * w));
-        found = push_pairs(pairs, found, s, row.start + 64 * w, close);
+    let above_s = (s + 1).saturating_sub(start);
+    for w in above_s / 64..words {
+        let close = word(w) & (u64::MAX << above_s.saturating_sub(64 * w));
+        found = push_pairs(pairs, found, s, start + 64 * w, close);
     }
     found
 }
