@@ -70,8 +70,11 @@ unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64
     while next < n {
         let first = next.min(n - GROUP);
         next = first + GROUP;
-        let xi: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(xs[first + k]));
-        let yi: [__m512d; GROUP] = std::array::from_fn(|k| _mm512_set1_pd(ys[first + k]));
+        // Loops, not array::from_fn, whose closure would not be compiled for AVX-512F.
+        let (mut xi, mut yi) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
+        for k in 0..GROUP {
+            (xi[k], yi[k]) = (_mm512_set1_pd(xs[first + k]), _mm512_set1_pd(ys[first + k]));
+        }
         let rows = &mut words[first * per..][..GROUP * per];
         let mut word = [0u64; GROUP];
         for c in first / LANES..chunks {

@@ -326,9 +326,15 @@ impl GroupSweep<'_> {
         let chunks = len.div_ceil(LANES);
         assert!(chunks <= GROUP_MASKS && masks.len() == GROUP * GROUP_MASKS);
         assert!(xs.len() >= chunks * LANES && ys.len() >= chunks * LANES);
+        // Loops, not array::from_fn: its closure is not compiled for AVX-512F, so it stayed
+        // a call (2 % of a step, measured).
+        let (mut xv, mut yv) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
+        for k in 0..GROUP {
+            (xv[k], yv[k]) = (_mm512_set1_pd(xi[k]), _mm512_set1_pd(yi[k]));
+        }
         let mut group = Group {
-            xi: std::array::from_fn(|k| _mm512_set1_pd(xi[k])),
-            yi: std::array::from_fn(|k| _mm512_set1_pd(yi[k])),
+            xi: xv,
+            yi: yv,
             rc2: _mm512_set1_pd(r_coh2),
             rs2: _mm512_set1_pd(r_sep2),
             sx: [_mm512_setzero_pd(); GROUP],
@@ -341,10 +347,12 @@ impl GroupSweep<'_> {
         let (whole, below) = (len / LANES, from.min(len) / LANES);
         // The partial last chunk: its valid lanes, and whether all of them lie below
         // `from` (then it is not flagged, as on every path).
-        let last = (whole < chunks).then(|| {
+        let last = if whole < chunks {
             let valid = (0xffu32 >> (LANES - (len - whole * LANES))) as u8;
-            (valid, (whole + 1) * LANES > from)
-        });
+            Some((valid, (whole + 1) * LANES > from))
+        } else {
+            None
+        };
         // SAFETY (every call): c < chunks, so the chunk's slots are readable (asserted
         // above); `valid` masks the lanes past the row.
         unsafe {
@@ -368,14 +376,16 @@ impl GroupSweep<'_> {
             }
         }
         let Group { sx, sy, .. } = group;
-        let totals = totals8(std::array::from_fn(|r| {
-            if r % 2 == 0 {
-                sx[r / 2]
-            } else {
-                sy[r / 2]
-            }
-        }));
-        std::array::from_fn(|k| Vec2::new(totals[2 * k], totals[2 * k + 1]))
+        let mut sums = [_mm512_setzero_pd(); 2 * GROUP];
+        for k in 0..GROUP {
+            (sums[2 * k], sums[2 * k + 1]) = (sx[k], sy[k]);
+        }
+        let totals = totals8(sums);
+        let mut out = [Vec2::ZERO; GROUP];
+        for (k, v) in out.iter_mut().enumerate() {
+            *v = Vec2::new(totals[2 * k], totals[2 * k + 1]);
+        }
+        out
     }
 }
 
