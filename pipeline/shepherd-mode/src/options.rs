@@ -212,14 +212,17 @@ impl OptionRunner {
         let (a, b) = targets.points(&env.world.sheep, goal);
         let held_at_start = push_reached(a, b, env.params.goal_radius);
         let (mut tau, mut reached, mut success) = (0, false, false);
+        // P_a, P_b of the current positions once a step has computed them (the next step
+        // starts from the same positions, so it takes them instead of computing them again).
+        let mut current = None;
         while tau < tau_max && env.steps < limit {
-            let (a, b) = match config.retarget {
+            let (a, b) = current.take().unwrap_or_else(|| match config.retarget {
                 Retarget::OptionStart => targets.points(&env.world.sheep, goal),
                 Retarget::EveryStep => {
                     self.analyse(env);
                     points_now(mode, &self.flock, &env.world.sheep, goal)
                 }
-            };
+            });
             let cluster_size = match config.retarget {
                 Retarget::OptionStart => targets.members.len(),
                 Retarget::EveryStep => {
@@ -245,6 +248,7 @@ impl OptionRunner {
             };
             observe(env, action, a, b, tau);
             reached = push_reached(a, b, env.params.goal_radius);
+            current = Some((a, b));
             if success || reached {
                 break;
             }
