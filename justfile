@@ -26,7 +26,7 @@ experiment spec:
     cargo run --release --locked -p shepherd-runner -- report {{spec}}
 
 # Beyond the paper: the learned and the Strömbom dog from N = 10 to 500 sheep, constant
-# density and L = 200 (experiments/swarm-size.toml, about 11 min on 2 cores).
+# density and L = 200 (experiments/swarm-size.toml, about 10 min on 2 cores).
 swarm-size:
     just experiment experiments/swarm-size.toml
 
