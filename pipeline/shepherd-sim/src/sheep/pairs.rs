@@ -181,9 +181,17 @@ impl PairForces<'_> {
         self.reserve_pairs(n * (n - 1) / 2);
         let found_pairs = &mut self.close_pairs[..];
         let mut found = self.pairs_found;
-        for s in 0..n {
-            let row = &self.close_words[s * per..][..per];
-            found = pairs_above(s, 0, per, |w| row[w], found_pairs, found);
+        if per == 1 {
+            // One word per slot (n ≤ 64): the bits above s, without the general loop.
+            for (s, &word) in self.close_words[..n].iter().enumerate() {
+                let above_s = (u64::MAX << s) << 1;
+                found = push_pairs(found_pairs, found, s, 0, word & above_s);
+            }
+        } else {
+            for s in 0..n {
+                let row = &self.close_words[s * per..][..per];
+                found = pairs_above(s, 0, per, |w| row[w], found_pairs, found);
+            }
         }
         self.pairs_found = found;
     }
