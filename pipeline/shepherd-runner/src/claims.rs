@@ -332,11 +332,9 @@ mod tests {
         ));
     }
 
-    #[test]
-    fn a_dead_holder_s_claim_is_cleared_and_a_live_one_kept() {
-        let dir = tempfile::tempdir().unwrap();
-        let c = cell("nested/seed-02");
-        let path = claim_path(dir.path(), &c);
+    /// A claim on `c` by a process that has exited; its path.
+    fn write_dead_claim(root: &Path, c: &CellPlan) -> PathBuf {
+        let path = claim_path(root, c);
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         let dead = Claimant {
             pid: u32::MAX - 1,
@@ -344,6 +342,14 @@ mod tests {
             ..Claimant::this_process()
         };
         std::fs::write(&path, serde_json::to_string(&dead).unwrap()).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_dead_holder_s_claim_is_cleared_and_a_live_one_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let c = cell("nested/seed-02");
+        let path = write_dead_claim(dir.path(), &c);
         clear_stale(dir.path(), &c, None).unwrap();
         assert!(!path.exists());
         let Attempt::Claimed(_claim, None) = try_claim(dir.path(), &c, None).unwrap() else {
@@ -359,14 +365,7 @@ mod tests {
     fn a_dead_process_s_claim_or_one_past_its_lease_is_taken_over() {
         let dir = tempfile::tempdir().unwrap();
         let c = cell("nested/seed-01");
-        let path = claim_path(dir.path(), &c);
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        let dead = Claimant {
-            pid: u32::MAX - 1,
-            process_start: Some(1),
-            ..Claimant::this_process()
-        };
-        std::fs::write(&path, serde_json::to_string(&dead).unwrap()).unwrap();
+        let path = write_dead_claim(dir.path(), &c);
         let Attempt::Claimed(claim, Some(why)) = try_claim(dir.path(), &c, None).unwrap() else {
             panic!("a dead claimant's claim is taken over");
         };
