@@ -165,12 +165,7 @@ impl Sweep<'_> {
             let at = c * LANES;
             let valid: __mmask8 = (0xffu32 >> (LANES - (len - at).min(LANES))) as u8;
             // SAFETY: at + 7 < masks.len() * LANES, within both slices (caller's contract).
-            let (lx, ly) = unsafe {
-                (
-                    _mm512_loadu_pd(xs.as_ptr().add(at)),
-                    _mm512_loadu_pd(ys.as_ptr().add(at)),
-                )
-            };
+            let (lx, ly) = unsafe { load_chunk(xs, ys, c) };
             let dx = _mm512_sub_pd(lx, xi8);
             let dy = _mm512_sub_pd(ly, yi8);
             let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
