@@ -4,9 +4,10 @@
 //! divisions, the costly part, run [`LANES`] pairs at a time (`AwayUnits`); the sums are
 //! then taken pair after pair, so their order does not depend on the batching.
 //!
-//! The pairs of one `s` are consecutive and every `t` is above it, so `away[s]` is held in
-//! a register for its run of pairs and stored once: the same additions in the same order as
-//! adding to memory pair by pair, without each one waiting on the previous one's store.
+//! Each pair adds to memory directly. A slot has one or two pairs in a gathered flock of 50,
+//! so its additions seldom wait on each other's stores, and holding `away[s]` in a register
+//! over its run of pairs cost a branch per pair that the processor could not predict (the
+//! register version was 2.6 % slower in mode training, best of eight alternating runs).
 
 use super::pairs::PairForces;
 use super::sweeps::{unpair, AwayUnits, LANES};
@@ -15,8 +16,6 @@ use crate::geometry::{fallback_direction, Vec2};
 impl PairForces<'_> {
     /// Adds every close pair's separation directions to `away`.
     pub(super) fn add_separation(&mut self) {
-        // The slot whose run of pairs is under way, and its sum so far.
-        let (mut run, mut sum) = (usize::MAX, Vec2::ZERO);
         for batch in self.close_pairs[..self.pairs_found].chunks(LANES) {
             // Lanes past the batch get a harmless unit offset.
             let (mut dx, mut dy) = ([1.0; LANES], [1.0; LANES]);
@@ -33,18 +32,9 @@ impl PairForces<'_> {
                 } else {
                     fallback_direction(self.order[s] as usize, self.order[t] as usize)
                 };
-                if s != run {
-                    if run != usize::MAX {
-                        self.away[run] = sum;
-                    }
-                    (run, sum) = (s, self.away[s]);
-                }
-                sum += unit;
+                self.away[s] += unit;
                 self.away[t] -= unit;
             }
-        }
-        if run != usize::MAX {
-            self.away[run] = sum;
         }
     }
 }
