@@ -77,10 +77,18 @@ pub struct OptionTargets {
 
 impl OptionTargets {
     pub fn at_start(mode: Mode, flock: &Flock) -> Self {
+        OptionTargets::at_start_in(mode, flock, Vec::new())
+    }
+
+    /// [`Self::at_start`] with the members in the buffer `members` (its contents
+    /// replaced), so an option's start allocates nothing (the allocation was 1–2 % of mode
+    /// training).
+    fn at_start_in(mode: Mode, flock: &Flock, mut members: Vec<usize>) -> Self {
+        flock.largest_members_into(&mut members);
         OptionTargets {
             mode,
             furthest: flock.furthest,
-            members: flock.largest_members(),
+            members,
         }
     }
 
@@ -167,6 +175,8 @@ pub struct OptionOutcome {
 pub struct OptionRunner {
     kernel: FlockKernel,
     flock: Flock,
+    /// The buffer of the running option's [`OptionTargets::members`].
+    members: Vec<usize>,
 }
 
 impl OptionRunner {
@@ -199,7 +209,8 @@ impl OptionRunner {
         tau_max: u32,
         mut observe: impl FnMut(&HerdingEnv, Vec2, Vec2, Vec2, u32),
     ) -> OptionOutcome {
-        let targets = OptionTargets::at_start(mode, &self.flock);
+        let targets =
+            OptionTargets::at_start_in(mode, &self.flock, std::mem::take(&mut self.members));
         let start_step = env.steps;
         let limit = env.params.step_limit();
         let goal = env.goal.centre;
@@ -253,6 +264,7 @@ impl OptionRunner {
                 break;
             }
         }
+        self.members = targets.members;
         OptionOutcome {
             mode,
             start_step,

@@ -31,9 +31,16 @@ pub struct Flock {
 impl Flock {
     /// Indices of the sheep in the largest cluster, ascending.
     pub fn largest_members(&self) -> Vec<usize> {
-        (0..self.labels.len())
-            .filter(|&i| self.labels[i] == self.largest)
-            .collect()
+        let mut members = Vec::new();
+        self.largest_members_into(&mut members);
+        members
+    }
+
+    /// [`Self::largest_members`] written to `members` (its contents replaced), so a caller
+    /// that keeps the buffer allocates nothing.
+    pub fn largest_members_into(&self, members: &mut Vec<usize>) {
+        members.clear();
+        members.extend((0..self.labels.len()).filter(|&i| self.labels[i] == self.largest));
     }
 }
 

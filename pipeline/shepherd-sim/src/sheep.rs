@@ -170,7 +170,10 @@ impl SheepKernel {
             r_separation2: params.r_separation * params.r_separation,
             sweep_path: *sweep_path,
         };
-        offsets.clear();
+        // A gathered flock's offsets are all written below, so only the others start at 0.
+        if !gathered {
+            offsets.clear();
+        }
         offsets.resize(n, Vec2::ZERO);
         if gathered {
             centroid::gathered_offsets(xs, ys, n, offsets);
