@@ -194,6 +194,24 @@ impl OptionRunner {
         &self.flock
     }
 
+    /// The option's P_a, P_b for the current positions: from the sheep tracked since its
+    /// start, or (`every-step`) from a fresh flock analysis.
+    fn tracked_points(
+        &mut self,
+        targets: &OptionTargets,
+        retarget: Retarget,
+        env: &HerdingEnv,
+        goal: Vec2,
+    ) -> (Vec2, Vec2) {
+        match retarget {
+            Retarget::OptionStart => targets.points(&env.world.sheep, goal),
+            Retarget::EveryStep => {
+                self.analyse(env);
+                points_now(targets.mode, &self.flock, &env.world.sheep, goal)
+            }
+        }
+    }
+
     /// Runs `mode` from the current state (whose flock must be in [`Self::flock`], fresh),
     /// for at most `tau_max` steps and never past `env.params.step_limit()`. `push_scale`
     /// is the policy's training L (for [`PushNormalisation::EnvL`]). `observe` sees every
@@ -227,13 +245,10 @@ impl OptionRunner {
         // starts from the same positions, so it takes them instead of computing them again).
         let mut current = None;
         while tau < tau_max && env.steps < limit {
-            let (a, b) = current.take().unwrap_or_else(|| match config.retarget {
-                Retarget::OptionStart => targets.points(&env.world.sheep, goal),
-                Retarget::EveryStep => {
-                    self.analyse(env);
-                    points_now(mode, &self.flock, &env.world.sheep, goal)
-                }
-            });
+            let (a, b) = match current {
+                Some(points) => points,
+                None => self.tracked_points(&targets, config.retarget, env, goal),
+            };
             let cluster_size = match config.retarget {
                 Retarget::OptionStart => targets.members.len(),
                 Retarget::EveryStep => {
@@ -250,13 +265,7 @@ impl OptionRunner {
             let action = push.act(&view);
             success = env.step(action);
             tau += 1;
-            let (a, b) = match config.retarget {
-                Retarget::OptionStart => targets.points(&env.world.sheep, goal),
-                Retarget::EveryStep => {
-                    self.analyse(env);
-                    points_now(mode, &self.flock, &env.world.sheep, goal)
-                }
-            };
+            let (a, b) = self.tracked_points(&targets, config.retarget, env, goal);
             observe(env, action, a, b, tau);
             reached = push_reached(a, b, env.params.goal_radius);
             current = Some((a, b));
