@@ -3,8 +3,12 @@
 //! slots `t ≥ s` with `(x_t − x_s)² + (y_t − y_s)² < R_ππ²` (each product and sum rounded
 //! on its own, as the sweeps compute it), as flags that [`super::pairs`] turns into pairs
 //! in slot order. A flag is a comparison, not a sum, so every path gives the same flags;
-//! AVX-512F computes them four slots at a time against chunks of [`LANES`] slots.
+//! AVX-512F computes them four slots at a time against chunks of slots, in single
+//! precision where that provably gives the f64 flags (`narrow`), in f64 elsewhere.
 
+mod narrow;
+
+use super::pairs::GATHERED_FLAGS;
 use super::sweeps::{SweepPath, GROUP, LANES};
 use crate::simd::SimdPath;
 
@@ -52,10 +56,15 @@ fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
     }
 }
 
-/// [`close_flags`] in AVX-512F: [`GROUP`] slots against each chunk of [`LANES`] slots from
-/// the chunk of the group's first one (the last group ends at `n`, repeating slots before
-/// it), each slot's flags gathered into its word in a register and stored once (eight byte
-/// stores read back as one word would wait for all of them to retire).
+/// The groups of [`GROUP`] slots whose flags a SIMD path computes together, by their
+/// first slot: every [`GROUP`]-th slot, the last group ending at `n` (repeating slots of
+/// the one before). `n ≥ GROUP`.
+pub(super) fn groups(n: usize) -> impl ExactSizeIterator<Item = usize> {
+    (0..n.div_ceil(GROUP)).map(move |g| (g * GROUP).min(n - GROUP))
+}
+
+/// [`close_flags`] in AVX-512F: the single-precision test of [`narrow`] where it is used
+/// (it leaves the groups it cannot decide to f64, [`avx512_group`]), f64 elsewhere.
 ///
 /// # Safety
 /// The CPU must support AVX-512F; `n ≥ GROUP`, and the lengths are those [`close_flags`]
@@ -63,40 +72,62 @@ fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
+    // SAFETY: as this function's.
+    if n <= GATHERED_FLAGS && unsafe { narrow::avx512(xs, ys, n, r_sep2, words) } {
+        return;
+    }
+    for first in groups(n) {
+        // SAFETY: as this function's; first + GROUP ≤ n.
+        unsafe { avx512_group(xs, ys, n, r_sep2, first, words) };
+    }
+}
+
+/// The flags of the [`GROUP`] slots from `first` in f64: each slot against each chunk of
+/// [`LANES`] slots from the chunk of `first`, each slot's flags gathered into its word in
+/// a register and stored once (eight byte stores read back as one word would wait for all
+/// of them to retire).
+///
+/// # Safety
+/// As [`avx512`]'s, and `first + GROUP ≤ n`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn avx512_group(
+    xs: &[f64],
+    ys: &[f64],
+    n: usize,
+    r_sep2: f64,
+    first: usize,
+    words: &mut [u64],
+) {
     use std::arch::x86_64::*;
     let (per, chunks) = (words_per_slot(n), n.div_ceil(LANES));
     let rs2 = _mm512_set1_pd(r_sep2);
-    let mut next = 0;
-    while next < n {
-        let first = next.min(n - GROUP);
-        next = first + GROUP;
-        // Loops, not array::from_fn, whose closure would not be compiled for AVX-512F.
-        let (mut xi, mut yi) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
+    // Loops, not array::from_fn, whose closure would not be compiled for AVX-512F.
+    let (mut xi, mut yi) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
+    for k in 0..GROUP {
+        (xi[k], yi[k]) = (_mm512_set1_pd(xs[first + k]), _mm512_set1_pd(ys[first + k]));
+    }
+    let rows = &mut words[first * per..][..GROUP * per];
+    let mut word = [0u64; GROUP];
+    for c in first / LANES..chunks {
+        let valid = (0xffu32 >> (LANES - (n - c * LANES).min(LANES))) as u8;
+        // SAFETY: c < chunks, so slots c·LANES .. c·LANES + LANES are readable.
+        let (lx, ly) = unsafe {
+            (
+                _mm512_loadu_pd(xs.as_ptr().add(c * LANES)),
+                _mm512_loadu_pd(ys.as_ptr().add(c * LANES)),
+            )
+        };
         for k in 0..GROUP {
-            (xi[k], yi[k]) = (_mm512_set1_pd(xs[first + k]), _mm512_set1_pd(ys[first + k]));
+            let dx = _mm512_sub_pd(lx, xi[k]);
+            let dy = _mm512_sub_pd(ly, yi[k]);
+            let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
+            word[k] |= u64::from(close) << (8 * (c % 8));
         }
-        let rows = &mut words[first * per..][..GROUP * per];
-        let mut word = [0u64; GROUP];
-        for c in first / LANES..chunks {
-            let valid = (0xffu32 >> (LANES - (n - c * LANES).min(LANES))) as u8;
-            // SAFETY: c < chunks, so slots c·LANES .. c·LANES + LANES are readable.
-            let (lx, ly) = unsafe {
-                (
-                    _mm512_loadu_pd(xs.as_ptr().add(c * LANES)),
-                    _mm512_loadu_pd(ys.as_ptr().add(c * LANES)),
-                )
-            };
+        if c % 8 == 7 || c + 1 == chunks {
             for k in 0..GROUP {
-                let dx = _mm512_sub_pd(lx, xi[k]);
-                let dy = _mm512_sub_pd(ly, yi[k]);
-                let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-                let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
-                word[k] |= u64::from(close) << (8 * (c % 8));
-            }
-            if c % 8 == 7 || c + 1 == chunks {
-                for k in 0..GROUP {
-                    rows[k * per + c / 8] = std::mem::take(&mut word[k]);
-                }
+                rows[k * per + c / 8] = std::mem::take(&mut word[k]);
             }
         }
     }
@@ -105,6 +136,50 @@ unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::test_runner::TestCaseError;
+
+    /// Every path flags exactly the pairs of `pts` within `r_sep2` above each slot, and
+    /// nothing past the flock.
+    fn every_path_flags_exactly(pts: &[(f64, f64)], r_sep2: f64) -> Result<(), TestCaseError> {
+        let n = pts.len();
+        let pad = |v: Vec<f64>| {
+            v.into_iter()
+                .chain(std::iter::repeat(f64::NAN))
+                .take(n + LANES)
+                .collect::<Vec<_>>()
+        };
+        let xs = pad(pts.iter().map(|p| p.0).collect());
+        let ys = pad(pts.iter().map(|p| p.1).collect());
+        let per = words_per_slot(n);
+        for path in SweepPath::available() {
+            let mut words = vec![0xA5A5_A5A5_A5A5_A5A5u64; n * per];
+            close_flags(path, &xs, &ys, n, r_sep2, &mut words);
+            for s in 0..n {
+                for t in s + 1..n {
+                    let (dx, dy) = (pts[t].0 - pts[s].0, pts[t].1 - pts[s].1);
+                    let flagged = words[s * per + t / 64] >> (t % 64) & 1 == 1;
+                    proptest::prop_assert_eq!(
+                        flagged,
+                        dx * dx + dy * dy < r_sep2,
+                        "{:?}: {} of {}",
+                        path,
+                        t,
+                        s
+                    );
+                }
+                let past = |w: usize| (n - 64 * w).min(64);
+                for w in (s + 1) / 64..per {
+                    let beyond = if past(w) == 64 {
+                        0
+                    } else {
+                        u64::MAX << past(w)
+                    };
+                    proptest::prop_assert_eq!(words[s * per + w] & beyond, 0, "{:?}", path);
+                }
+            }
+        }
+        Ok(())
+    }
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
@@ -113,29 +188,28 @@ mod tests {
         fn every_path_flags_the_close_pairs(
             pts in proptest::collection::vec((0.0f64..3.0, 0.0f64..3.0), 1..140),
         ) {
-            let n = pts.len();
-            let pad = |v: Vec<f64>| v.into_iter().chain(std::iter::repeat(f64::NAN)).take(n + LANES).collect::<Vec<_>>();
-            let xs = pad(pts.iter().map(|p| p.0).collect());
-            let ys = pad(pts.iter().map(|p| p.1).collect());
-            let r_sep2 = 0.4 * 0.4;
-            let per = words_per_slot(n);
-            for path in SweepPath::available() {
-                let mut words = vec![0xA5A5_A5A5_A5A5_A5A5u64; n * per];
-                close_flags(path, &xs, &ys, n, r_sep2, &mut words);
-                for s in 0..n {
-                    for t in s + 1..n {
-                        let (dx, dy) = (pts[t].0 - pts[s].0, pts[t].1 - pts[s].1);
-                        let flagged = words[s * per + t / 64] >> (t % 64) & 1 == 1;
-                        proptest::prop_assert_eq!(flagged, dx * dx + dy * dy < r_sep2, "{:?}: {} of {}", path, t, s);
-                    }
-                    // Nothing past the flock.
-                    let past = |w: usize| (n - 64 * w).min(64);
-                    for w in (s + 1) / 64..per {
-                        let beyond = if past(w) == 64 { 0 } else { u64::MAX << past(w) };
-                        proptest::prop_assert_eq!(words[s * per + w] & beyond, 0, "{:?}", path);
-                    }
-                }
+            every_path_flags_exactly(&pts, 0.4 * 0.4)?;
+        }
+
+        /// Pairs R_ππ apart give or take a few units in the last place, far from slot 0 (so
+        /// the single-precision coordinates are coarse) and in flocks of every size the
+        /// prefilter takes: each must get its f64 flag.
+        #[test]
+        fn pairs_at_the_radius_get_their_f64_flags(
+            pairs in proptest::collection::vec((0.0f64..std::f64::consts::TAU, -6i32..=6), 2..80),
+            far in proptest::sample::select(vec![0.0, 3.0, 55.0, 1e4, 1e7]),
+            r in proptest::sample::select(vec![0.4, 0.44, 1.0, 3e-9]),
+        ) {
+            // Slot 0 at the origin, then pairs along a line: a at (far + k, far), b one
+            // R_ππ (scaled by 1 + j ulps) away from a.
+            let mut pts = vec![(0.0, 0.0)];
+            for (k, &(angle, ulps)) in pairs.iter().enumerate() {
+                let a = (far + 3.0 * r * k as f64, far);
+                let d = r * (1.0 + f64::from(ulps) * f64::EPSILON);
+                pts.push(a);
+                pts.push((a.0 + d * angle.cos(), a.1 + d * angle.sin()));
             }
+            every_path_flags_exactly(&pts, r * r)?;
         }
     }
 }
