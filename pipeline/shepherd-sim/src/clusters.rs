@@ -55,7 +55,8 @@ pub struct FlockKernel {
     rows: Vec<u64>,
     xs: Vec<f64>,
     ys: Vec<f64>,
-    /// The SIMD path of the bitset rows, [`crate::simd::selected`] at the first analysis.
+    /// The SIMD path of the gathered test and the bitset rows, [`crate::simd::selected`] at
+    /// the first analysis.
     path: Option<SimdPath>,
     seen: Vec<u64>,
     stack: Vec<u32>,
@@ -73,7 +74,7 @@ impl FlockKernel {
         flock.labels.clear();
         flock.cluster_sizes.clear();
         flock.neighbour_counts.clear();
-        if all_within(sheep, r_cohesion * r_cohesion) {
+        if all_within(self.path(), sheep, r_cohesion * r_cohesion) {
             // One cluster, every sheep the neighbour of every other: what either pass below
             // finds, without visiting the pairs (the usual case of a gathered flock).
             flock.labels.resize(n, 0);
@@ -104,6 +105,16 @@ impl FlockKernel {
         flock.furthest = furthest_from(sheep, flock.gcm);
     }
 
+    /// The SIMD path of the analysis, [`crate::simd::selected`] at its first use.
+    fn path(&mut self) -> SimdPath {
+        *self
+            .path
+            .get_or_insert_with(|| match crate::simd::selected() {
+                Ok(path) => path,
+                Err(e) => panic!("{e}"),
+            })
+    }
+
     /// Small flocks: every sheep's neighbours as a bitset row (`words` u64 per sheep), the
     /// counts their popcounts, and the components grown from the lowest unlabelled sheep
     /// through the rows.
@@ -111,12 +122,7 @@ impl FlockKernel {
         let n = sheep.len();
         let words = n.div_ceil(64);
         let r2 = r_cohesion * r_cohesion;
-        let path = *self
-            .path
-            .get_or_insert_with(|| match crate::simd::selected() {
-                Ok(path) => path,
-                Err(e) => panic!("{e}"),
-            });
+        let path = self.path();
         let (xs, ys, rows) = (&mut self.xs, &mut self.ys, &mut self.rows);
         // NaN padding to whole chunks: never within R_Λ.
         let padded = n.div_ceil(within::CHUNK) * within::CHUNK;

@@ -126,7 +126,11 @@ impl SheepKernel {
         } = self;
         // A gathered flock (every pair within R_Λ) takes its cohesion from one total, and
         // its slots in the sheep's order: the sweeps then only look for close pairs.
-        let gathered = all_within(sheep, params.r_cohesion * params.r_cohesion);
+        let gathered = all_within(
+            sweep_path.simd(),
+            sheep,
+            params.r_cohesion * params.r_cohesion,
+        );
         let brute_force = gathered || n <= BRUTE_FORCE_MAX || radius <= 0.0;
         let order: &[u32] = if brute_force {
             xs.clear();
