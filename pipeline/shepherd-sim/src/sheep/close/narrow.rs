@@ -22,8 +22,9 @@
 //! `S > 2⁶⁰` (where f32 squares could overflow).
 //!
 //! In a gathered flock of the paper's preset (R_ππ = 0.4, a span of a few units) the
-//! uncertain band is a few 10⁻⁷ of R_ππ wide, and a group falls back to f64 about once in
-//! a thousand steps.
+//! uncertain band is a few millionths of R_ππ wide: 1,351 of 50.3 million groups fell back
+//! to f64 in `shepherd-bench mode --simplified 100 --main 6000 --seed 1` (one step in
+//! three thousand).
 
 /// f32 lanes per chunk of the prefilter.
 pub(super) const WIDE: usize = 16;
@@ -197,7 +198,7 @@ mod tests {
         let far = NarrowBounds::new(1000.0, r2).unwrap();
         assert!((near.sure as f64) < r2 && (near.maybe as f64) > r2);
         assert!(far.sure < near.sure && far.maybe > near.maybe);
-        // A few 10⁻⁷ of R_ππ² at a span of a unit.
+        // A few millionths of R_ππ² at a span of a unit.
         assert!((near.maybe - near.sure) as f64 / r2 < 1e-5);
     }
 
