@@ -181,6 +181,21 @@ mod tests {
         Ok(())
     }
 
+    /// A coordinate that is not finite (which the single-precision test leaves to f64)
+    /// is never within R_ππ, in any slot and on every path.
+    #[test]
+    fn coordinates_not_finite_are_never_close() {
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            for at in [0, 5, 19] {
+                let mut pts: Vec<(f64, f64)> = (0..20).map(|k| (0.1 * k as f64, 0.05)).collect();
+                pts[at].0 = bad;
+                every_path_flags_exactly(&pts, 0.4 * 0.4).unwrap();
+                pts[at] = (0.05, bad);
+                every_path_flags_exactly(&pts, 0.4 * 0.4).unwrap();
+            }
+        }
+    }
+
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
         /// Every path flags exactly the pairs within R_ππ above each slot.
