@@ -6,8 +6,9 @@
 //! f64 flags, bit for bit, on every input (tested in `close`).
 //!
 //! Why the bounds hold. The f32 coordinates are `a_i = f32(x_i − x_0)` (the difference
-//! rounded in f64, then to f32), so with `S ≥ |x_i − x_0|, |y_i − y_0|` computed in f64,
-//! `u = 2⁻⁵³` and `v = 2⁻²⁴`, `|a_i − (x_i − x_0)| ≤ vS + uS(1 + 2u)` and the real difference
+//! rounded in f64, then to f32), so with `S` the largest magnitude of those differences as
+//! f64 computes them (for x and y; the true ones are at most `S(1 + 2u)`), `u = 2⁻⁵³` and
+//! `v = 2⁻²⁴`, `|a_i − (x_i − x_0)| ≤ vS + uS(1 + 2u)` and the real difference
 //! vector `A = (a_t − a_s, b_t − b_s)` lies within `E = √2 · 2 (v + u(1 + 2u)) S < 3vS` of
 //! the true one, `P = P_t − P_s`. The f32 subtraction, squares and fused sum round `|A|²`
 //! by at most `(1 ± v)⁴`, so the f32 value `D` lies in `[(|P| − E)² (1 − v)⁴, (|P| + E)²
@@ -18,8 +19,10 @@
 //! factors 6v, not 4v, absorb the rounding of these bounds themselves, and each is rounded
 //! outward to f32. Subnormal f32 values add at most `2⁻¹⁴⁹` per operation, far inside the
 //! slack while `sure ≥ 2⁻¹⁰⁰` (else it is 0, and no pair is called close without f64).
-//! The prefilter is not used for R_ππ² outside `[2⁻¹⁰⁰, 2¹⁰⁰]`, a non-finite position, or
-//! `S > 2⁶⁰` (where f32 squares could overflow).
+//! The prefilter is not used for R_ππ² outside `[2⁻¹⁰⁰, 2¹⁰⁰]` (so f64 underflow, at
+//! `2⁻¹⁰⁷⁴`, cannot matter either), a non-finite position, or `S > 2⁶⁰` (where f32 squares
+//! could overflow). All of this assumes the default floating-point environment (round to
+//! nearest, no flush to zero), as Rust does.
 //!
 //! In a gathered flock of the paper's preset (R_ππ = 0.4, a span of a few units) the
 //! uncertain band is a few millionths of R_ππ wide: 1,351 of 50.3 million groups fell back
