@@ -9,7 +9,7 @@
 mod narrow;
 
 use super::pairs::GATHERED_FLAGS;
-use super::sweeps::{SweepPath, GROUP, LANES};
+use super::sweeps::{groups, SweepPath, GROUP, LANES};
 use crate::simd::SimdPath;
 
 /// 64-bit words of flags per slot for a flock of `n`.
@@ -56,13 +56,6 @@ fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
     }
 }
 
-/// The groups of [`GROUP`] slots whose flags a SIMD path computes together, by their
-/// first slot: every [`GROUP`]-th slot, the last group ending at `n` (repeating slots of
-/// the one before). `n ≥ GROUP`.
-pub(super) fn groups(n: usize) -> impl ExactSizeIterator<Item = usize> {
-    (0..n.div_ceil(GROUP)).map(move |g| (g * GROUP).min(n - GROUP))
-}
-
 /// [`close_flags`] in AVX-512F: the single-precision test of [`narrow`] where it is used
 /// (it leaves the groups it cannot decide to f64, [`avx512_group`]), f64 elsewhere.
 ///
@@ -76,7 +69,7 @@ unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64
     if n <= GATHERED_FLAGS && unsafe { narrow::avx512(xs, ys, n, r_sep2, words) } {
         return;
     }
-    for first in groups(n) {
+    for (first, _) in groups(0..n) {
         // SAFETY: as this function's; first + GROUP ≤ n.
         unsafe { avx512_group(xs, ys, n, r_sep2, first, words) };
     }

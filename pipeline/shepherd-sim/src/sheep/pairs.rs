@@ -3,7 +3,9 @@
 //! pairs `(s, t)`, `s < t`, in slot order, for the separation pass.
 
 use super::close::{self, close_flags};
-use super::sweeps::{pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES};
+use super::sweeps::{
+    groups, pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES,
+};
 use super::ROWS;
 use crate::geometry::Vec2;
 use std::ops::Range;
@@ -90,11 +92,8 @@ impl PairForces<'_> {
         slots: Range<usize>,
         mut group: impl FnMut(&mut Self, usize, usize),
     ) {
-        let mut next = slots.start;
-        while next < slots.end {
-            let first = next.min(slots.end - GROUP);
-            group(self, first, next - first);
-            next = first + GROUP;
+        for (first, skip) in groups(slots) {
+            group(self, first, skip);
         }
     }
 

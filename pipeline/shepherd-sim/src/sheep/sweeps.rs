@@ -73,6 +73,17 @@ pub(super) struct GroupSweep<'a> {
 /// Sheep per [`GroupSweep`].
 pub(super) const GROUP: usize = 4;
 
+/// Groups of [`GROUP`] slots that cover `slots` (at least [`GROUP`] of them) in order, as
+/// `(first, skip)`: every [`GROUP`]-th slot from `slots.start`, the last group ending at
+/// `slots.end` and repeating the `skip` slots before it that the group before covered.
+pub(super) fn groups(slots: std::ops::Range<usize>) -> impl Iterator<Item = (usize, usize)> {
+    let last = slots.end - GROUP;
+    (0..slots.len().div_ceil(GROUP)).map(move |g| {
+        let nominal = slots.start + g * GROUP;
+        (nominal.min(last), nominal - nominal.min(last))
+    })
+}
+
 /// Chunk masks per sheep of a [`GroupSweep`]: rows of up to 512 slots (a multiple of 8, so
 /// a sheep's masks read as 64-bit words of flags).
 pub(super) const GROUP_MASKS: usize = 64;
@@ -295,6 +306,22 @@ impl GroupSweep<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn groups_cover_their_slots_in_order_the_last_ending_at_the_end() {
+        for start in 0..5 {
+            for len in GROUP..40 {
+                let slots = start..start + len;
+                let mut covered = start;
+                for (first, skip) in groups(slots.clone()) {
+                    assert!(first >= start && first + GROUP <= slots.end);
+                    assert_eq!(first + skip, covered, "{slots:?}");
+                    covered = first + GROUP;
+                }
+                assert_eq!(covered, slots.end, "{slots:?}");
+            }
+        }
+    }
 
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]

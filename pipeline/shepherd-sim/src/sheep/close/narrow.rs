@@ -84,7 +84,7 @@ fn round_up(x: f64) -> f32 {
 }
 
 /// Writes the flags of [`super::close_flags`], group by group of [`GROUP`] slots (the
-/// groups of `super::groups`), in f32 where that decides every pair of the group and in
+/// groups of `sweeps::groups`), in f32 where that decides every pair of the group and in
 /// f64 ([`super::avx512_group`]) where it does not; returns `false`, with nothing written,
 /// where the prefilter is not used (module docs).
 ///
@@ -101,8 +101,8 @@ pub(super) unsafe fn avx512(
     words: &mut [u64],
 ) -> bool {
     use super::super::pairs::GATHERED_FLAGS;
-    use super::super::sweeps::{GROUP, LANES};
-    use super::{avx512_group, groups, words_per_slot};
+    use super::super::sweeps::{groups, GROUP, LANES};
+    use super::{avx512_group, words_per_slot};
     use std::arch::x86_64::*;
     use std::mem::MaybeUninit;
     const CAP: usize = GATHERED_FLAGS + WIDE + LANES;
@@ -145,7 +145,7 @@ pub(super) unsafe fn avx512(
     };
     let (sure, maybe) = (_mm512_set1_ps(bounds.sure), _mm512_set1_ps(bounds.maybe));
     let per = words_per_slot(n);
-    for first in groups(n) {
+    for (first, _) in groups(0..n) {
         let (mut xi, mut yi) = ([_mm512_setzero_ps(); GROUP], [_mm512_setzero_ps(); GROUP]);
         for k in 0..GROUP {
             // SAFETY: first + k < n, written above.
