@@ -14,10 +14,21 @@ use shepherd_runner::{expand, load, plan, provenance, report, verify};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// `shepherd --version`: the package version and the build stamp (revision, and whether the
+/// compiled sources differed from it).
+const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (revision ",
+    env!("SHEPHERD_BUILD_REVISION"),
+    ", sources dirty: ",
+    env!("SHEPHERD_BUILD_DIRTY"),
+    ")"
+);
+
 #[derive(Parser)]
 #[command(
     name = "shepherd",
-    version,
+    version = VERSION,
     about = "Runs the shepherding reproduction's experiments from TOML specs."
 )]
 struct Cli {
