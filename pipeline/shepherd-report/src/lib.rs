@@ -16,17 +16,20 @@
 //! Tables and figures keep variants apart; curriculum is compared with non-curriculum
 //! within a variant, a learned group with the references whose variant it meets.
 //!
-//! The report, in order: the experiment's description and Table 1 reading; missing cells;
-//! the paper's numbers beside ours (faithful variant, greedy beside it, the improved
-//! variant as not in the paper); SPEC §1's readings table when the cells hold several
-//! Table 1 readings; pushing; mode selection (with Fig 4 for every selector and why greedy
-//! fails); the learned selector against the reference selectors and the Strömbom dog,
-//! paired per scenario; the Strömbom dog; configuration, provenance, methods.
+//! The report is a list of studies ([`studies::registry`], in report order): the
+//! experiment's description and Table 1 reading; missing cells; the paper's numbers beside
+//! ours (faithful variant, greedy beside it, the improved variant as not in the paper);
+//! SPEC §1's readings table when the cells hold several Table 1 readings; pushing; mode
+//! selection (with Fig 4 for every selector and why greedy fails); the learned selector
+//! against the reference selectors and the Strömbom dog, paired per scenario; the Strömbom
+//! dog; swarm size; the summarised kinds; configuration, provenance, methods. Each study
+//! analyses the shared [`studies::Inputs`] and then writes its section; adding a study is
+//! one file and one registry line (see [`studies`]).
 //!
 //! Reading order: [`inventory`] sorts the cells, [`group`] names their groups, [`runs`]
 //! reads them into typed runs, [`evaluation`], [`training`], [`mode_shares`] and
 //! [`choices`] compute, [`stats`] holds the statistics (paired ones included),
-//! `sections` writes the report through [`document`], [`figures`] draws.
+//! [`studies`] analyse and write the report through [`document`], [`figures`] draws.
 
 #![forbid(unsafe_code)]
 
@@ -43,9 +46,8 @@ pub mod mode_shares;
 pub mod output;
 pub mod paper;
 pub mod runs;
-pub mod scaling;
-mod sections;
 pub mod stats;
+pub mod studies;
 pub mod table;
 pub mod training;
 pub mod world;
@@ -101,7 +103,8 @@ pub fn render_report_with(
 ) -> Result<RenderedReport, ReportError> {
     let inventory = Inventory::of(input)?;
     let runs = Runs::read(input, &inventory)?;
-    let (doc, tables, figures) = sections::build(input, &inventory, &runs, options)?;
+    let inputs = studies::Inputs::new(input, &inventory, &runs, options);
+    let (doc, tables, figures) = studies::build(&inputs)?;
     let mut files = vec![
         ReportFile {
             path: "report.md".to_string(),

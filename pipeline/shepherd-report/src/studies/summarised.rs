@@ -7,7 +7,7 @@
 
 use std::collections::BTreeMap;
 
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::contract::{ColumnType, KindContract, Role, TableReader, CONTRACT};
 use crate::error::ReportError;
 use crate::group::{Group, Grouping};
@@ -15,7 +15,23 @@ use crate::input::CellInput;
 use crate::inventory::Inventory;
 use crate::table::{Table, Value};
 
-pub fn write(
+/// The summarised kinds (tables the report does not analyse further).
+pub struct Summarised;
+
+impl Study for Summarised {
+    const NAME: &'static str = "summarised";
+    type Findings<'a> = (&'a Inventory<'a>, Grouping);
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok((inputs.inventory, Grouping::of(&inputs.experiment.cells)))
+    }
+
+    fn write(b: &mut Builder<'_>, (inventory, grouping): &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inventory, grouping)
+    }
+}
+
+fn write(
     b: &mut Builder<'_>,
     inventory: &Inventory<'_>,
     grouping: &Grouping,

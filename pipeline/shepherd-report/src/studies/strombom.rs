@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::contract::STROMBOM_EVAL;
 use crate::error::ReportError;
 use crate::figures::{PairedPanel, PairedScatter};
@@ -12,7 +12,23 @@ use crate::inventory::Inventory;
 use crate::runs::{EvalRun, Runs};
 use crate::table::{Table, Value};
 
-pub fn write(
+/// The Strömbom dog and the learned policies against it.
+pub struct Strombom;
+
+impl Study for Strombom {
+    const NAME: &'static str = "strombom";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.inventory, inputs.runs)
+    }
+}
+
+fn write(
     b: &mut Builder<'_>,
     inventory: &Inventory<'_>,
     runs: &Runs,

@@ -2,16 +2,17 @@
 //! learned selectors, the reference selectors and the Strömbom dog in every world (N, L)
 //! the experiment evaluated, on the shared scenarios of each; the paired tests per world;
 //! whether a selector trained at N = 50 does as well as one trained at the world's N. See
-//! [`crate::scaling`] for how the evaluations are sorted.
+//! [`analysis`] for how the evaluations are sorted.
+
+mod analysis;
 
 use super::mode::eval_in;
 use super::selectors::ALPHA;
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::figures::{ScalingPanel, ScalingPlot, ScalingSeries};
 use crate::input::ExperimentInput;
-use crate::runs::Runs;
-use crate::scaling::{analyse, Estimate, Family, Point, Scaling, ScalingPair};
+use analysis::{analyse, Estimate, Family, Point, Scaling, ScalingPair};
 use crate::stats::Verdict;
 use crate::table::{Table, Value};
 use crate::world::World;
@@ -33,15 +34,43 @@ fn eval_set(input: &ExperimentInput) -> Option<String> {
         .map(|(name, _)| name.to_string())
 }
 
-pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, runs: &Runs) -> Result<(), ReportError> {
-    let Some(set) = eval_set(input) else {
-        return Ok(());
-    };
-    let main = eval_in(runs, "main");
-    let boot = (b.options.bootstrap_resamples, b.options.bootstrap_seed);
-    let Some(s) = analyse(input, &main, &runs.mode_decisions, &set, boot) else {
-        return Ok(());
-    };
+/// Swarm size and density.
+pub struct Swarm;
+
+impl Study for Swarm {
+    const NAME: &'static str = "swarm";
+    /// The scenario set of the comparisons and the scaling analysis over it; `None` when
+    /// the experiment does not span two sheep counts.
+    type Findings<'a> = Option<(String, Scaling<'a>)>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        let Some(set) = eval_set(inputs.experiment) else {
+            return Ok(None);
+        };
+        let main = eval_in(inputs.runs, "main");
+        let boot = (
+            inputs.options.bootstrap_resamples,
+            inputs.options.bootstrap_seed,
+        );
+        Ok(analyse(
+            inputs.experiment,
+            &main,
+            &inputs.runs.mode_decisions,
+            &set,
+            boot,
+        )
+        .map(|s| (set, s)))
+    }
+
+    fn write(b: &mut Builder<'_>, findings: &Self::Findings<'_>) -> Result<(), ReportError> {
+        match findings {
+            Some((set, s)) => write(b, set, s),
+            None => Ok(()),
+        }
+    }
+}
+
+fn write(b: &mut Builder<'_>, set: &str, s: &Scaling<'_>) -> Result<(), ReportError> {
     b.heading(2, "Swarm size and density (beyond the paper)");
     b.paragraph(format!(
         "The paper trains and evaluates at N = 50 only. Here every policy met the same \
@@ -54,10 +83,10 @@ pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, runs: &Runs) -> Resul
          scenario with a failure at the full step budget T_max·τ_max (the time to the goal, \
          capped: a failure that ran out of decisions early does not count as fast)."
     ));
-    write_summary(b, &s);
-    write_figures(b, &s)?;
-    write_paired(b, &s);
-    write_transfer(b, &s);
+    write_summary(b, s);
+    write_figures(b, s)?;
+    write_paired(b, s);
+    write_transfer(b, s);
     Ok(())
 }
 

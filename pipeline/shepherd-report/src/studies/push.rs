@@ -4,7 +4,7 @@
 use super::common::{
     absent, comparison_table, left_out, per_run_table, summary_table, training_row, TRAINING_HEADER,
 };
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::contract::{PUSH_EVAL, PUSH_TRAIN};
 use crate::error::ReportError;
 use crate::evaluation::{
@@ -30,7 +30,25 @@ pub struct PushAnalysis {
 /// The stage name of the default push evaluation (paper.toml's).
 pub const DEFAULT_PUSH_EVAL_STAGE: &str = "push-eval";
 
-pub fn analyse(runs: &Runs, options: &ReportOptions) -> PushAnalysis {
+/// Sub-task 1: pushing.
+pub struct Push;
+
+impl Study for Push {
+    const NAME: &'static str = "push";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        inputs.push();
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.inventory, inputs.runs, inputs.push())
+    }
+}
+
+/// The push evaluation's summaries and comparisons (shared through [`Inputs::push`]).
+pub fn evaluation(runs: &Runs, options: &ReportOptions) -> PushAnalysis {
     let eval: Vec<&EvalRun> = runs.push_eval.iter().collect();
     let metrics = [SUCCESS, LENGTH, LENGTH_SOLVED];
     PushAnalysis {
@@ -52,7 +70,7 @@ pub fn analyse(runs: &Runs, options: &ReportOptions) -> PushAnalysis {
     }
 }
 
-pub fn write(
+fn write(
     b: &mut Builder<'_>,
     inventory: &Inventory<'_>,
     runs: &Runs,

@@ -1,4 +1,4 @@
-//! Table shapes shared by the sections: summaries over runs, per-run values, comparisons.
+//! Table shapes shared by the studies: summaries over runs, per-run values, comparisons.
 
 use crate::evaluation::{GroupComparison, GroupSummary};
 use crate::group::Group;

@@ -1,8 +1,26 @@
 //! How every number of the report is computed, stated for the reader.
 
-use super::Builder;
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
 
-pub fn write(b: &mut Builder<'_>) {
+/// The methods section.
+pub struct Methods;
+
+impl Study for Methods {
+    const NAME: &'static str = "methods";
+    type Findings<'a> = ();
+
+    fn analyse<'a>(_: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok(())
+    }
+
+    fn write(b: &mut Builder<'_>, _: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b);
+        Ok(())
+    }
+}
+
+fn write(b: &mut Builder<'_>) {
     let o = b.options;
     b.heading(2, "Methods");
     b.bullets(vec![

@@ -6,7 +6,7 @@ use super::common::{
     absent, comparison_table, left_out, per_run_table, summary_table, training_row, TRAINING_HEADER,
 };
 use super::push::evaluation_bars;
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::choices::{choice_stats, ChoiceStats};
 use crate::contract::{MODE_EVAL, MODE_TRAIN};
 use crate::error::ReportError;
@@ -48,7 +48,26 @@ pub fn eval_in<'r>(runs: &'r Runs, env: &str) -> Vec<&'r EvalRun> {
         .collect()
 }
 
-pub fn analyse(runs: &Runs, options: &ReportOptions) -> ModeAnalysis {
+/// Sub-task 2: mode selection.
+pub struct Mode;
+
+impl Study for Mode {
+    const NAME: &'static str = "mode";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        inputs.mode();
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.inventory, inputs.runs, inputs.mode())
+    }
+}
+
+/// The mode-selection evaluation per env, Fig 4's shares and the choices (shared through
+/// [`Inputs::mode`]).
+pub fn evaluation(runs: &Runs, options: &ReportOptions) -> ModeAnalysis {
     let envs = runs
         .mode_envs()
         .into_iter()
@@ -86,7 +105,7 @@ pub fn analyse(runs: &Runs, options: &ReportOptions) -> ModeAnalysis {
     }
 }
 
-pub fn write(
+fn write(
     b: &mut Builder<'_>,
     inventory: &Inventory<'_>,
     runs: &Runs,

@@ -7,7 +7,8 @@
 use std::collections::BTreeSet;
 
 use super::paper::Role;
-use super::Builder;
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
 use crate::group::Who;
 use crate::input::ExperimentInput;
 use crate::runs::{setting, EvalRun, PushTrainRun, Runs, Settings};
@@ -75,7 +76,24 @@ fn pooled(runs: &[&EvalRun]) -> (f64, f64) {
     (mean(&percent(&success)), mean(&solved))
 }
 
-pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, runs: &Runs) {
+/// SPEC §1's readings of Table 1 side by side.
+pub struct Readings;
+
+impl Study for Readings {
+    const NAME: &'static str = "readings";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.experiment, inputs.runs);
+        Ok(())
+    }
+}
+
+fn write(b: &mut Builder<'_>, input: &ExperimentInput, runs: &Runs) {
     let presets: BTreeSet<String> = input
         .cells
         .iter()

@@ -2,7 +2,8 @@
 
 use super::mode::ModeAnalysis;
 use super::push::PushAnalysis;
-use super::Builder;
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
 use crate::evaluation::GroupSummary;
 use crate::group::{same_value, Group, Who};
 use crate::paper::{self, PaperNumber};
@@ -49,7 +50,24 @@ impl Role {
     }
 }
 
-pub fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
+/// The paper's numbers beside ours.
+pub struct Paper;
+
+impl Study for Paper {
+    const NAME: &'static str = "paper";
+    type Findings<'a> = (&'a PushAnalysis, &'a ModeAnalysis);
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok((inputs.push(), inputs.mode()))
+    }
+
+    fn write(b: &mut Builder<'_>, (push, mode): &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, push, mode);
+        Ok(())
+    }
+}
+
+fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     b.heading(2, "The paper's numbers beside ours");
     let mut t = Table::new(
         "paper_comparison",

@@ -10,12 +10,13 @@ use std::collections::BTreeMap;
 
 use super::common::absent;
 use super::mode::{eval_in, ModeAnalysis};
-use super::Builder;
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
 use crate::contract::{MODE_EVAL, SELECTOR_EVAL};
 use crate::evaluation::{groups, scenario_means, Metric, LENGTH, LENGTH_SOLVED, SUCCESS};
 use crate::group::{same_value, Group, Who};
 use crate::inventory::Inventory;
-use crate::runs::{EvalRun, Runs};
+use crate::runs::EvalRun;
 use crate::stats::{compare_paired, BootstrapSpec, PairedComparison};
 use crate::table::{Table, Value};
 
@@ -111,7 +112,57 @@ pub fn paired_comparisons(main: &[&EvalRun], resamples: usize, seed: u64) -> Vec
     out
 }
 
-pub fn write(b: &mut Builder<'_>, inventory: &Inventory<'_>, runs: &Runs, mode: &ModeAnalysis) {
+/// The learned selectors against the reference selectors and the Strömbom dog.
+pub struct Selectors;
+
+/// The main env's evaluations, its learned groups and their paired comparisons.
+pub struct SelectorFindings<'a> {
+    inventory: &'a Inventory<'a>,
+    mode: &'a ModeAnalysis,
+    main: Vec<&'a EvalRun>,
+    learned: Vec<Group>,
+    paired: Vec<Paired>,
+}
+
+impl Study for Selectors {
+    const NAME: &'static str = "selectors";
+    type Findings<'a> = SelectorFindings<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        let main = eval_in(inputs.runs, "main");
+        let learned = learned_groups(&main);
+        let paired = if learned.is_empty() {
+            Vec::new()
+        } else {
+            paired_comparisons(
+                &main,
+                inputs.options.bootstrap_resamples,
+                inputs.options.bootstrap_seed,
+            )
+        };
+        Ok(SelectorFindings {
+            inventory: inputs.inventory,
+            mode: inputs.mode(),
+            main,
+            learned,
+            paired,
+        })
+    }
+
+    fn write(b: &mut Builder<'_>, findings: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, findings);
+        Ok(())
+    }
+}
+
+fn write(b: &mut Builder<'_>, f: &SelectorFindings<'_>) {
+    let SelectorFindings {
+        inventory,
+        mode,
+        main,
+        learned,
+        paired,
+    } = f;
     if !inventory.has_run(MODE_EVAL) && !inventory.has_run(SELECTOR_EVAL) {
         return;
     }
@@ -124,24 +175,18 @@ pub fn write(b: &mut Builder<'_>, inventory: &Inventory<'_>, runs: &Runs, mode: 
             "{sentence} The learned selectors are paired with the Strömbom dog only."
         ));
     }
-    let main = eval_in(runs, "main");
-    if learned_groups(&main).is_empty() {
+    if learned.is_empty() {
         b.paragraph("No learned selector was evaluated in the main env.");
         return;
     }
     write_summary(b, mode);
-    let paired = paired_comparisons(
-        &main,
-        b.options.bootstrap_resamples,
-        b.options.bootstrap_seed,
-    );
     if paired.is_empty() {
         b.paragraph("No reference shares scenarios with a learned selector in the main env.");
         return;
     }
-    write_paired(b, &paired);
-    write_verdicts(b, &paired, &learned_groups(&main));
-    write_offset_gain(b, &main);
+    write_paired(b, paired);
+    write_verdicts(b, paired, learned);
+    write_offset_gain(b, main);
     b.paragraph(
         "The collect share per fifth of scenario time of every selector, the reference \
          selectors included, is in the table of collect and drive decisions above \

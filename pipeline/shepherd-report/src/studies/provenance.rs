@@ -4,13 +4,31 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use super::overview::duration;
-use super::Builder;
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
 use crate::contract::TableReader;
 use crate::input::{CellInput, ExperimentInput};
 use crate::inventory::Inventory;
 use crate::table::{Table, Value};
 
-pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory<'_>) {
+/// Configuration and provenance.
+pub struct Provenance;
+
+impl Study for Provenance {
+    const NAME: &'static str = "provenance";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.experiment, inputs.inventory);
+        Ok(())
+    }
+}
+
+fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory<'_>) {
     let mut stages: Vec<(&str, &str)> = input
         .cells
         .iter()

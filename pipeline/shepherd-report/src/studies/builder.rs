@@ -1,27 +1,10 @@
-//! The report's sections, in reading order. Each builds its tables and figures from the
-//! typed runs through a [`Builder`], which records every table (for `tables/*.csv`) and
-//! renders every figure (for `figures/*`).
-
-mod common;
-mod methods;
-mod mode;
-mod overview;
-mod paper;
-mod provenance;
-mod push;
-mod readings;
-mod selectors;
-mod strombom;
-mod summarised;
-mod swarm;
+//! The report being written: its blocks, the tables it holds (for `tables/*.csv`) and the
+//! figures it renders (for `figures/*`). Every study writes through it.
 
 use crate::document::{Block, Document};
 use crate::error::ReportError;
 use crate::figures::{render, Plot};
-use crate::group::Grouping;
-use crate::input::{ExperimentInput, ReportOptions};
-use crate::inventory::Inventory;
-use crate::runs::Runs;
+use crate::input::ReportOptions;
 use crate::table::Table;
 use crate::ReportFile;
 
@@ -93,29 +76,4 @@ impl<'a> Builder<'a> {
             .unwrap_or_else(|| crate::training::auto_window(episodes))
             .max(1)
     }
-}
-
-/// Writes every section into a document; returns it with its tables and figure files.
-pub fn build(
-    input: &ExperimentInput,
-    inventory: &Inventory<'_>,
-    runs: &Runs,
-    options: &ReportOptions,
-) -> Result<(Document, Vec<Table>, Vec<ReportFile>), ReportError> {
-    let mut b = Builder::new(&input.name, options);
-    overview::write(&mut b, input, inventory);
-    let push = push::analyse(runs, options);
-    let mode = mode::analyse(runs, options);
-    paper::write(&mut b, &push, &mode);
-    readings::write(&mut b, input, runs);
-    push::write(&mut b, inventory, runs, &push)?;
-    mode::write(&mut b, inventory, runs, &mode)?;
-    selectors::write(&mut b, inventory, runs, &mode);
-    strombom::write(&mut b, inventory, runs)?;
-    swarm::write(&mut b, input, runs)?;
-    summarised::write(&mut b, inventory, &Grouping::of(&input.cells))?;
-    overview::write_trajectory(&mut b, input)?;
-    provenance::write(&mut b, input, inventory);
-    methods::write(&mut b);
-    Ok((b.doc, b.tables, b.figure_files))
 }

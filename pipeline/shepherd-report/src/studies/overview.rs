@@ -1,14 +1,30 @@
-//! The report's opening (what was run, where, from which revision), the missing cells and
-//! absent stages, and the optional trajectory figure.
+//! The report's opening: what was run, where, from which revision, the missing cells and
+//! absent stages.
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::Builder;
+use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
-use crate::figures::TrajectoryView;
 use crate::input::ExperimentInput;
 use crate::inventory::Inventory;
 use crate::runs::setting;
+
+/// The opening.
+pub struct Overview;
+
+impl Study for Overview {
+    const NAME: &'static str = "overview";
+    type Findings<'a> = &'a Inputs<'a>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        Ok(inputs)
+    }
+
+    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+        write(b, inputs.experiment, inputs.inventory);
+        Ok(())
+    }
+}
 
 /// Seconds as `1 h 02 min 03 s` / `4 min 05 s` / `6.0 s`.
 pub fn duration(seconds: f64) -> String {
@@ -78,7 +94,7 @@ pub fn header(input: &ExperimentInput) -> String {
     out
 }
 
-pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory<'_>) {
+fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory<'_>) {
     b.paragraph(header(input));
     let used: usize = inventory.usable.values().map(Vec::len).sum();
     b.paragraph(format!(
@@ -145,28 +161,4 @@ pub fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory
             listed.join("; ")
         ));
     }
-}
-
-pub fn write_trajectory(b: &mut Builder<'_>, input: &ExperimentInput) -> Result<(), ReportError> {
-    let Some(trajectory) = &input.trajectory else {
-        return Ok(());
-    };
-    b.heading(2, "One evaluation episode from above");
-    b.figure(
-        &TrajectoryView {
-            trajectory: trajectory.clone(),
-        },
-        "fig7_trajectory",
-        format!(
-            "Top view of {}: {} sheep in the field [0, {}]², the goal disc (radius {}), each \
-             sheep's path from its start (hollow) to its end (filled), and the dog's path from \
-             its start (triangle); {} steps, drawn at {} frames.",
-            trajectory.title,
-            trajectory.sheep.len(),
-            crate::world::trim(trajectory.field_size),
-            crate::world::trim(trajectory.goal_radius),
-            trajectory.steps,
-            trajectory.dog.len()
-        ),
-    )
 }
