@@ -82,42 +82,38 @@ fn the_paired_table_matches_the_hand_computed_case() {
             .unwrap_or_else(|| panic!("a row for {reference}, {metric}"))
             .clone()
     };
-    // Success per scenario: learned [100, 100, 50, 50], drive-only [100, 100, 200/3, 100]:
-    // differences [0, 0, −50/3, −50], two non-zero with ranks 1 and 2, all negative.
+    // Run level: each learned run's mean against drive-only's per-scenario means
+    // [100, 100, 200/3, 100] (mean 275/3): both runs solve 3 of 4, so both differ by
+    // 75 − 275/3 = −50/3 and the difference has no variance.
     let s = find("drive-only", "success rate (%)");
-    assert_eq!(s["scenarios paired"], "4");
+    assert_eq!((s["runs"].as_str(), s["scenarios"].as_str()), ("2", "4"));
     close(num(&s, "mean learned"), 75.0);
     close(num(&s, "mean reference"), (300.0 + 200.0 / 3.0) / 4.0);
     close(
         num(&s, "mean difference (learned − reference)"),
         -50.0 / 3.0,
     );
-    close(num(&s, "Wilcoxon T"), 0.0);
-    close(num(&s, "Wilcoxon z"), -1.5 / 1.25f64.sqrt());
-    assert!((num(&s, "Wilcoxon p") - 0.17971249487899985).abs() < 1e-9);
-    let (lo, hi) = (num(&s, "95% CI low"), num(&s, "95% CI high"));
-    assert!(lo <= -50.0 / 3.0 && -50.0 / 3.0 <= hi && lo >= -50.0 && hi <= 0.0);
-    // Steps per scenario: learned [110, 210, 1950, 1900], drive-only
-    // [150, 200, 4250/3, 150]: differences [−40, 10, 1600/3, 1750], ranks 2, 1, 3, 4,
-    // R⁺ = 8, R⁻ = 2, T = 2, σ² = 4·5·9/24 = 7.5.
-    let t = find("drive-only", "steps, all scenarios");
+    // Two runs are fewer than five: no test, whatever the p.
+    assert_eq!(s["verdict"], "not tested (fewer than 5 runs)");
+    assert_eq!(s["Holm p"], "", "not a member of the family: {s:?}");
+    // Steps (no budget recorded, so failures count as run): learned runs 1025 and 1060
+    // against drive-only's (500 + 4250/3)/4; differences 545.83 and 580.83: mean 1690/3,
+    // SE = 35/2, t = (1690/3)/(35/2), df = 1.
+    let t = find(
+        "drive-only",
+        "steps to the goal (a failure at the full budget)",
+    );
     close(num(&t, "mean learned"), 1042.5);
     close(num(&t, "mean reference"), (500.0 + 4250.0 / 3.0) / 4.0);
     close(
         num(&t, "mean difference (learned − reference)"),
         1690.0 / 3.0,
     );
-    close(num(&t, "Wilcoxon T"), 2.0);
-    close(num(&t, "Wilcoxon z"), -3.0 / 7.5f64.sqrt());
-    assert!((num(&t, "Wilcoxon p") - 0.2733216782922982).abs() < 1e-9);
-    // Against the Strömbom dog (every scenario solved in 200 steps): success differences
-    // [0, 0, −50, −50], tied ranks 1.5, 1.5: σ² = (30 − ½·2·3)/24 = 1.125, p = erfc(1).
-    let g = find("Strömbom", "success rate (%)");
-    close(num(&g, "Wilcoxon z"), -1.5 / 1.125f64.sqrt());
-    assert!((num(&g, "Wilcoxon p") - 0.157299207050285).abs() < 1e-9);
-    // Four scenarios cannot reach p < 0.05: no detectable difference, said plainly.
+    close(num(&t, "t"), (1690.0 / 3.0) / 17.5);
+    close(num(&t, "df"), 1.0);
+    assert_eq!(t["verdict"], "not tested (fewer than 5 runs)");
     assert!(
-        md.contains("curriculum: against drive-only (drive-only): success no detectable difference (mean paired difference −16.67 points, Wilcoxon p = 0.180)"),
+        md.contains("curriculum: against drive-only (drive-only): success not tested (fewer than 5 runs) (mean difference −16.67 points"),
         "{md}"
     );
     // The reference selector is three runs, one per push policy.
@@ -436,10 +432,10 @@ fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
     close(num(&row("Strömbom", "200"), "success (%)"), 0.0);
     assert_eq!(row("Strömbom", "50")["density"], "Table 3 (main)");
     assert_eq!(row(transferred, "200")["density"], "constant");
-    // Paired within the world only: at N = 200 the transferred selector solves every
-    // scenario the Strömbom dog fails, eight differences of +100, tied ranks 4.5:
-    // σ² = (8·9·17 − ½·(8³ − 8))/24 = 40.5, z = −18/√40.5, p = erfc(|z|/√2) = 0.00468;
-    // at N = 50 they are equal.
+    // Paired within the world only, run by run: at N = 200 each of the five transferred
+    // runs solves every scenario the Strömbom dog fails, +100 points without variance
+    // (t = ∞, p = 0, as scipy); at N = 50 they are equal on every scenario, which is
+    // equivalence within ±2 points, never a "better".
     let paired = table(dir.path(), "swarm_paired");
     let at = |n: &str, metric: &str| {
         paired
@@ -455,15 +451,10 @@ fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
     };
     let s = at("200", "success rate (%)");
     close(num(&s, "mean difference"), 100.0);
+    assert_eq!(s["runs"], "5");
     assert_eq!(s["verdict"], "better");
-    assert!(
-        (num(&s, "Wilcoxon p") - 0.004_677_734_98).abs() < 1e-9,
-        "{s:?}"
-    );
-    assert_eq!(
-        at("50", "success rate (%)")["verdict"],
-        "no detectable difference"
-    );
+    close(num(&s, "Holm p"), 0.0);
+    assert_eq!(at("50", "success rate (%)")["verdict"], "equivalent");
     // Three learned (family, world) points, each against its own world's dog, two metrics.
     assert_eq!(paired.len(), 6, "{paired:?}");
     // The transfer: trained at 200 against trained at 50, at N = 200: −50 points.

@@ -117,42 +117,6 @@ pub fn compare_paired(
     }
 }
 
-/// How a paired comparison reads, for the verdict sentences.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Verdict {
-    Better,
-    Worse,
-    NoDetectableDifference,
-}
-
-impl Verdict {
-    /// How a verdict reads in a table or a sentence.
-    pub fn word(self) -> &'static str {
-        match self {
-            Verdict::Better => "better",
-            Verdict::Worse => "worse",
-            Verdict::NoDetectableDifference => "no detectable difference",
-        }
-    }
-}
-
-impl PairedComparison {
-    /// Better or worse when the paired test gives p < `alpha`, by the sign of the mean
-    /// difference oriented by `better`; otherwise no detectable difference.
-    pub fn verdict(&self, better: Better, alpha: f64) -> Verdict {
-        let p = self.wilcoxon.p;
-        if p.is_nan() || p >= alpha || self.mean_difference == 0.0 || self.mean_difference.is_nan()
-        {
-            return Verdict::NoDetectableDifference;
-        }
-        let a_higher = self.mean_difference > 0.0;
-        match (better, a_higher) {
-            (Better::Higher, true) | (Better::Lower, false) => Verdict::Better,
-            _ => Verdict::Worse,
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,22 +153,5 @@ mod tests {
         let w = wilcoxon_signed_rank(&[0.0, 0.0]);
         assert_eq!(w.n, 0);
         assert!(w.p.is_nan());
-    }
-
-    #[test]
-    fn verdicts_follow_the_paired_test_and_the_direction() {
-        let a: Vec<f64> = (0..30).map(|i| 100.0 + f64::from(i)).collect();
-        let b: Vec<f64> = (0..30).map(|i| 200.0 + f64::from(i)).collect();
-        let spec = BootstrapSpec::new("t", 200);
-        let c = compare_paired(&a, &b, Better::Lower, &spec);
-        assert_eq!(c.mean_difference, -100.0);
-        assert_eq!(c.ci, (-100.0, -100.0));
-        assert_eq!(c.verdict(Better::Lower, 0.05), Verdict::Better);
-        assert_eq!(c.verdict(Better::Higher, 0.05), Verdict::Worse);
-        let same = compare_paired(&a, &a, Better::Lower, &spec);
-        assert_eq!(
-            same.verdict(Better::Lower, 0.05),
-            Verdict::NoDetectableDifference
-        );
     }
 }

@@ -1,6 +1,7 @@
 //! The report being written: its blocks, the tables it holds (for `tables/*.csv`) and the
 //! figures it renders (for `figures/*`). Every study writes through it.
 
+use super::family::Adjusted;
 use crate::document::{Block, Document};
 use crate::error::ReportError;
 use crate::figures::{render, Plot};
@@ -15,11 +16,13 @@ pub struct Builder<'a> {
     /// `figures/<stem>.svg` and `.png` of every figure, in order.
     pub figure_files: Vec<ReportFile>,
     pub options: &'a ReportOptions,
+    /// The report's family of tests, Holm-adjusted.
+    pub family: Adjusted,
 }
 
 impl<'a> Builder<'a> {
     /// An empty document titled after `experiment`.
-    pub fn new(experiment: &str, options: &'a ReportOptions) -> Self {
+    pub fn new(experiment: &str, options: &'a ReportOptions, family: Adjusted) -> Self {
         Builder {
             doc: Document {
                 title: format!("Reproduction report: {experiment}"),
@@ -28,6 +31,7 @@ impl<'a> Builder<'a> {
             tables: Vec::new(),
             figure_files: Vec::new(),
             options,
+            family,
         }
     }
 

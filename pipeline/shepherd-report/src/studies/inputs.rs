@@ -5,6 +5,7 @@
 
 use std::cell::OnceCell;
 
+use super::family::Family;
 use super::mode::{self, ModeAnalysis};
 use super::push::{self, PushAnalysis};
 use crate::input::{ExperimentInput, ReportOptions};
@@ -16,6 +17,8 @@ pub struct Inputs<'a> {
     pub inventory: &'a Inventory<'a>,
     pub runs: &'a Runs,
     pub options: &'a ReportOptions,
+    /// The report's family of tests, registered while the studies analyse.
+    pub family: Family,
     push: OnceCell<PushAnalysis>,
     mode: OnceCell<ModeAnalysis>,
 }
@@ -32,6 +35,7 @@ impl<'a> Inputs<'a> {
             inventory,
             runs,
             options,
+            family: Family::default(),
             push: OnceCell::new(),
             mode: OnceCell::new(),
         }

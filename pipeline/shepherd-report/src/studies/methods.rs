@@ -2,6 +2,7 @@
 
 use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
+use crate::stats::{ALPHA, MIN_UNITS};
 
 /// The methods section.
 pub struct Methods;
@@ -52,13 +53,25 @@ fn write(b: &mut Builder<'_>) {
          an experiment has several of a kind); every table and figure keeps variants \
          apart, and curriculum is compared with non-curriculum within a variant."
             .to_string(),
-        "Learned vs reference selectors: paired per scenario (the learned group's mean over \
-         its runs against the reference's mean over its runs), Wilcoxon signed-rank test \
-         as `scipy.stats.wilcoxon(zero_method=\"wilcox\", correction=False, \
-         method=\"approx\")`, two-sided; the mean paired difference with a seeded \
-         percentile-bootstrap 95% interval; better or worse when p < 0.05, by the sign of \
-         the mean difference, else no detectable difference."
-            .to_string(),
+        format!(
+            "Verdicts, one rule everywhere: a comparison involving trained policies is decided \
+             by a run-level test, the training run being the unit (each run's mean over the \
+             scenarios; against a reference on the same scenarios, paired with the reference's \
+             mean there: Student's paired t-test over runs as `scipy.stats.ttest_rel`; two \
+             learned groups of independent runs: Welch's test over runs), with the 95% t \
+             interval of the mean difference. The report's tests form one family, \
+             Holm–Bonferroni adjusted (as `statsmodels` `multipletests(method=\"holm\")`): \
+             {} tests in this report. \"Better\" or \"worse\" only when the adjusted p < \
+             {ALPHA} and the interval excludes 0; \"equivalent\" (a transfer that \"holds\") \
+             only from the two one-sided tests of equivalence (TOST, as `statsmodels` \
+             `ttost_paired` / `ttost_ind(usevar=\"unequal\")`, adjusted in the same family) \
+             within a margin of ±2 points of success or ±5% of the reference's steps; \
+             otherwise \"no detectable difference\". A comparison of fewer than {MIN_UNITS} \
+             runs gets no test. A failed scenario's task time counts at the full step budget \
+             T_max·τ_max in every verdict; time over the solved scenarios only is a labelled \
+             secondary column. Scenario-level tests (pooled over runs) are descriptive.",
+            b.family.size()
+        ),
         match o.smoothing_window {
             Some(w) => format!("Training curves: trailing moving average of {w} episodes per run, then mean ± SE over runs."),
             None => "Training curves: trailing moving average per run of clamp(episodes/50, 1, 100) \

@@ -12,11 +12,13 @@
 
 mod builder;
 mod common;
+mod family;
 mod inputs;
 
 use std::marker::PhantomData;
 
 pub use builder::Builder;
+pub use family::{Adjusted, Family, Tested};
 pub use inputs::Inputs;
 
 use crate::document::Document;
@@ -104,7 +106,11 @@ pub fn build(inputs: &Inputs<'_>) -> Result<(Document, Vec<Table>, Vec<ReportFil
         .iter()
         .map(|study| study.analyse(inputs))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut b = Builder::new(&inputs.experiment.name, inputs.options);
+    let mut b = Builder::new(
+        &inputs.experiment.name,
+        inputs.options,
+        inputs.family.adjust(),
+    );
     for study in &analysed {
         study.write(&mut b)?;
     }

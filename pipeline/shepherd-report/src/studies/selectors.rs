@@ -1,10 +1,11 @@
 //! The learned mode selector against the reference selectors (`drive-only`,
-//! `collect-only`, `uniform`, SPEC §3) and the Strömbom dog in the main env, paired per
-//! scenario: every policy met the same scenarios, so for each scenario the learned group's
-//! value (mean over its runs) is set against the reference's (mean over its runs, the three
-//! push policies of a selector). Then the plain verdicts, the summary rows of every
-//! selector, and how much of the improved variant's gain is the drive offset and how much
-//! mode selection.
+//! `collect-only`, `uniform`, SPEC §3) and the Strömbom dog in the main env: every policy
+//! met the same scenarios, so each learned run's mean is set against the reference's mean
+//! (over its runs, the three push policies of a selector) on the same scenarios, a
+//! run-level paired test ([`crate::run_level`]); task time with a failure at the full step
+//! budget ([`crate::imputation`]). Then the plain verdicts by the report's rule, the summary
+//! rows of every selector, and how much of the improved variant's gain is the drive offset
+//! and how much mode selection.
 
 use std::collections::BTreeMap;
 
@@ -13,15 +14,15 @@ use super::mode::{eval_in, ModeAnalysis};
 use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::contract::{MODE_EVAL, SELECTOR_EVAL};
+use super::family::Tested;
 use crate::evaluation::{groups, scenario_means, Metric, LENGTH, LENGTH_SOLVED, SUCCESS};
+use crate::imputation::{capped_runs, TIME_CAPPED};
+use crate::run_level::{against_reference, RunLevel};
 use crate::group::{same_value, Group, Who};
 use crate::inventory::Inventory;
 use crate::runs::EvalRun;
-use crate::stats::{compare_paired, BootstrapSpec, PairedComparison};
+use crate::stats::Verdict;
 use crate::table::{Table, Value};
-
-/// The level of the paired test behind a verdict.
-pub const ALPHA: f64 = 0.05;
 
 /// A learned group's drive offset (0 when the variant has none).
 fn offset(g: &Group) -> f64 {
@@ -31,28 +32,13 @@ fn offset(g: &Group) -> f64 {
         .unwrap_or(0.0)
 }
 
-/// One paired comparison of a learned group with a reference on one metric.
+/// One run-level comparison of a learned group with a reference on one metric.
 pub struct Paired {
     pub learned: Group,
     pub reference: Group,
     pub metric: Metric,
-    pub result: PairedComparison,
-}
-
-/// The per-scenario values of two groups on the scenarios both have, in scenario order.
-pub fn paired_values(
-    runs: &[&EvalRun],
-    a: &Group,
-    b: &Group,
-    metric: &Metric,
-) -> (Vec<f64>, Vec<f64>) {
-    let (ma, mb) = (
-        scenario_means(runs, a, metric),
-        scenario_means(runs, b, metric),
-    );
-    ma.iter()
-        .filter_map(|(s, x)| mb.get(s).map(|y| (*x, *y)))
-        .unzip()
+    pub result: RunLevel,
+    pub tested: Tested,
 }
 
 /// The learned groups of the main env, by drive offset, then actions, then condition.
@@ -75,36 +61,31 @@ fn learned_groups(main: &[&EvalRun]) -> Vec<Group> {
 }
 
 /// Every learned group against every reference of a compatible variant, on success and
-/// task time.
-pub fn paired_comparisons(main: &[&EvalRun], resamples: usize, seed: u64) -> Vec<Paired> {
+/// task time (`main`: the main env's runs, each failure at the step budget), each
+/// registered in the report's family of tests.
+fn paired_comparisons(main: &[&EvalRun], family: &super::Family) -> Vec<Paired> {
     let present = groups(main);
     let references: Vec<&Group> = present
         .iter()
         .filter(|g| matches!(g.who, Who::Selector(_) | Who::Strombom))
         .collect();
+    let of = |g: &Group| -> Vec<&EvalRun> {
+        main.iter().copied().filter(|r| &r.group == g).collect()
+    };
     let mut out = Vec::new();
     for learned in learned_groups(main) {
         for reference in references.iter().filter(|r| learned.meets(r)) {
-            for metric in [SUCCESS, LENGTH] {
-                let (a, b) = paired_values(main, &learned, reference, &metric);
-                if a.is_empty() {
+            for metric in [SUCCESS, TIME_CAPPED] {
+                let Some(result) = against_reference(&of(&learned), &of(reference), &metric)
+                else {
                     continue;
-                }
-                let mut spec = BootstrapSpec::new(
-                    &format!(
-                        "selectors/{}/{}/{}",
-                        learned.label(),
-                        reference.label(),
-                        metric.key
-                    ),
-                    resamples,
-                );
-                spec.seed = seed;
+                };
                 out.push(Paired {
                     learned: learned.clone(),
                     reference: (*reference).clone(),
                     metric,
-                    result: compare_paired(&a, &b, metric.better, &spec),
+                    tested: family.register(&result),
+                    result,
                 });
             }
         }
@@ -119,7 +100,8 @@ pub struct Selectors;
 pub struct SelectorFindings<'a> {
     inventory: &'a Inventory<'a>,
     mode: &'a ModeAnalysis,
-    main: Vec<&'a EvalRun>,
+    /// The main env's runs, each failure at the step budget.
+    main: Vec<EvalRun>,
     learned: Vec<Group>,
     paired: Vec<Paired>,
 }
@@ -129,16 +111,13 @@ impl Study for Selectors {
     type Findings<'a> = SelectorFindings<'a>;
 
     fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
-        let main = eval_in(inputs.runs, "main");
-        let learned = learned_groups(&main);
+        let main = capped_runs(inputs.experiment, &eval_in(inputs.runs, "main"));
+        let refs: Vec<&EvalRun> = main.iter().collect();
+        let learned = learned_groups(&refs);
         let paired = if learned.is_empty() {
             Vec::new()
         } else {
-            paired_comparisons(
-                &main,
-                inputs.options.bootstrap_resamples,
-                inputs.options.bootstrap_seed,
-            )
+            paired_comparisons(&refs, &inputs.family)
         };
         Ok(SelectorFindings {
             inventory: inputs.inventory,
@@ -186,7 +165,7 @@ fn write(b: &mut Builder<'_>, f: &SelectorFindings<'_>) {
     }
     write_paired(b, paired);
     write_verdicts(b, paired, learned);
-    write_offset_gain(b, main);
+    write_offset_gain(b, &main.iter().collect::<Vec<_>>());
     b.paragraph(
         "The collect share per fifth of scenario time of every selector, the reference \
          selectors included, is in the table of collect and drive decisions above \
@@ -237,35 +216,34 @@ fn write_summary(b: &mut Builder<'_>, mode: &ModeAnalysis) {
 fn write_paired(b: &mut Builder<'_>, paired: &[Paired]) {
     let mut t = Table::new(
         "selector_paired",
-        "Learned selectors against each reference, paired per main-env scenario",
+        "Learned selectors against each reference, run by run on the main-env scenarios",
         &[
             "learned",
             "reference",
             "metric",
-            "scenarios paired",
+            "runs",
+            "scenarios",
             "mean learned",
             "mean reference",
             "mean difference (learned − reference)",
             "95% CI low",
             "95% CI high",
-            "Wilcoxon T",
-            "Wilcoxon z",
-            "Wilcoxon p",
-            "Welch p",
-            "Mann–Whitney p",
-            "Hedges' g",
-            "P(learned better)",
+            "t",
+            "df",
+            "p",
+            "Holm p",
+            "equivalence margin ±",
+            "TOST Holm p",
+            "verdict",
         ],
     )
     .with_note(
-        "Per scenario, the learned group's value is the mean over its runs and the \
-         reference's the mean over its runs (a selector's three push policies); success is \
-         in percent of runs solving the scenario, task time in steps over all scenarios \
-         (failures at the steps they ran). The paired test is the Wilcoxon signed-rank test \
-         of the differences (zeros dropped, normal approximation with the tie correction, \
-         two-sided); Welch, Mann–Whitney, Hedges' g and P(learned better) treat the \
-         per-scenario values as two samples. The CI is a seeded bootstrap of the mean \
-         difference.",
+        "The unit is the learned group's training run: each run's mean over the scenarios, \
+         against the reference's mean over the same scenarios (over its runs: a selector's \
+         three push policies); success in percent, task time in steps with a failure at the \
+         full step budget T_max·τ_max. Paired t-test over runs (two-sided) with its 95% t \
+         interval; Holm p: adjusted over the report's family of tests; TOST: the two \
+         one-sided tests of equivalence within ± the margin. Verdicts by the rule in Methods.",
     );
     for p in paired {
         let r = &p.result;
@@ -273,42 +251,49 @@ fn write_paired(b: &mut Builder<'_>, paired: &[Paired]) {
             Value::text(p.learned.label()),
             Value::text(p.reference.label()),
             Value::text(p.metric.label),
-            Value::Count(r.n),
-            Value::Num(r.unpaired.mean_a),
-            Value::Num(r.unpaired.mean_b),
-            Value::Num(r.mean_difference),
-            Value::Num(r.ci.0),
-            Value::Num(r.ci.1),
-            Value::Num(r.wilcoxon.statistic),
-            Value::Num(r.wilcoxon.z),
-            Value::P(r.wilcoxon.p),
-            Value::P(r.unpaired.welch.p),
-            Value::P(r.unpaired.mann_whitney.p),
-            Value::Num(r.unpaired.hedges_g),
-            Value::Num(r.unpaired.prob_improvement),
+            Value::Count(r.units),
+            Value::Count(r.scenarios),
+            Value::Num(r.mean_a),
+            Value::Num(r.mean_b),
+            Value::Num(r.test.mean_difference),
+            Value::Num(r.test.ci.0),
+            Value::Num(r.test.ci.1),
+            Value::Num(r.test.t),
+            Value::Num(r.test.df),
+            Value::P(r.test.p),
+            Value::P(b.family.p(p.tested)),
+            Value::Num(r.margin),
+            Value::P(b.family.tost_p(p.tested)),
+            Value::text(verdict(b, p).word()),
         ]);
     }
     b.table(t);
 }
 
-/// `better (Δ +2.0 points, Wilcoxon p = 0.012)`.
-fn verdict_phrase(p: &Paired) -> String {
+fn verdict(b: &Builder<'_>, p: &Paired) -> Verdict {
+    b.family.verdict(&p.result, p.tested, p.metric.better)
+}
+
+/// `better (mean difference −2.0 points, 95% CI −3.1 to −0.9, Holm p = 0.012)`.
+fn verdict_phrase(b: &Builder<'_>, p: &Paired) -> String {
     let r = &p.result;
-    let word = r.verdict(p.metric.better, ALPHA).word();
+    let word = verdict(b, p).word();
     let unit = if p.metric.key == SUCCESS.key {
         "points"
     } else {
         "steps"
     };
-    let p = Value::P(r.wilcoxon.p).display();
-    let p = if p.starts_with('<') {
-        format!("p {p}")
-    } else {
-        format!("p = {p}")
+    let num = |x: f64| Value::Num(x).display();
+    let shown = Value::P(b.family.p(p.tested)).display();
+    let p = match shown.strip_prefix('<') {
+        Some(bound) => format!("p < {bound}"),
+        None => format!("p = {shown}"),
     };
     format!(
-        "{word} (mean paired difference {} {unit}, Wilcoxon {p})",
-        Value::Num(r.mean_difference).display(),
+        "{word} (mean difference {} {unit}, 95% CI {} to {}, Holm {p})",
+        num(r.test.mean_difference),
+        num(r.test.ci.0),
+        num(r.test.ci.1),
     )
 }
 
@@ -321,12 +306,12 @@ fn write_verdicts(b: &mut Builder<'_>, paired: &[Paired], learned: &[Group]) {
                     &p.learned == g && is_reference(&p.reference) && p.metric.key == metric
                 })
             };
-            match (of(SUCCESS.key), of(LENGTH.key)) {
+            match (of(SUCCESS.key), of(TIME_CAPPED.key)) {
                 (Some(s), Some(t)) => format!(
                     "against {name} ({}): success {}; task time {}",
                     s.reference.label(),
-                    verdict_phrase(s),
-                    verdict_phrase(t)
+                    verdict_phrase(b, s),
+                    verdict_phrase(b, t)
                 ),
                 _ => format!("against {name}: not in this experiment"),
             }
@@ -338,10 +323,11 @@ fn write_verdicts(b: &mut Builder<'_>, paired: &[Paired], learned: &[Group]) {
         let strombom = against(&|r: &Group| r.who == Who::Strombom, "the Strömbom dog");
         sentences.push(format!("{}: {drive_only}; {strombom}.", g.label()));
     }
-    b.paragraph(format!(
-        "Plainly, per learned selector (better or worse: the paired test gives p < {ALPHA} \
-         and the mean difference points that way; otherwise no detectable difference):"
-    ));
+    b.paragraph(
+        "Plainly, per learned selector, by the report's rule (Methods: better or worse only \
+         when the Holm-adjusted p of the run-level test is below 0.05 and the 95% interval \
+         excludes 0; equivalent only from the equivalence test; fewer than 5 runs: no test):",
+    );
     b.bullets(sentences);
 }
 
@@ -399,7 +385,7 @@ fn write_offset_gain(b: &mut Builder<'_>, main: &[&EvalRun]) {
         let (Some(dk), Some(d0)) = (drive_only(&lk), drive_only(l0)) else {
             continue;
         };
-        for metric in [SUCCESS, LENGTH] {
+        for metric in [SUCCESS, TIME_CAPPED] {
             let means: Vec<BTreeMap<u64, f64>> = [l0, &lk, &d0, &dk]
                 .iter()
                 .map(|g| scenario_means(main, g, &metric))

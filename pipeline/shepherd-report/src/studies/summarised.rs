@@ -179,7 +179,7 @@ mod tests {
         };
         let grouping = Grouping::of(&input.cells);
         let options = ReportOptions::default();
-        let mut b = Builder::new("test", &options);
+        let mut b = Builder::new("test", &options, Default::default());
 
         write_kinds(&mut b, &inventory, &grouping, &[NOISE_EVAL]).unwrap();
         let [table] = b.tables.as_slice() else {

@@ -2,7 +2,7 @@
 //! (L = 200) and N = 200 (L = 400), selectors trained at N = 200 at N = 200, the Strömbom
 //! dog in both worlds, eight scenarios each, outcomes set by hand.
 //!
-//! | world | trained at 50 (2 runs) | trained at 200 (2 runs) | Strömbom |
+//! | world | trained at 50 (5 runs) | trained at 200 (5 runs) | Strömbom |
 //! |---|---|---|---|
 //! | N = 50 | every scenario, 300 steps | – | every scenario, 300 steps |
 //! | N = 200 | every scenario, 1,000 steps | scenarios 0–3, 1,200 steps; 4–7 fail | every one fails (7,000) |
@@ -63,8 +63,9 @@ fn learned(stage: &str, from: &CellInput, n: u32, side: &str, o: &[Outcome]) -> 
 
 pub fn swarm_like() -> ExperimentInput {
     let mut cells = Vec::new();
-    let at50: Vec<CellInput> = (0..2).map(|s| trained(50, s)).collect();
-    let at200: Vec<CellInput> = (0..2).map(|s| trained(200, s)).collect();
+    // Five runs each: the fewest the report's rule tests.
+    let at50: Vec<CellInput> = (0..5).map(|s| trained(50, s)).collect();
+    let at200: Vec<CellInput> = (0..5).map(|s| trained(200, s)).collect();
     for t in &at50 {
         cells.push(learned(
             "transfer-eval",

@@ -10,11 +10,14 @@
 
 use std::collections::BTreeMap;
 
-use crate::evaluation::{scenario_means, Metric, LENGTH_SOLVED, SUCCESS};
+use crate::evaluation::{Metric, LENGTH_SOLVED, SUCCESS};
+use crate::imputation::{capped, step_budget, TIME_CAPPED};
+use crate::run_level::{against_reference, between_learned, RunLevel};
 use crate::group::{Group, Variant, Who};
 use crate::input::{CellInput, ExperimentInput};
 use crate::runs::{cell_of, DecisionLog, EvalRun};
-use crate::stats::{compare_paired, describe, BootstrapSpec, PairedComparison};
+use crate::stats::{describe, BootstrapSpec};
+use crate::studies::family::{Family as Tests, Tested};
 use crate::world::World;
 
 /// Who, the training N of a learned selector, and the variant's axes other than the
@@ -66,40 +69,6 @@ fn trained_at(cell: &CellInput, cells: &BTreeMap<&str, &CellInput>) -> Option<u6
     upstream.config_summary.get("main.n_sheep")?.parse().ok()
 }
 
-/// Task time with a failure at the full step budget T_max·τ_max, whatever ended it: the
-/// time to the goal, capped. (A failure that ran out of decisions early would otherwise
-/// look fast.) Read from runs whose failures were set to the budget ([`capped`]).
-pub const TIME_CAPPED: Metric = Metric {
-    key: "time_capped",
-    label: "steps to the goal (a failure at the full budget)",
-    ..crate::evaluation::LENGTH
-};
-
-/// The step budget T_max·τ_max of a cell's main env (`main.*`, or `env.*` for the
-/// Strömbom dog).
-fn step_budget(cell: &CellInput) -> Option<f64> {
-    ["main", "env"].iter().find_map(|env| {
-        let get = |key: &str| -> Option<f64> {
-            cell.config_summary
-                .get(&format!("{env}.{key}"))?
-                .parse()
-                .ok()
-        };
-        Some(get("t_max_decisions")? * get("tau_max")?)
-    })
-}
-
-/// A run with every failure's length set to `budget` (unchanged if the budget is unknown).
-fn capped(run: &EvalRun, budget: f64) -> EvalRun {
-    let mut c = run.clone();
-    for (length, success) in c.length.iter_mut().zip(&run.success) {
-        if !success && budget.is_finite() {
-            *length = budget;
-        }
-    }
-    c
-}
-
 /// A value with its 95% interval, and over what the interval is drawn.
 #[derive(Debug, Clone, Copy)]
 pub struct Estimate {
@@ -136,7 +105,11 @@ pub struct ScalingPair {
     pub a: Family,
     pub b: Family,
     pub metric: Metric,
-    pub result: PairedComparison,
+    /// Run-level: a learned family's runs paired with a reference's per-scenario means, or
+    /// two learned families' runs by Welch's test.
+    pub result: RunLevel,
+    /// Its place in the report's family of tests.
+    pub tested: Tested,
 }
 
 /// Everything the section draws.
@@ -234,6 +207,7 @@ pub fn analyse<'r>(
     logs: &[DecisionLog],
     eval_set: &str,
     (resamples, seed): (usize, u64),
+    tests: &Tests,
 ) -> Option<Scaling<'r>> {
     let cells: BTreeMap<&str, &CellInput> = input
         .cells
@@ -324,34 +298,19 @@ pub fn analyse<'r>(
     points.sort_by(|a, b| (&a.family, a.world).cmp(&(&b.family, b.world)));
     let pair = |a: &Point<'_>, b: &Point<'_>, metric: Metric| -> Option<ScalingPair> {
         let capped = metric.key == TIME_CAPPED.key;
-        let (ma, mb) = (
-            scenario_means(&runs_of(a, capped), &a.group, &metric),
-            scenario_means(&runs_of(b, capped), &b.group, &metric),
-        );
-        let (va, vb): (Vec<f64>, Vec<f64>) = ma
-            .iter()
-            .filter_map(|(s, x)| mb.get(s).map(|y| (*x, *y)))
-            .unzip();
-        if va.is_empty() {
-            return None;
-        }
-        let mut spec = BootstrapSpec::new(
-            &format!(
-                "scaling/{}/{}/{}/{}",
-                a.family.label(),
-                b.family.label(),
-                a.world.label(),
-                metric.key
-            ),
-            resamples,
-        );
-        spec.seed = seed;
+        let (ra, rb) = (runs_of(a, capped), runs_of(b, capped));
+        let result = if b.family.reference {
+            against_reference(&ra, &rb, &metric)
+        } else {
+            between_learned(&ra, &rb, &metric)
+        }?;
         Some(ScalingPair {
             world: a.world,
             a: a.family.clone(),
             b: b.family.clone(),
             metric,
-            result: compare_paired(&va, &vb, metric.better, &spec),
+            tested: tests.register(&result),
+            result,
         })
     };
     let mut against_references = Vec::new();

@@ -7,13 +7,13 @@
 mod analysis;
 
 use super::mode::eval_in;
-use super::selectors::ALPHA;
 use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::figures::{ScalingPanel, ScalingPlot, ScalingSeries};
 use crate::input::ExperimentInput;
 use analysis::{analyse, Estimate, Family, Point, Scaling, ScalingPair};
 use crate::stats::Verdict;
+use crate::studies::Adjusted;
 use crate::table::{Table, Value};
 use crate::world::World;
 
@@ -58,6 +58,7 @@ impl Study for Swarm {
             &inputs.runs.mode_decisions,
             &set,
             boot,
+            &inputs.family,
         )
         .map(|s| (set, s)))
     }
@@ -246,7 +247,17 @@ fn write_figures(b: &mut Builder<'_>, s: &Scaling<'_>) -> Result<(), ReportError
     )
 }
 
-fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Table {
+fn verdict(f: &Adjusted, p: &ScalingPair) -> Verdict {
+    f.verdict(&p.result, p.tested, p.metric.better)
+}
+
+fn pair_table(
+    f: &Adjusted,
+    stem: &str,
+    title: &str,
+    pairs: &[ScalingPair],
+    note: &str,
+) -> Table {
     let mut t = Table::new(
         stem,
         title,
@@ -256,11 +267,17 @@ fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Tab
             "N",
             "L",
             "metric",
+            "runs",
             "scenarios",
             "mean difference",
             "CI low",
             "CI high",
-            "Wilcoxon p",
+            "t",
+            "df",
+            "p",
+            "Holm p",
+            "equivalence margin ±",
+            "TOST Holm p",
             "verdict",
         ],
     )
@@ -273,12 +290,18 @@ fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Tab
             Value::Count(p.world.n_sheep as usize),
             Value::Num(p.world.side()),
             Value::text(p.metric.label),
-            Value::Count(r.n),
-            Value::Num(r.mean_difference),
-            Value::Num(r.ci.0),
-            Value::Num(r.ci.1),
-            Value::P(r.wilcoxon.p),
-            Value::text(r.verdict(p.metric.better, ALPHA).word()),
+            Value::Count(r.units),
+            Value::Count(r.scenarios),
+            Value::Num(r.test.mean_difference),
+            Value::Num(r.test.ci.0),
+            Value::Num(r.test.ci.1),
+            Value::Num(r.test.t),
+            Value::Num(r.test.df),
+            Value::P(r.test.p),
+            Value::P(f.p(p.tested)),
+            Value::Num(r.margin),
+            Value::P(f.tost_p(p.tested)),
+            Value::text(verdict(f, p).word()),
         ]);
     }
     t
@@ -286,16 +309,18 @@ fn pair_table(stem: &str, title: &str, pairs: &[ScalingPair], note: &str) -> Tab
 
 /// "better at N = 200, 500; worse at N = 10, 20; …" for one family, reference, metric and
 /// density series.
-fn verdicts_along(pairs: &[&ScalingPair]) -> String {
+fn verdicts_along(f: &Adjusted, pairs: &[&ScalingPair]) -> String {
     let mut parts = Vec::new();
     for v in [
         Verdict::Better,
         Verdict::Worse,
+        Verdict::Equivalent,
         Verdict::NoDetectableDifference,
+        Verdict::NotTested,
     ] {
         let ns: Vec<String> = pairs
             .iter()
-            .filter(|p| p.result.verdict(p.metric.better, ALPHA) == v)
+            .filter(|p| verdict(f, p) == v)
             .map(|p| p.world.n_sheep.to_string())
             .collect();
         if !ns.is_empty() {
@@ -306,10 +331,10 @@ fn verdicts_along(pairs: &[&ScalingPair]) -> String {
 }
 
 /// Where, going up in N, the family starts or stops beating the reference.
-fn crossing(pairs: &[&ScalingPair]) -> String {
+fn crossing(f: &Adjusted, pairs: &[&ScalingPair]) -> String {
     let better: Vec<bool> = pairs
         .iter()
-        .map(|p| p.result.verdict(p.metric.better, ALPHA) == Verdict::Better)
+        .map(|p| verdict(f, p) == Verdict::Better)
         .collect();
     let n = |k: usize| pairs[k].world.n_sheep;
     match (better.first(), better.last()) {
@@ -363,26 +388,31 @@ fn write_paired(b: &mut Builder<'_>, s: &Scaling<'_>) {
                         learned.label(),
                         reference.label(),
                         along[0].metric.label,
-                        verdicts_along(&along),
-                        crossing(&along)
+                        verdicts_along(&b.family, &along),
+                        crossing(&b.family, &along)
                     ));
                 }
             }
         }
     }
-    b.paragraph(format!(
-        "Verdicts: Wilcoxon signed-rank on the per-scenario differences (learned minus \
-         reference; the learned value is the mean over its runs, a reference selector's over \
-         its push policies), p < {ALPHA}; \"better\" is higher success or fewer steps."
-    ));
+    b.paragraph(
+        "Verdicts by the report's rule (Methods): the unit is the training run — each learned \
+         run's mean over the world's scenarios, paired with the reference's mean over the \
+         same scenarios (a reference selector's: over its push policies), by a paired t-test \
+         over runs; \"better\" is higher success or fewer steps, and needs the Holm-adjusted \
+         p below 0.05 and the 95% interval clear of 0.",
+    );
     b.bullets(lines);
-    b.table(pair_table(
+    let table = pair_table(
+        &b.family,
         "swarm_paired",
         "Learned selectors against the references, paired per scenario in each world",
         &s.against_references,
         "Mean difference: learned minus reference, success in points, steps over every \
-         scenario with a failure at the full step budget; bootstrap 95% interval of the mean.",
-    ));
+         scenario with a failure at the full step budget; 95% t interval over runs. Runs: \
+         the learned family's (the test's units).",
+    );
+    b.table(table);
 }
 
 /// `= 0.037` or `< 0.001`.
@@ -404,30 +434,41 @@ fn write_transfer(b: &mut Builder<'_>, s: &Scaling<'_>) {
     }
     let mut lines = Vec::new();
     for p in &s.transfer {
-        let v = p.result.verdict(p.metric.better, ALPHA);
-        let reading = match v {
+        let reading = match verdict(&b.family, p) {
             Verdict::Better => "training at the world's N does better: the transfer falls short",
             Verdict::Worse => "the transferred selector does better",
-            Verdict::NoDetectableDifference => "no detectable difference: the transfer holds",
+            Verdict::Equivalent => "equivalent within the margin: the transfer holds",
+            Verdict::NoDetectableDifference => {
+                "no detectable difference, and no equivalence shown: the transfer is not \
+                 established either way"
+            }
+            Verdict::NotTested => "too few runs for a test",
         };
         let num = |x: f64| Value::Num(x).display();
+        let r = &p.result;
         lines.push(format!(
-            "{}, {}: {} against {} — mean difference {} (95% CI {} to {}), p {} — {reading}.",
+            "{}, {}: {} against {} — mean difference {} (95% CI {} to {}), Holm p {}, \
+             equivalence within ±{} Holm p {} — {reading}.",
             p.world.label(),
             p.metric.label,
             p.a.label(),
             p.b.label(),
-            num(p.result.mean_difference),
-            num(p.result.ci.0),
-            num(p.result.ci.1),
-            p_text(p.result.wilcoxon.p),
+            num(r.test.mean_difference),
+            num(r.test.ci.0),
+            num(r.test.ci.1),
+            p_text(b.family.p(p.tested)),
+            num(r.margin),
+            p_text(b.family.tost_p(p.tested)),
         ));
     }
     b.bullets(lines);
-    b.table(pair_table(
+    let table = pair_table(
+        &b.family,
         "swarm_transfer",
         "Trained at the world's N against trained at another N, paired per scenario",
         &s.transfer,
-        "Mean difference: trained at the world's N minus trained elsewhere.",
-    ));
+        "Mean difference: trained at the world's N minus trained elsewhere, Welch's test \
+         over the runs of the two (independent training runs); runs: the smaller side.",
+    );
+    b.table(table);
 }
