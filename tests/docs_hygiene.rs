@@ -13,7 +13,10 @@ fn root() -> PathBuf {
 
 /// `file` as a path from the repository's root, for messages.
 fn shown(file: &Path) -> String {
-    file.strip_prefix(root()).unwrap_or(file).display().to_string()
+    file.strip_prefix(root())
+        .unwrap_or(file)
+        .display()
+        .to_string()
 }
 
 /// Hex words that are not revisions of this repository, each with its reason.
@@ -56,7 +59,9 @@ fn words(text: &str) -> impl Iterator<Item = &str> {
 /// of.
 fn is_lowercase_hex(word: &str) -> bool {
     (7..=40).contains(&word.len())
-        && word.bytes().all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
+        && word
+            .bytes()
+            .all(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(&b))
 }
 
 /// A word of 7 to 40 lowercase hex digits holding both a digit and a letter: what an
@@ -106,10 +111,21 @@ fn the_documentation_names_no_commit() {
 
 #[test]
 fn the_hash_check_catches_hashes_and_spares_words_and_numbers() {
-    for hash in ["444b838", "f7d872a", "9b1a13742255ea5f258fb70dccbeaec6bc6b543b"] {
+    for hash in [
+        "444b838",
+        "f7d872a",
+        "9b1a13742255ea5f258fb70dccbeaec6bc6b543b",
+    ] {
         assert!(looks_like_a_hash(hash), "{hash}");
     }
-    for word in ["acceded", "defaced", "1234567", "8337417493475932750", "sha256", "f32"] {
+    for word in [
+        "acceded",
+        "defaced",
+        "1234567",
+        "8337417493475932750",
+        "sha256",
+        "f32",
+    ] {
         assert!(!looks_like_a_hash(word), "{word}");
     }
     let line = "at commit 444b838 (results version 3), 1,351 of 50.3 M";
@@ -173,7 +189,10 @@ fn link_targets(text: &str) -> Vec<String> {
 #[test]
 fn every_relative_link_and_anchor_in_the_documentation_resolves() {
     let mut broken = Vec::new();
-    for file in documentation().into_iter().filter(|f| f.extension().is_some_and(|e| e == "md")) {
+    for file in documentation()
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "md"))
+    {
         let text = std::fs::read_to_string(&file).expect("documentation is UTF-8");
         for target in link_targets(&text) {
             if target.contains("://") || target.starts_with("mailto:") {
