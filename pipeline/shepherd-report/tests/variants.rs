@@ -467,6 +467,16 @@ fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
     assert_eq!(t["against"], transferred);
     close(num(t, "mean difference"), -50.0);
     assert!(md.contains("the transferred selector does better"), "{md}");
+    // Against the dog run by run (not 40 pooled scenarios against 8): five units per
+    // learned group, and the N = 200 success gap is a verdict.
+    let dog = table(dir.path(), "strombom_run_level");
+    assert!(!dog.is_empty());
+    assert!(dog.iter().all(|r| r["runs"] == "5"), "{dog:?}");
+    assert!(
+        dog.iter()
+            .any(|r| r["metric"] == "success rate (%)" && r["verdict"] == "better"),
+        "{dog:?}"
+    );
     // The generic Strömbom comparison never pairs a learned world with another world's dog.
     for r in table(dir.path(), "strombom_paired") {
         let learned_at_200 = r

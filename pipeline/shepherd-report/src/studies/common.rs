@@ -106,7 +106,10 @@ pub fn comparison_table(stem: &str, title: &str, comparisons: &[GroupComparison]
     .with_note(
         "Welch's t-test (two-sided); Mann–Whitney U of A (normal approximation with tie and \
          continuity corrections, two-sided); Hedges' g of A − B; P(A better than B) counts \
-         ties as half, 'better' being higher success and fewer steps.",
+         ties as half, 'better' being higher success and fewer steps. Rows over scenarios \
+         pooled from runs are descriptive (the scenarios of one run are not independent \
+         replications); the verdicts against the Strömbom dog are the run-level ones of \
+         `tables/strombom_run_level.csv`.",
     );
     for c in comparisons {
         let r = &c.result;

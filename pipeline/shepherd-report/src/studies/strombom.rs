@@ -1,10 +1,15 @@
-//! The Strömbom dog (SPEC §5) on its own, and the learned policies against it scenario by
-//! scenario (the evaluation scenarios are shared, so each scenario pairs the two).
+//! The Strömbom dog (SPEC §5) on its own, and the learned policies against it: run by run
+//! (each learned run's mean against the dog's on the same scenarios, the verdicts by the
+//! report's rule), and scenario by scenario as a description (the figure, which is faster).
 
 use std::collections::BTreeMap;
 
+use super::family::Tested;
 use super::{Builder, Inputs, Study};
 use crate::contract::STROMBOM_EVAL;
+use crate::evaluation::{Metric, SUCCESS};
+use crate::imputation::{capped_runs, TIME_CAPPED};
+use crate::run_level::{against_reference, RunLevel};
 use crate::error::ReportError;
 use crate::figures::{PairedPanel, PairedScatter};
 use crate::group::{Group, Who};
@@ -15,23 +20,144 @@ use crate::table::{Table, Value};
 /// The Strömbom dog and the learned policies against it.
 pub struct Strombom;
 
+/// A learned group against the Strömbom dog of its variant, run by run, on one metric.
+pub struct AgainstDog {
+    evaluation: String,
+    learned: Group,
+    metric: Metric,
+    result: RunLevel,
+    tested: Tested,
+}
+
 impl Study for Strombom {
     const NAME: &'static str = "strombom";
-    type Findings<'a> = &'a Inputs<'a>;
+    type Findings<'a> = (&'a Inputs<'a>, Vec<AgainstDog>);
 
     fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
-        Ok(inputs)
+        Ok((inputs, against_dog(inputs)))
     }
 
-    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
-        write(b, inputs.inventory, inputs.runs)
+    fn write(
+        b: &mut Builder<'_>,
+        (inputs, tests): &Self::Findings<'_>,
+    ) -> Result<(), ReportError> {
+        write(b, inputs.inventory, inputs.runs, tests)
     }
+}
+
+/// Every learned group of the push evaluation and of each mode env against the Strömbom
+/// runs it meets, on success and task time (a failure at the full step budget), registered
+/// in the report's family.
+fn against_dog(inputs: &Inputs<'_>) -> Vec<AgainstDog> {
+    let runs = inputs.runs;
+    let mut sets: Vec<(String, Vec<&EvalRun>, Vec<&EvalRun>)> = vec![(
+        "push (one sheep)".to_string(),
+        runs.push_eval.iter().filter(|r| r.group.is_learned()).collect(),
+        runs.push_eval
+            .iter()
+            .filter(|r| r.group.who == Who::Strombom)
+            .collect(),
+    )];
+    for env in runs.mode_envs() {
+        let in_env = |r: &&EvalRun| r.env.as_deref() == Some(env.as_str());
+        sets.push((
+            format!("herding, {env} env"),
+            runs.mode_eval.iter().filter(in_env).collect(),
+            runs.strombom_eval.iter().filter(in_env).collect(),
+        ));
+    }
+    let mut out = Vec::new();
+    for (evaluation, learned, dog) in sets {
+        let (learned, dog) = (
+            capped_runs(inputs.experiment, &learned),
+            capped_runs(inputs.experiment, &dog),
+        );
+        for g in crate::evaluation::groups(&learned.iter().collect::<Vec<_>>()) {
+            let members: Vec<&EvalRun> = learned.iter().filter(|r| r.group == g).collect();
+            let reference: Vec<&EvalRun> = dog.iter().filter(|r| g.meets(&r.group)).collect();
+            if reference.is_empty() {
+                continue;
+            }
+            for metric in [SUCCESS, TIME_CAPPED] {
+                if let Some(result) = against_reference(&members, &reference, &metric) {
+                    out.push(AgainstDog {
+                        evaluation: evaluation.clone(),
+                        learned: g.clone(),
+                        metric,
+                        tested: inputs.family.register(&result),
+                        result,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+fn write_run_level(b: &mut Builder<'_>, tests: &[AgainstDog]) {
+    if tests.is_empty() {
+        return;
+    }
+    let mut t = Table::new(
+        "strombom_run_level",
+        "Learned policies against the Strömbom dog, run by run",
+        &[
+            "evaluation",
+            "learned group",
+            "metric",
+            "runs",
+            "scenarios",
+            "mean learned",
+            "mean Strömbom",
+            "mean difference",
+            "95% CI low",
+            "95% CI high",
+            "p",
+            "Holm p",
+            "equivalence margin ±",
+            "TOST Holm p",
+            "verdict",
+        ],
+    )
+    .with_note(
+        "The unit is the learned group's training run: each run's mean over the shared \
+         scenarios against the Strömbom dog's mean over the same scenarios; paired t-test \
+         over runs with its 95% t interval; task time with a failure at the full step \
+         budget. Verdicts by the rule in Methods; the scenario-level comparisons elsewhere \
+         are descriptive.",
+    );
+    for d in tests {
+        let r = &d.result;
+        t.push(vec![
+            Value::text(d.evaluation.clone()),
+            Value::text(d.learned.label()),
+            Value::text(d.metric.label),
+            Value::Count(r.units),
+            Value::Count(r.scenarios),
+            Value::Num(r.mean_a),
+            Value::Num(r.mean_b),
+            Value::Num(r.test.mean_difference),
+            Value::Num(r.test.ci.0),
+            Value::Num(r.test.ci.1),
+            Value::P(r.test.p),
+            Value::P(b.family.p(d.tested)),
+            Value::Num(r.margin),
+            Value::P(b.family.tost_p(d.tested)),
+            Value::text(
+                b.family
+                    .verdict(r, d.tested, d.metric.better)
+                    .word(),
+            ),
+        ]);
+    }
+    b.table(t);
 }
 
 fn write(
     b: &mut Builder<'_>,
     inventory: &Inventory<'_>,
     runs: &Runs,
+    tests: &[AgainstDog],
 ) -> Result<(), ReportError> {
     b.heading(
         2,
@@ -113,6 +239,7 @@ fn write(
         }
     }
     b.table(t);
+    write_run_level(b, tests);
 
     let mut panels = Vec::new();
     let push_learned: Vec<&EvalRun> = runs
