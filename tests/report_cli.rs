@@ -90,7 +90,8 @@ fn a_strombom_run_is_reported_in_markdown_and_html() {
     let out = case.ok(&["report"]);
     assert!(out.contains("report written to reports/tiny"), "{out}");
     assert!(out.contains("2 cells used"), "{out}");
-    assert!(out.contains("sum of the cells' wall times"), "{out}");
+    assert!(out.contains("elapsed wall time in the report"), "{out}");
+    assert!(out.contains("core-hours"), "{out}");
     assert!(out.contains("0 cells missing"), "{out}");
 
     let dir = case.path("reports/tiny");
@@ -159,7 +160,8 @@ fn missing_and_corrupt_cells_are_named_with_why() {
 }
 
 #[test]
-fn the_report_stage_writes_the_report_and_the_command_keeps_it_while_current() {
+fn the_report_stage_writes_the_report_and_the_command_keeps_it_only_while_cells_and_code_are_current(
+) {
     let case = Case::new(&spec("staged", REPORT_STAGE));
     let out = case.ok(&["run"]);
     assert!(out.contains("computed 3 cells"), "{out}");
@@ -186,6 +188,27 @@ fn the_report_stage_writes_the_report_and_the_command_keeps_it_while_current() {
     );
     assert_eq!(fs::metadata(&md).unwrap().modified().unwrap(), before);
     assert!(case.shepherd(&["verify"]).status.success());
+
+    // The report as other rendering code would have written it (a caption changed, its
+    // sources' digest with it): the cells are the same, yet the command rewrites it.
+    let current = read(&md);
+    let at = current
+        .find(", sources ")
+        .expect("the report names its renderer's sources")
+        + ", sources ".len();
+    let digest = &current[at..at + 16];
+    assert!(digest.chars().all(|c| c.is_ascii_hexdigit()), "{digest}");
+    let edited = current.replace(digest, "0000000000000000").replace(
+        "Reproduction of Hussein",
+        "A caption of older code: Hussein",
+    );
+    assert_ne!(edited, current);
+    fs::write(&md, &edited).unwrap();
+    let out = case.ok(&["report"]);
+    assert!(out.contains("report written to reports/staged"), "{out}");
+    assert_eq!(read(&md), current, "the report is the current code's again");
+    let out = case.ok(&["report"]);
+    assert!(out.contains("kept"), "{out}");
 
     // A cell gone: the record is out of date, the command writes a fresh report.
     fs::remove_dir_all(case.path("artifacts/staged/baseline/seed-00")).unwrap();

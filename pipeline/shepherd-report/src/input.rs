@@ -47,8 +47,12 @@ pub struct ExperimentInput {
     pub git_revision: String,
     /// A description of the machine (cores, CPU model), shown in the report.
     pub machine: String,
-    /// Wall time of the whole run (`just reproduce-all`), if measured.
+    /// The sum of the cells' wall times (from their manifests), if measured: the compute
+    /// they took, each cell on one core.
     pub total_wall_seconds: Option<f64>,
+    /// Elapsed wall time of the run that made the cells: from the first cell's start to the
+    /// last cell's end (from their manifests), if measured.
+    pub elapsed_wall_seconds: Option<f64>,
     pub cells: Vec<CellInput>,
     /// One evaluation trajectory to draw from above (optional).
     pub trajectory: Option<TrajectoryInput>,

@@ -61,6 +61,16 @@ pub use inventory::MissingCell;
 use inventory::Inventory;
 use runs::Runs;
 
+/// The rendering code's identity, named in every report: the crate's version and a digest
+/// of its sources (`build.rs`). A report whose stamp differs was written by other code and
+/// is rewritten by `shepherd report`.
+pub const RENDERER: &str = concat!(
+    "shepherd-report ",
+    env!("CARGO_PKG_VERSION"),
+    ", sources ",
+    env!("SHEPHERD_REPORT_SOURCES")
+);
+
 /// One file of a report: its path relative to the report's directory (`report.md`,
 /// `tables/<stem>.csv`, `figures/<stem>.svg`) and its bytes.
 #[derive(Debug, Clone, PartialEq)]

@@ -377,10 +377,14 @@ fn describe_report(outcome: &report::ReportOutcome) -> String {
             outcome.cells_used
         ),
     };
-    if let Some(s) = outcome.summed_cell_wall_seconds {
+    if let (Some(elapsed), Some(summed)) = (
+        outcome.elapsed_wall_seconds,
+        outcome.summed_cell_wall_seconds,
+    ) {
         text.push_str(&format!(
-            "total wall time in the report: {s:.1} s, the sum of the cells' wall times \
-             (from their manifests), not the elapsed time of a run\n"
+            "elapsed wall time in the report: {elapsed:.1} s (the first cell's start to the \
+             last cell's end); cell time summed {summed:.1} s, {:.3} core-hours\n",
+            summed / 3600.0
         ));
     }
     text.push_str(&format!("{} cells missing\n", r.missing.len()));

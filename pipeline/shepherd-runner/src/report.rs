@@ -50,9 +50,10 @@ pub struct ReportOutcome {
     pub record: ReportRecord,
     /// How many cells entered the statistics.
     pub cells_used: usize,
-    /// The sum of the complete cells' wall times (from their manifests), seconds: the
-    /// report's "total wall time" is this sum, not the elapsed time of a run.
+    /// The sum of the complete cells' wall times (from their manifests), seconds.
     pub summed_cell_wall_seconds: Option<f64>,
+    /// The first cell's start to the last cell's end (from their manifests), seconds.
+    pub elapsed_wall_seconds: Option<f64>,
     /// The `report` stage cell whose report was current and kept, if one was.
     pub written_by_stage: Option<String>,
 }
@@ -62,7 +63,9 @@ pub struct ReportOutcome {
 ///
 /// With `reuse_stage_report`, a report that a complete `report` stage cell already wrote
 /// into `out_dir` from exactly the cells the store holds now (same ids, same outputs
-/// digests, same missing cells) is kept as it is: `run` then `report` does the work once.
+/// digests, same missing cells) *and* with the rendering code compiled now (its
+/// `report.md` names [`shepherd_report::RENDERER`]) is kept as it is: `run` then `report`
+/// does the work once, and a change to the report code always rewrites the report.
 pub fn write(
     plan: &Plan,
     store: &Store,
@@ -76,12 +79,14 @@ pub fn write(
         ))
     })?;
     let summed_cell_wall_seconds = gathered.input.total_wall_seconds;
+    let elapsed_wall_seconds = gathered.input.elapsed_wall_seconds;
     if reuse_stage_report {
         if let Some((cell, record)) = stage_record(plan, store, out_dir, &gathered) {
             return Ok(ReportOutcome {
                 cells_used: record.cells_read.len(),
                 record,
                 summed_cell_wall_seconds,
+                elapsed_wall_seconds,
                 written_by_stage: Some(cell),
             });
         }
@@ -147,8 +152,15 @@ pub fn write(
         },
         cells_used: summary.cells_used,
         summed_cell_wall_seconds,
+        elapsed_wall_seconds,
         written_by_stage: None,
     })
+}
+
+/// Whether the report in `out_dir` names the rendering code compiled into this binary.
+fn rendered_by_this_code(out_dir: &Path) -> bool {
+    std::fs::read_to_string(out_dir.join("report.md"))
+        .is_ok_and(|md| md.contains(shepherd_report::RENDERER))
 }
 
 /// A complete `report` stage cell whose `report.json` describes a report in `out_dir`
@@ -182,7 +194,8 @@ fn stage_record(
             let current = Path::new(&record.out_dir) == out_dir
                 && record.cells_read == gathered.complete
                 && same_missing(&record)
-                && record.files.iter().all(|f| out_dir.join(f).is_file());
+                && record.files.iter().all(|f| out_dir.join(f).is_file())
+                && rendered_by_this_code(out_dir);
             current.then(|| (c.id.clone(), record))
         })
 }

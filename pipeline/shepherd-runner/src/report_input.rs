@@ -90,6 +90,19 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
     }
     let total_wall_seconds =
         (!manifests.is_empty()).then(|| manifests.values().map(|m| m.timings.wall_s).sum::<f64>());
+    // The first cell's start to the last cell's end: the elapsed time of the run (or runs)
+    // that made the cells.
+    let elapsed_wall_seconds = (!manifests.is_empty()).then(|| {
+        let t = manifests.values().map(|m| &m.timings);
+        let start = t
+            .clone()
+            .map(|t| t.started_unix_s)
+            .fold(f64::INFINITY, f64::min);
+        let end = t
+            .map(|t| t.started_unix_s + t.wall_s)
+            .fold(f64::NEG_INFINITY, f64::max);
+        end - start
+    });
     let trajectory = top_view(plan, store, &manifests)?;
     let input = ExperimentInput {
         name: plan.experiment.clone(),
@@ -97,6 +110,7 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
         git_revision: git_revisions(manifests.values()),
         machine: crate::machine::describe(),
         total_wall_seconds,
+        elapsed_wall_seconds,
         cells,
         trajectory,
     };

@@ -70,16 +70,15 @@ fn write(b: &mut Builder<'_>, input: &ExperimentInput, inventory: &Inventory<'_>
 
     b.heading(2, "Provenance");
     b.paragraph(format!(
-        "Git revision `{}`; machine: {}; total wall time: {}.",
+        "Git revision `{}`; machine: {}; {}. Rendered by {}.",
         input.git_revision,
         if input.machine.is_empty() {
             "not stated"
         } else {
             &input.machine
         },
-        input
-            .total_wall_seconds
-            .map_or("not measured".to_string(), duration)
+        super::overview::timing(input),
+        crate::RENDERER,
     ));
     let mut timing = Table::new(
         "stage_wall_time",

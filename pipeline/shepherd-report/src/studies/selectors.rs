@@ -278,19 +278,25 @@ fn verdict(b: &Builder<'_>, p: &Paired) -> Verdict {
 fn verdict_phrase(b: &Builder<'_>, p: &Paired) -> String {
     let r = &p.result;
     let word = verdict(b, p).word();
+    let adjusted = b.family.p(p.tested);
     let unit = if p.metric.key == SUCCESS.key {
         "points"
     } else {
         "steps"
     };
     let num = |x: f64| Value::Num(x).display();
-    let shown = Value::P(b.family.p(p.tested)).display();
+    let shown = Value::P(adjusted).display();
     let p = match shown.strip_prefix('<') {
         Some(bound) => format!("p < {bound}"),
         None => format!("p = {shown}"),
     };
+    let tested = if adjusted.is_nan() {
+        String::new()
+    } else {
+        format!(", Holm {p}")
+    };
     format!(
-        "{word} (mean difference {} {unit}, 95% CI {} to {}, Holm {p})",
+        "{word} (mean difference {} {unit}, 95% CI {} to {}{tested})",
         num(r.test.mean_difference),
         num(r.test.ci.0),
         num(r.test.ci.1),

@@ -379,6 +379,7 @@ pub fn experiment() -> ExperimentInput {
         git_revision: "0000000".to_string(),
         machine: "test machine".to_string(),
         total_wall_seconds: Some(123.4),
+        elapsed_wall_seconds: Some(61.7),
         cells,
         trajectory: Some(trajectory()),
     }

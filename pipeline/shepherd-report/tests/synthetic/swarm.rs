@@ -109,6 +109,7 @@ pub fn swarm_like() -> ExperimentInput {
         git_revision: "0000000".to_string(),
         machine: "test machine".to_string(),
         total_wall_seconds: None,
+        elapsed_wall_seconds: None,
         cells,
         trajectory: None,
     }

@@ -169,6 +169,7 @@ fn experiment(name: &str, description: &str, cells: Vec<CellInput>) -> Experimen
         git_revision: "0000000".to_string(),
         machine: "test machine".to_string(),
         total_wall_seconds: None,
+        elapsed_wall_seconds: None,
         cells,
         trajectory: None,
     }
