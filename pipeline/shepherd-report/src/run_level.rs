@@ -117,6 +117,22 @@ pub fn against_reference(
     })
 }
 
+/// A learned group's per-run values against a published number (the paper's): the paired
+/// t-test of the differences over runs, and the TOST within the metric's margin around it.
+pub fn against_number(values: &[f64], number: f64, metric: &Metric) -> RunLevel {
+    let d: Vec<f64> = values.iter().map(|v| v - number).collect();
+    let m = margin(metric, number);
+    RunLevel {
+        units: values.len(),
+        scenarios: 0,
+        mean_a: mean(values),
+        mean_b: number,
+        test: paired_t_test(&d),
+        margin: m,
+        tost: tost_paired(&d, -m, m),
+    }
+}
+
 /// Two learned groups of independent runs, each run's mean over the scenarios both groups
 /// have. `None` when they share no scenario.
 pub fn between_learned(a: &[&EvalRun], b: &[&EvalRun], metric: &Metric) -> Option<RunLevel> {

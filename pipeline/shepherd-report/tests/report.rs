@@ -264,3 +264,54 @@ fn the_runners_strombom_table_shape_is_read_too() {
     let main = fs::read_to_string(dir.path().join("tables/mode_evaluation_main.csv")).unwrap();
     assert!(main.contains("Strömbom,success rate (%),1,20,"), "{main}");
 }
+
+#[test]
+fn the_claims_ledger_opens_the_report_with_a_verdict_per_claim() {
+    let dir = tempfile::tempdir().expect("a temp dir");
+    let summary = write_report_with(&synthetic::experiment(), dir.path(), &quick())
+        .expect("the report is written");
+    let md = fs::read_to_string(&summary.report_md).unwrap();
+    let ledger = md
+        .find("## Claims of the paper, and how they fare here")
+        .expect("a ledger");
+    // Right after the opening: before every study's section.
+    let first_study = md.find("## The paper's numbers beside ours").unwrap();
+    assert!(ledger < first_study);
+    assert!(
+        ledger
+            < md.find("## Missing or incomplete cells")
+                .map_or(usize::MAX, |m| {
+                    // The opening's own missing-cells part comes first.
+                    if m < ledger {
+                        usize::MAX
+                    } else {
+                        m
+                    }
+                })
+    );
+    let text = fs::read_to_string(dir.path().join("tables/claims.csv")).unwrap();
+    for claim in [
+        "success of 91.3% (SD 4.8) in the push evaluation with the curriculum",
+        "without the curriculum the agent could not learn to push",
+        "mode selection with the curriculum succeeds in 94.7% (SD 4.04)",
+        "task time of 1,710 steps (SD 581) with the curriculum",
+        "the curriculum does not help mode selection (non-curriculum slightly faster)",
+    ] {
+        let line = text
+            .lines()
+            .find(|l| l.contains(claim))
+            .unwrap_or_else(|| panic!("a ledger row for {claim}: {text}"));
+        assert!(
+            [
+                "reproduced",
+                "not reproduced",
+                "opposite",
+                "not testable here"
+            ]
+            .iter()
+            .any(|v| line.contains(v)),
+            "{line}"
+        );
+        assert!(line.contains("tables/"), "names its source table: {line}");
+    }
+}

@@ -5,6 +5,9 @@
 //! before the first is written. Statistics ([`crate::stats`], [`crate::evaluation`]), table
 //! shapes ([`common`]) and figures ([`crate::figures`]) are shared beneath.
 //!
+//! A study's rows of the claims ledger ([`ledger`], written right after the opening) come
+//! from [`Study::claims`].
+//!
 //! Adding a study is one file and one registry line: write `studies/<study>.rs` with a
 //! unit struct implementing [`Study`], and add its `module::Struct` line to the
 //! `registry!` list below where its section belongs in the report (the line declares the
@@ -14,6 +17,8 @@ mod builder;
 mod common;
 mod family;
 mod inputs;
+pub mod ledger;
+mod paper_claims;
 
 use std::marker::PhantomData;
 
@@ -37,11 +42,18 @@ pub trait Study: 'static {
 
     /// Writes the study's section (nothing when it has nothing to report).
     fn write(b: &mut Builder<'_>, findings: &Self::Findings<'_>) -> Result<(), ReportError>;
+
+    /// The paper's claims the study bears on, as rows of the ledger that opens the report
+    /// (none by default).
+    fn claims(_findings: &Self::Findings<'_>, _family: &Adjusted) -> Vec<ledger::Claim> {
+        Vec::new()
+    }
 }
 
 /// A study's findings, ready to be written.
 pub trait Analysed {
     fn write(&self, b: &mut Builder<'_>) -> Result<(), ReportError>;
+    fn claims(&self, family: &Adjusted) -> Vec<ledger::Claim>;
 }
 
 struct Found<'a, S: Study>(S::Findings<'a>);
@@ -49,6 +61,10 @@ struct Found<'a, S: Study>(S::Findings<'a>);
 impl<S: Study> Analysed for Found<'_, S> {
     fn write(&self, b: &mut Builder<'_>) -> Result<(), ReportError> {
         S::write(b, &self.0)
+    }
+
+    fn claims(&self, family: &Adjusted) -> Vec<ledger::Claim> {
+        S::claims(&self.0, family)
     }
 }
 
@@ -111,8 +127,16 @@ pub fn build(inputs: &Inputs<'_>) -> Result<(Document, Vec<Table>, Vec<ReportFil
         inputs.options,
         inputs.family.adjust(),
     );
-    for study in &analysed {
+    let claims: Vec<ledger::Claim> = analysed
+        .iter()
+        .flat_map(|study| study.claims(&b.family))
+        .collect();
+    for (k, study) in analysed.iter().enumerate() {
         study.write(&mut b)?;
+        // The ledger opens the report, right after the opening study.
+        if k == 0 {
+            ledger::write(&mut b, &claims);
+        }
     }
     Ok((b.doc, b.tables, b.figure_files))
 }

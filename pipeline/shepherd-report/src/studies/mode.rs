@@ -6,7 +6,8 @@ use super::common::{
     absent, comparison_table, left_out, per_run_table, summary_table, training_row, TRAINING_HEADER,
 };
 use super::push::evaluation_bars;
-use super::{Builder, Inputs, Study};
+use super::ledger::{Claim, TestedClaim};
+use super::{paper_claims, Adjusted, Builder, Inputs, Study};
 use crate::choices::{choice_stats, ChoiceStats};
 use crate::contract::{MODE_EVAL, MODE_TRAIN};
 use crate::error::ReportError;
@@ -53,15 +54,20 @@ pub struct Mode;
 
 impl Study for Mode {
     const NAME: &'static str = "mode";
-    type Findings<'a> = &'a Inputs<'a>;
+    /// The inputs (with the shared evaluation) and the claims' tests.
+    type Findings<'a> = (&'a Inputs<'a>, Vec<TestedClaim>);
 
     fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
         inputs.mode();
-        Ok(inputs)
+        Ok((inputs, paper_claims::mode(inputs)))
     }
 
-    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+    fn write(b: &mut Builder<'_>, (inputs, _): &Self::Findings<'_>) -> Result<(), ReportError> {
         write(b, inputs.inventory, inputs.runs, inputs.mode())
+    }
+
+    fn claims((_, claims): &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        claims.iter().map(|c| c.row(family)).collect()
     }
 }
 

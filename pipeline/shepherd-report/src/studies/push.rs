@@ -4,7 +4,8 @@
 use super::common::{
     absent, comparison_table, left_out, per_run_table, summary_table, training_row, TRAINING_HEADER,
 };
-use super::{Builder, Inputs, Study};
+use super::ledger::{Claim, TestedClaim};
+use super::{paper_claims, Adjusted, Builder, Inputs, Study};
 use crate::contract::{PUSH_EVAL, PUSH_TRAIN};
 use crate::error::ReportError;
 use crate::evaluation::{
@@ -35,15 +36,20 @@ pub struct Push;
 
 impl Study for Push {
     const NAME: &'static str = "push";
-    type Findings<'a> = &'a Inputs<'a>;
+    /// The inputs (with the shared evaluation) and the claims' tests.
+    type Findings<'a> = (&'a Inputs<'a>, Vec<TestedClaim>);
 
     fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
         inputs.push();
-        Ok(inputs)
+        Ok((inputs, paper_claims::push(inputs)))
     }
 
-    fn write(b: &mut Builder<'_>, inputs: &Self::Findings<'_>) -> Result<(), ReportError> {
+    fn write(b: &mut Builder<'_>, (inputs, _): &Self::Findings<'_>) -> Result<(), ReportError> {
         write(b, inputs.inventory, inputs.runs, inputs.push())
+    }
+
+    fn claims((_, claims): &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        claims.iter().map(|c| c.row(family)).collect()
     }
 }
 
