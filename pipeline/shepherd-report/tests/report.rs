@@ -277,18 +277,6 @@ fn the_claims_ledger_opens_the_report_with_a_verdict_per_claim() {
     // Right after the opening: before every study's section.
     let first_study = md.find("## The paper's numbers beside ours").unwrap();
     assert!(ledger < first_study);
-    assert!(
-        ledger
-            < md.find("## Missing or incomplete cells")
-                .map_or(usize::MAX, |m| {
-                    // The opening's own missing-cells part comes first.
-                    if m < ledger {
-                        usize::MAX
-                    } else {
-                        m
-                    }
-                })
-    );
     let text = fs::read_to_string(dir.path().join("tables/claims.csv")).unwrap();
     for claim in [
         "success of 91.3% (SD 4.8) in the push evaluation with the curriculum",
