@@ -34,6 +34,11 @@ swarm-size:
 quick:
     just experiment experiments/quick.toml
 
+# README.md's results block and reports/CLAIMS.md, from the committed reports' claims
+# ledgers (`shepherd summary --check` fails when either is stale).
+summary:
+    cargo run --release --locked -p shepherd-runner -- summary
+
 # Every cell of an experiment (id, config hash, axes) and the counts, without running.
 expand spec="experiments/paper.toml":
     cargo run --release --locked -p shepherd-runner -- expand {{spec}}

@@ -49,6 +49,7 @@ pub mod stage;
 pub mod stages;
 pub mod status;
 pub mod store;
+pub mod summary;
 pub mod tables;
 pub mod verify;
 pub mod world_config;

@@ -137,6 +137,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write reports/CLAIMS.md and README.md's results block from the committed reports'
+    /// claims ledgers (`--check`: write nothing, fail when either is stale).
+    Summary {
+        /// The repository root (holding README.md and reports/).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Compare only: exit with status 2 when a generated file is stale.
+        #[arg(long)]
+        check: bool,
+    },
     /// Open a recording in the Rerun viewer: an evaluation cell's directory, its
     /// trajectories.rrd, or the .rrd beside a trajectories.mcap. Without `rerun` on the
     /// PATH, prints the command that installs the matching viewer.
@@ -184,6 +194,16 @@ fn load_plan(spec: &Path) -> Result<Plan, RunnerError> {
 
 fn execute(command: Command) -> Result<(), RunnerError> {
     match command {
+        Command::Summary { root, check } => {
+            let stale = shepherd_runner::summary::run(&root, check)?;
+            for path in &stale {
+                println!("wrote {}", path.display());
+            }
+            if stale.is_empty() {
+                println!("summary: README.md's results block and reports/CLAIMS.md are current");
+            }
+            Ok(())
+        }
         Command::View { target } => match shepherd_record::view::view(&target) {
             Ok(viewer @ shepherd_record::view::Viewer::Missing { .. }) => {
                 Err(RunnerError::BadInput(viewer.to_string()))
