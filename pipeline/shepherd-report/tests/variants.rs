@@ -477,6 +477,14 @@ fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
             .any(|r| r["metric"] == "success rate (%)" && r["verdict"] == "better"),
         "{dog:?}"
     );
+    // The ledger's swarm row: at the largest N, each learned family against the dog.
+    let claims = fs::read_to_string(dir.path().join("tables/claims.csv")).unwrap();
+    let large: Vec<&str> = claims
+        .lines()
+        .filter(|l| l.contains("handle large swarms"))
+        .collect();
+    assert_eq!(large.len(), 2, "{claims}");
+    assert!(large.iter().all(|l| l.contains(",reproduced,")), "{claims}");
     // The generic Strömbom comparison never pairs a learned world with another world's dog.
     for r in table(dir.path(), "strombom_paired") {
         let learned_at_200 = r
