@@ -17,19 +17,22 @@
 //! within a variant, a learned group with the references whose variant it meets.
 //!
 //! The report is a list of studies ([`studies::registry`], in report order): the
-//! experiment's description and Table 1 reading; missing cells; the paper's numbers beside
+//! experiment's description and Table 1 reading; missing cells; the claims ledger (every
+//! claim of the paper the studies bear on, with its verdict); the paper's numbers beside
 //! ours (faithful variant, greedy beside it, the improved variant as not in the paper);
 //! SPEC §1's readings table when the cells hold several Table 1 readings; pushing; mode
 //! selection (with Fig 4 for every selector and why greedy fails); the learned selector
-//! against the reference selectors and the Strömbom dog, paired per scenario; the Strömbom
+//! against the reference selectors and the Strömbom dog, run by run; the Strömbom
 //! dog; swarm size; the summarised kinds; configuration, provenance, methods. Each study
 //! analyses the shared [`studies::Inputs`] and then writes its section; adding a study is
 //! one file and one registry line (see [`studies`]).
 //!
 //! Reading order: [`inventory`] sorts the cells, [`group`] names their groups, [`runs`]
 //! reads them into typed runs, [`evaluation`], [`training`], [`mode_shares`] and
-//! [`choices`] compute, [`stats`] holds the statistics (paired ones included),
-//! [`studies`] analyse and write the report through [`document`], [`figures`] draws.
+//! [`choices`] compute, [`stats`] holds the statistics (paired ones included, and the one
+//! rule that turns tests into verdicts), [`run_level`] sets up the run-level comparisons,
+//! [`imputation`] the one imputation of a failure's time, [`studies`] analyse and write the
+//! report through [`document`], [`figures`] draws.
 
 #![forbid(unsafe_code)]
 

@@ -1,10 +1,11 @@
-//! Comparisons whose unit is the training run (docs/model.md, statistics): a learned
-//! group's value is one number per run, its mean over the scenarios it shares with the
-//! group it is compared with. Against a reference (a reference selector, whose runs are its
-//! push policies, or the one deterministic Strömbom run), each learned run is paired with
-//! the reference's per-scenario mean on the same scenarios: a paired t-test over runs.
-//! Two learned groups (independent training runs) are compared by Welch's test over runs.
-//! Each comparison carries its equivalence test (TOST) against the margin of its metric.
+//! Comparisons whose unit is the training run (the report's rule,
+//! [`crate::stats::verdict`]): a learned group's value is one number per run, its mean
+//! over the scenarios it shares with the group it is compared with. Against a reference
+//! (a reference selector, whose runs are its push policies, or the one deterministic
+//! Strömbom run), each learned run is paired with the reference's per-scenario mean on the
+//! same scenarios: a paired t-test over runs. Two learned groups (independent training
+//! runs) are compared by Welch's test over runs. Each comparison carries its equivalence
+//! test (TOST) against the margin of its metric.
 
 use std::collections::BTreeMap;
 

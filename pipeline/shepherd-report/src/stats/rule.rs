@@ -1,5 +1,5 @@
-//! The one rule by which a comparison becomes a word in the report (docs/model.md's
-//! statistics; stated for the reader in the report's methods section):
+//! The one rule by which a comparison becomes a word in the report (stated for the reader
+//! in the report's methods section):
 //!
 //! - a group of fewer than [`MIN_UNITS`] units (training runs of a learned group) gets no
 //!   test: [`Verdict::NotTested`];

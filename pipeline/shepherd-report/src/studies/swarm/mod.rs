@@ -5,9 +5,10 @@
 //! [`analysis`] for how the evaluations are sorted.
 
 mod analysis;
+mod claim;
 
 use super::mode::eval_in;
-use super::ledger::{Claim, ClaimVerdict, TestedClaim};
+use super::ledger::Claim;
 use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::figures::{ScalingPanel, ScalingPlot, ScalingSeries};
@@ -74,45 +75,8 @@ impl Study for Swarm {
     fn claims(findings: &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
         findings
             .as_ref()
-            .map_or_else(Vec::new, |(_, s)| large_swarm_claims(s, family))
+            .map_or_else(Vec::new, |(_, s)| claim::large_swarms(s, family))
     }
-}
-
-/// "A single agent can handle large swarms": at the largest N evaluated, each learned
-/// family's success against the Strömbom dog there, by the report's rule.
-fn large_swarm_claims(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
-    let Some(largest) = s.worlds().into_iter().map(|w| w.n_sheep).max() else {
-        return Vec::new();
-    };
-    let reading = |v: Verdict| match v {
-        Verdict::Better | Verdict::Equivalent => ClaimVerdict::Reproduced,
-        Verdict::Worse => ClaimVerdict::NotReproduced,
-        _ => ClaimVerdict::Inconclusive,
-    };
-    s.against_references
-        .iter()
-        .filter(|p| {
-            p.world.n_sheep == largest
-                && p.b.who == crate::group::Who::Strombom
-                && p.metric.key == crate::evaluation::SUCCESS.key
-        })
-        .map(|p| {
-            TestedClaim {
-                claim: "a single agent can handle large swarms by driving smaller sub-clusters",
-                section: "discussion (beyond the evaluated N = 50)",
-                metric: p.metric,
-                result: p.result,
-                tested: p.tested,
-                sides: (
-                    format!("{} at {}", p.a.label(), p.world.label()),
-                    "the Strömbom dog's".to_string(),
-                ),
-                source: "swarm_paired",
-                reading,
-            }
-            .row(family)
-        })
-        .collect()
 }
 
 fn write(b: &mut Builder<'_>, set: &str, s: &Scaling<'_>) -> Result<(), ReportError> {
