@@ -1,10 +1,11 @@
-//! Comparisons whose unit is the training run (docs/model.md, statistics): a learned
-//! group's value is one number per run, its mean over the scenarios it shares with the
-//! group it is compared with. Against a reference (a reference selector, whose runs are its
-//! push policies, or the one deterministic Strömbom run), each learned run is paired with
-//! the reference's per-scenario mean on the same scenarios: a paired t-test over runs.
-//! Two learned groups (independent training runs) are compared by Welch's test over runs.
-//! Each comparison carries its equivalence test (TOST) against the margin of its metric.
+//! Comparisons whose unit is the training run (the report's rule,
+//! [`crate::stats::verdict`]): a learned group's value is one number per run, its mean
+//! over the scenarios it shares with the group it is compared with. Against a reference
+//! (a reference selector, whose runs are its push policies, or the one deterministic
+//! Strömbom run), each learned run is paired with the reference's per-scenario mean on the
+//! same scenarios: a paired t-test over runs. Two learned groups (independent training
+//! runs) are compared by Welch's test over runs. Each comparison carries its equivalence
+//! test (TOST) against the margin of its metric.
 
 use std::collections::BTreeMap;
 
@@ -115,6 +116,22 @@ pub fn against_reference(
         margin: m,
         tost: tost_paired(&d, -m, m),
     })
+}
+
+/// A learned group's per-run values against a published number (the paper's): the paired
+/// t-test of the differences over runs, and the TOST within the metric's margin around it.
+pub fn against_number(values: &[f64], number: f64, metric: &Metric) -> RunLevel {
+    let d: Vec<f64> = values.iter().map(|v| v - number).collect();
+    let m = margin(metric, number);
+    RunLevel {
+        units: values.len(),
+        scenarios: 0,
+        mean_a: mean(values),
+        mean_b: number,
+        test: paired_t_test(&d),
+        margin: m,
+        tost: tost_paired(&d, -m, m),
+    }
 }
 
 /// Two learned groups of independent runs, each run's mean over the scenarios both groups

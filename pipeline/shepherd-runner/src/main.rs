@@ -137,6 +137,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Write reports/CLAIMS.md and README.md's results block from the committed reports'
+    /// claims ledgers (`--check`: write nothing, fail when either is stale).
+    Summary {
+        /// The repository root (holding README.md and reports/).
+        #[arg(long, default_value = ".")]
+        root: PathBuf,
+        /// Compare only: exit with status 2 when a generated file is stale.
+        #[arg(long)]
+        check: bool,
+    },
     /// Open a recording in the Rerun viewer: an evaluation cell's directory, its
     /// trajectories.rrd, or the .rrd beside a trajectories.mcap. Without `rerun` on the
     /// PATH, prints the command that installs the matching viewer.
@@ -184,6 +194,16 @@ fn load_plan(spec: &Path) -> Result<Plan, RunnerError> {
 
 fn execute(command: Command) -> Result<(), RunnerError> {
     match command {
+        Command::Summary { root, check } => {
+            let stale = shepherd_runner::summary::run(&root, check)?;
+            for path in &stale {
+                println!("wrote {}", path.display());
+            }
+            if stale.is_empty() {
+                println!("summary: README.md's results block and reports/CLAIMS.md are current");
+            }
+            Ok(())
+        }
         Command::View { target } => match shepherd_record::view::view(&target) {
             Ok(viewer @ shepherd_record::view::Viewer::Missing { .. }) => {
                 Err(RunnerError::BadInput(viewer.to_string()))
@@ -377,10 +397,14 @@ fn describe_report(outcome: &report::ReportOutcome) -> String {
             outcome.cells_used
         ),
     };
-    if let Some(s) = outcome.summed_cell_wall_seconds {
+    if let (Some(elapsed), Some(summed)) = (
+        outcome.elapsed_wall_seconds,
+        outcome.summed_cell_wall_seconds,
+    ) {
         text.push_str(&format!(
-            "total wall time in the report: {s:.1} s, the sum of the cells' wall times \
-             (from their manifests), not the elapsed time of a run\n"
+            "elapsed wall time in the report: {elapsed:.1} s (the first cell's start to the \
+             last cell's end); cell time summed {summed:.1} s, {:.3} core-hours\n",
+            summed / 3600.0
         ));
     }
     text.push_str(&format!("{} cells missing\n", r.missing.len()));

@@ -5,8 +5,10 @@
 //! [`analysis`] for how the evaluations are sorted.
 
 mod analysis;
+mod claim;
 
 use super::mode::eval_in;
+use super::ledger::Claim;
 use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::figures::{ScalingPanel, ScalingPlot, ScalingSeries};
@@ -68,6 +70,12 @@ impl Study for Swarm {
             Some((set, s)) => write(b, set, s),
             None => Ok(()),
         }
+    }
+
+    fn claims(findings: &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        findings
+            .as_ref()
+            .map_or_else(Vec::new, |(_, s)| claim::large_swarms(s, family))
     }
 }
 
