@@ -177,6 +177,7 @@ pub fn option_config(
         retarget,
         push_normalisation,
         drive_offset,
+        ..OptionConfig::default()
     };
     config.validate().map_err(param_error)?;
     Ok(config)

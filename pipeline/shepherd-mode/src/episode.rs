@@ -3,6 +3,7 @@
 //! the pushing policy, and its reward (+30 on success, else −0.005·τ). The episode ends on
 //! success (Eq. 1), after T_max decisions, or when the step budget runs out.
 
+use crate::decision::DecisionGeometry;
 use crate::features::ModeFeatures;
 use crate::learner::ModeLearner;
 use crate::options::{Mode, OptionConfig, OptionOutcome, OptionRunner};
@@ -80,6 +81,8 @@ pub struct ModeEpisode {
     pub steps: u32,
     /// Every decision, in order.
     pub options: Vec<OptionOutcome>,
+    /// The flock at each decision, in the same order.
+    pub geometry: Vec<DecisionGeometry>,
     /// Which limit ended it.
     pub ended_by: EndedBy,
     /// Clusters (SPEC §3) of the scenario's start.
@@ -144,6 +147,7 @@ pub fn run_mode_episode<P: PushController>(
         reward: 0.0,
         steps: 0,
         options: Vec::new(),
+        geometry: Vec::new(),
         ended_by: EndedBy::Decisions,
         initial_clusters: runner.flock().cluster_sizes.len() as u32,
     };
@@ -151,8 +155,14 @@ pub fn run_mode_episode<P: PushController>(
         if episode.success || env.steps >= limit {
             break;
         }
-        let mode = chooser.choose(&s);
-        let out = runner.run_option(
+        let chosen = chooser.choose(&s);
+        let (mode, refused) = pusher.options.held.apply(chosen, runner.flock(), env);
+        episode.geometry.push(DecisionGeometry::of(
+            runner.flock(),
+            &env.world.sheep,
+            env.goal.centre,
+        ));
+        let mut out = runner.run_option(
             env,
             pusher.policy,
             mode,
@@ -161,6 +171,7 @@ pub fn run_mode_episode<P: PushController>(
             tau_max,
             |e, a, pa, pb, tau| observe(e, a, mode, pa, pb, tau),
         );
+        out.refused = refused;
         let reward = option_reward(out.success, out.tau);
         episode.reward += reward;
         episode.options.push(out);

@@ -78,6 +78,14 @@ pub struct ModeDecisionRow {
     pub tau: u32,
     /// Eq. 4 already held when the option started (a one-step option).
     pub held_at_start: bool,
+    /// The chooser's mode was refused under `options.held = "refuse"`.
+    pub refused: bool,
+    /// The flock when the decision was taken.
+    pub clusters: u32,
+    /// ‖LCCM − P_G‖ at the decision.
+    pub lccm_goal: f64,
+    /// The LCCM's distance to the nearest other cluster's centroid (0: one cluster).
+    pub cluster_gap: f64,
 }
 
 /// One low-level step of an option, as an [`EvalObserver`] sees it.
@@ -186,7 +194,8 @@ pub fn evaluate_mode_observed<P: PushController>(
             ended_by: ep.ended_by.name(),
             initial_clusters: ep.initial_clusters,
         });
-        decisions.extend(ep.options.iter().enumerate().map(|(i, o)| ModeDecisionRow {
+        let at = ep.options.iter().zip(&ep.geometry);
+        decisions.extend(at.enumerate().map(|(i, (o, g))| ModeDecisionRow {
             scenario: k as u32,
             env: env_name.to_owned(),
             index: i as u32,
@@ -194,6 +203,10 @@ pub fn evaluate_mode_observed<P: PushController>(
             mode: o.mode.name(),
             tau: o.tau,
             held_at_start: o.held_at_start,
+            refused: o.refused,
+            clusters: g.clusters,
+            lccm_goal: g.lccm_goal,
+            cluster_gap: g.cluster_gap,
         }));
     }
     Ok((rows, decisions))

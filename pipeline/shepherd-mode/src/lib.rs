@@ -12,9 +12,11 @@
 //! | one episode (training, sampled, greedy or a fixed selector) | [`episode::run_mode_episode`] |
 //! | simplified → main curriculum | [`train::train_mode`] |
 //! | evaluation (`actions`, reference selectors), decision log | [`eval::evaluate_mode`] |
+//! | `options.held`, the flock's geometry at a decision | [`decision`] |
 
 #![forbid(unsafe_code)]
 
+pub mod decision;
 pub mod episode;
 pub mod eval;
 pub mod features;

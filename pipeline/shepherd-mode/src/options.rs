@@ -4,6 +4,7 @@
 //! (`‖P_a − P_b‖ < R_G`), after τ_max steps, or when the episode ends (success or the step
 //! budget).
 
+pub use crate::decision::Held;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::{PushController, PushView};
 use shepherd_sim::clusters::{centroid, Flock, FlockKernel};
@@ -124,6 +125,11 @@ pub struct OptionConfig {
     /// behind the flock rather than inside it, as the Strömbom dog drives from `r_a·√N`
     /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: SPEC §3.
     pub drive_offset: f64,
+    /// `"run"` (default: SPEC §3) or `"refuse"`: what a chosen option whose Eq. 4 already
+    /// holds does ([`Held`]). A rule of the decision, not of the world a policy learns in:
+    /// an evaluation may set it differently from its training.
+    #[serde(skip_serializing_if = "Held::is_run")]
+    pub held: Held,
 }
 
 impl Default for OptionConfig {
@@ -132,6 +138,7 @@ impl Default for OptionConfig {
             retarget: Retarget::OptionStart,
             push_normalisation: PushNormalisation::TrainedL,
             drive_offset: 0.0,
+            held: Held::Run,
         }
     }
 }
@@ -166,6 +173,8 @@ pub struct OptionOutcome {
     pub reached: bool,
     /// Eq. 4 already held when the option started: it is over after its one step.
     pub held_at_start: bool,
+    /// The chooser's mode was refused (`held = "refuse"`): `mode` is the other one.
+    pub refused: bool,
     /// Eq. 1 held: the episode is won.
     pub success: bool,
 }
@@ -280,6 +289,7 @@ impl OptionRunner {
             tau,
             reached,
             held_at_start,
+            refused: false,
             success,
         }
     }

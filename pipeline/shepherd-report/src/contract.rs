@@ -281,7 +281,7 @@ pub const SELECTOR_DECISIONS: TableSpec = TableSpec {
         ("tau", Integer),
         ("push_policy", Integer),
     ],
-    optional: &[("held_at_start", Bool)],
+    optional: DECISION_OPTIONAL,
 };
 
 /// `mode-eval` → `decisions`: one row per mode decision.
@@ -295,8 +295,18 @@ pub const MODE_DECISIONS: TableSpec = TableSpec {
         ("mode", Text),
         ("tau", Integer),
     ],
-    optional: &[("held_at_start", Bool)],
+    optional: DECISION_OPTIONAL,
 };
+
+/// The optional columns of both `decisions` tables: Eq. 4 at the option's start, the
+/// `options.held = "refuse"` log, the flock's geometry at the decision (`geometry = true`).
+const DECISION_OPTIONAL: &[(&str, ColumnType)] = &[
+    ("held_at_start", Bool),
+    ("refused", Bool),
+    ("clusters", Integer),
+    ("lccm_goal", Float),
+    ("cluster_gap", Float),
+];
 
 /// `strombom-eval` → `evaluation`: the rule-based dog on the shared
 /// scenarios. A scenario seed column (`seed` or `scenario_seed`) may be present; the

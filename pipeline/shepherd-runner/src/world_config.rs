@@ -5,6 +5,8 @@
 use serde::{Deserialize, Serialize};
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
 use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
+use shepherd_sim::start::StartLayout;
+use shepherd_sim::ParamError;
 
 /// The shepherding environment: a row of Table 3, fields overridable
 /// (e.g. `env = { preset = "main", n_sheep = 30 }`), the side, goal and budget optionally
@@ -25,12 +27,34 @@ impl Default for HerdingEnvConfig {
 }
 
 impl HerdingEnvConfig {
+    /// Checks the resolved parameters, then that a groups start splits into exactly its
+    /// `groups` clusters under `sheep`'s R_Λ; an error names the key under `prefix`.
+    pub fn validate_with(&self, prefix: &str, sheep: &SheepConfig) -> Result<(), ParamError> {
+        self.params
+            .validate()
+            .and_then(|()| self.params.start.check_clusters(sheep.params.r_cohesion))
+            .map_err(|e| prefixed(prefix, e))
+    }
+
     /// A row of Table 3 as it stands.
     pub fn from_preset(preset: HerdingPreset) -> Self {
         HerdingEnvConfig {
             preset,
             params: HerdingEnvParams::preset(preset),
         }
+    }
+}
+
+/// `e` with its parameter name under `prefix` (e.g. `main.side` for `env.side`).
+pub fn prefixed(prefix: &str, e: ParamError) -> ParamError {
+    let name = e
+        .parameter
+        .strip_prefix("env.")
+        .unwrap_or(&e.parameter)
+        .to_owned();
+    ParamError {
+        parameter: format!("{prefix}.{name}"),
+        ..e
     }
 }
 
@@ -60,10 +84,44 @@ pub struct HerdingEnvInput {
     /// follow).
     pub goal_rule: Option<GoalRule>,
     /// How T_max follows L when `t_max_decisions` is not given: `"fixed"` (default: the
-    /// preset's) or `"with-side"` (T_max = round(T₀·L/L₀): the dog's walk across the field
-    /// grows with L).
+    /// preset's), `"with-side"` (T_max = round(T₀·L/L₀): the dog's walk across the field
+    /// grows with L) or `"per-group"` (T_max = k·T₀ for a flock starting as `groups = k`:
+    /// the budget of k paper tasks done one after another, so each group keeps the paper's
+    /// slack).
     pub budget_rule: Option<BudgetRule>,
+    /// Where the flock starts: `"square"` (default: the paper's square of side L/2),
+    /// `"groups"` (`groups` separated squares, see `group_side`, `group_gap`) or
+    /// `"scattered"` (every sheep uniform over the field). `groups = 1` is the paper's
+    /// square itself (one group), so a grid axis over `groups` keeps the paper's world as
+    /// its k = 1 control.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<StartKind>,
+    /// k: the number of groups (`start = "groups"`; at least 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<u32>,
+    /// A group's side (`start = "groups"`; default 30: its diagonal, 42.4, is shorter than
+    /// reading B's R_Λ = 55, so a group starts as one cluster).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group_side: Option<f64>,
+    /// The least distance between two groups, in x or in y (`start = "groups"`; default 60,
+    /// at least reading B's R_Λ = 55, so no two groups start as one cluster).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group_gap: Option<f64>,
 }
+
+/// The start layouts by name (see [`HerdingEnvInput::start`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StartKind {
+    Square,
+    Groups,
+    Scattered,
+}
+
+/// [`HerdingEnvInput::group_side`]'s default.
+pub const DEFAULT_GROUP_SIDE: f64 = 30.0;
+/// [`HerdingEnvInput::group_gap`]'s default.
+pub const DEFAULT_GROUP_GAP: f64 = 60.0;
 
 /// How the field's side follows the number of sheep (see [`HerdingEnvInput::side_rule`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -91,6 +149,7 @@ pub enum BudgetRule {
     #[default]
     Fixed,
     WithSide,
+    PerGroup,
 }
 
 fn main_preset() -> HerdingPreset {
@@ -109,8 +168,45 @@ impl Default for HerdingEnvInput {
             side_rule: None,
             goal_rule: None,
             budget_rule: None,
+            start: None,
+            groups: None,
+            group_side: None,
+            group_gap: None,
         }
     }
+}
+
+/// The start layout the keys `start`, `groups`, `group_side` and `group_gap` describe.
+fn start_layout(i: &HerdingEnvInput) -> Result<StartLayout, String> {
+    let kind = i.start.unwrap_or(StartKind::Square);
+    if kind != StartKind::Groups {
+        for (key, given) in [
+            ("groups", i.groups.is_some()),
+            ("group_side", i.group_side.is_some()),
+            ("group_gap", i.group_gap.is_some()),
+        ] {
+            if given {
+                return Err(format!(
+                    "`{key}` describes the groups layout: give it with start = \"groups\""
+                ));
+            }
+        }
+    }
+    Ok(match kind {
+        StartKind::Square => StartLayout::Square,
+        StartKind::Scattered => StartLayout::Scattered,
+        StartKind::Groups => match i.groups {
+            None => return Err("start = \"groups\" needs `groups` (k ≥ 1)".into()),
+            Some(0) => return Err("groups = 0: must be at least 1".into()),
+            // One group is the paper's square start.
+            Some(1) => StartLayout::Square,
+            Some(groups) => StartLayout::Groups {
+                groups,
+                group_side: i.group_side.unwrap_or(DEFAULT_GROUP_SIDE),
+                group_gap: i.group_gap.unwrap_or(DEFAULT_GROUP_GAP),
+            },
+        },
+    })
 }
 
 /// A rule and the explicit value it would compute, both given.
@@ -126,6 +222,7 @@ impl TryFrom<HerdingEnvInput> for HerdingEnvConfig {
     /// `HerdingEnvParams::validate`; here only what a rule cannot compute is refused.
     fn try_from(i: HerdingEnvInput) -> Result<Self, String> {
         let p = HerdingEnvParams::preset(i.preset);
+        let start = start_layout(&i)?;
         let n_sheep = i.n_sheep.unwrap_or(p.n_sheep);
         let rule_needs_sheep =
             i.side_rule == Some(SideRule::ConstantDensity) || i.goal_rule == Some(GoalRule::Sqrt5N);
@@ -147,8 +244,11 @@ impl TryFrom<HerdingEnvInput> for HerdingEnvConfig {
             (None, GoalRule::Sqrt5N) => (5.0 * n_sheep as f64).sqrt(),
         };
         let t_max_decisions = match (i.t_max_decisions, i.budget_rule.unwrap_or_default()) {
-            (Some(_), BudgetRule::WithSide) => return Err(both("budget_rule", "t_max_decisions")),
+            (Some(_), BudgetRule::WithSide | BudgetRule::PerGroup) => {
+                return Err(both("budget_rule", "t_max_decisions"))
+            }
             (Some(t), BudgetRule::Fixed) => t,
+            (None, BudgetRule::PerGroup) => p.t_max_decisions.saturating_mul(start.groups()),
             (None, BudgetRule::Fixed) => p.t_max_decisions,
             (None, BudgetRule::WithSide) => {
                 let scaled = (f64::from(p.t_max_decisions) * side / p.side).round();
@@ -169,6 +269,7 @@ impl TryFrom<HerdingEnvInput> for HerdingEnvConfig {
                 goal_radius,
                 t_max_decisions,
                 tau_max: i.tau_max.unwrap_or(p.tau_max),
+                start,
             },
         })
     }
@@ -177,6 +278,22 @@ impl TryFrom<HerdingEnvInput> for HerdingEnvConfig {
 impl From<HerdingEnvConfig> for HerdingEnvInput {
     fn from(c: HerdingEnvConfig) -> Self {
         let p = c.params;
+        let (start, groups, group_side, group_gap) = match p.start {
+            // The paper's start is not written, so a resolved configuration that does not
+            // use the option is the one it was before the option existed.
+            StartLayout::Square => (None, None, None, None),
+            StartLayout::Scattered => (Some(StartKind::Scattered), None, None, None),
+            StartLayout::Groups {
+                groups,
+                group_side,
+                group_gap,
+            } => (
+                Some(StartKind::Groups),
+                Some(groups),
+                Some(group_side),
+                Some(group_gap),
+            ),
+        };
         HerdingEnvInput {
             preset: c.preset,
             side: Some(p.side),
@@ -188,6 +305,10 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
             side_rule: None,
             goal_rule: None,
             budget_rule: None,
+            start,
+            groups,
+            group_side,
+            group_gap,
         }
     }
 }

@@ -5,6 +5,7 @@ use crate::error::{positive, ParamError};
 use crate::field::Field;
 use crate::geometry::Vec2;
 use crate::params::SheepParams;
+use crate::start::StartLayout;
 use crate::world::World;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -46,6 +47,9 @@ pub struct HerdingEnvParams {
     pub t_max_decisions: u32,
     /// τ_max: the longest option, in steps.
     pub tau_max: u32,
+    /// Where the flock starts (default: the paper's square; written only when not).
+    #[serde(default, skip_serializing_if = "StartLayout::is_square")]
+    pub start: StartLayout,
 }
 
 impl HerdingEnvParams {
@@ -57,6 +61,7 @@ impl HerdingEnvParams {
                 goal_radius: 8.7,
                 t_max_decisions: 150,
                 tau_max: 10,
+                start: StartLayout::Square,
             },
             HerdingPreset::Main => HerdingEnvParams {
                 side: 200.0,
@@ -64,6 +69,7 @@ impl HerdingEnvParams {
                 goal_radius: 15.8,
                 t_max_decisions: 350,
                 tau_max: 10,
+                start: StartLayout::Square,
             },
         }
     }
@@ -94,7 +100,7 @@ impl HerdingEnvParams {
         if self.tau_max == 0 {
             return Err(ParamError::new("env.tau_max", 0, "must be at least 1"));
         }
-        Ok(())
+        self.start.validate(self.side)
     }
 
     /// The low-level step budget: T_max decisions of at most τ_max steps each. A per-step
@@ -112,24 +118,13 @@ pub struct HerdingScenario {
     pub goal: Goal,
 }
 
-/// Sheep uniform in a square of side L/2 centred at `c ∈ (L/4, 3L/4)²`, the dog uniform in
-/// the field, the goal centre uniform with the disc inside the field; redrawn while every
-/// sheep is already inside the goal.
+/// Sheep as the start layout places them (the paper's: uniform in a square of side L/2
+/// centred at `c ∈ (L/4, 3L/4)²`), the dog uniform in the field, the goal centre uniform
+/// with the disc inside the field; redrawn while every sheep is already inside the goal.
 pub fn draw_herding_scenario<R: Rng>(params: &HerdingEnvParams, rng: &mut R) -> HerdingScenario {
     let l = params.side;
     loop {
-        let c = Vec2::new(
-            rng.random_range(l / 4.0..3.0 * l / 4.0),
-            rng.random_range(l / 4.0..3.0 * l / 4.0),
-        );
-        let sheep: Vec<Vec2> = (0..params.n_sheep)
-            .map(|_| {
-                c + Vec2::new(
-                    rng.random_range(-l / 4.0..=l / 4.0),
-                    rng.random_range(-l / 4.0..=l / 4.0),
-                )
-            })
-            .collect();
+        let sheep = params.start.draw_sheep(l, params.n_sheep, rng);
         let dog = Vec2::new(rng.random_range(0.0..=l), rng.random_range(0.0..=l));
         let r = params.goal_radius;
         let goal = Goal {

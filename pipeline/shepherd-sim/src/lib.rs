@@ -17,6 +17,7 @@
 //! | Table 1 | [`params::SheepParams::preset`] |
 //! | Table 2, Algorithm 1 | [`push::PushEnvParams`], [`curriculum::Algorithm1Curriculum`] |
 //! | Table 3 | [`herding::HerdingEnvParams::preset`] |
+//! | start layouts (square, groups, scattered) | [`start::StartLayout`] |
 //! | clusters, LCCM, GCM, π* | [`clusters::FlockKernel::analyse`] |
 //! | Strömbom baseline | [`strombom::StrombomDog`] |
 
@@ -33,6 +34,7 @@ pub mod params;
 pub mod push;
 pub mod sheep;
 pub mod simd;
+pub mod start;
 pub mod streams;
 pub mod strombom;
 pub mod world;

@@ -9,7 +9,6 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::mode_train::prefixed;
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
@@ -53,6 +52,10 @@ pub struct ModeEvalParams {
     /// Record every this many steps (and the last step).
     #[serde(default = "recording::default_record_every")]
     pub record_every: u32,
+    /// Log the flock's geometry at every decision (`clusters, lccm_goal, cluster_gap` in
+    /// `decisions`); default false, the tables as before.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub geometry: bool,
 }
 
 fn simplified_env() -> HerdingEnvConfig {
@@ -74,12 +77,9 @@ impl StageKind for ModeEval {
     type Params = ModeEvalParams;
 
     fn plan(p: &ModeEvalParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
-        p.main.params.validate().map_err(|e| prefixed("main", e))?;
-        p.simplified
-            .params
-            .validate()
-            .map_err(|e| prefixed("simplified", e))?;
         p.sheep.params.validate()?;
+        p.main.validate_with("main", &p.sheep)?;
+        p.simplified.validate_with("simplified", &p.sheep)?;
         recording::validate(p.record_every)?;
         let set = ctx.eval_set("eval_set", &p.eval_set)?;
         let envs = if ctx.condition == Some(crate::spec::Condition::NonCurriculum) {
@@ -116,7 +116,7 @@ impl StageKind for ModeEval {
             trained_side: side,
             options: p.options,
         };
-        let mut tables = ModeTables::default();
+        let mut tables = ModeTables::new(p.options.held, p.geometry);
         let mut recorder = recording::ModeRecorder::new(p.record, "main", |k| {
             let scenario = (k, seeds[k as usize]);
             recording::meta(cell, scenario, &trained.id, p.record_every)

@@ -3,6 +3,10 @@
 //! initial_clusters`, one row per scenario and env) and `decisions` (`scenario, env,
 //! index, start_step, mode, tau, held_at_start`, one row per decision). A selector cell,
 //! which drives several push policies, adds `push_policy` (the policy's rank) to both.
+//! Two optional groups of `decisions` columns, written only when asked for (so the tables of
+//! cells that do not ask stay as they were): `refused` (under `options.held = "refuse"`)
+//! and the flock's geometry at each decision, `clusters, lccm_goal, cluster_gap`
+//! (`geometry = true`).
 
 use crate::stage::CellRun;
 use polars::prelude::*;
@@ -17,9 +21,22 @@ pub struct ModeTables {
     /// Per row and per decision: the rank of the push policy (selector cells only).
     pub row_policy: Vec<u32>,
     pub decision_policy: Vec<u32>,
+    /// Write the `refused` column.
+    pub refused: bool,
+    /// Write the geometry columns.
+    pub geometry: bool,
 }
 
 impl ModeTables {
+    /// Empty tables with the optional columns `options.held` and `geometry` ask for.
+    pub fn new(held: shepherd_mode::options::Held, geometry: bool) -> Self {
+        ModeTables {
+            refused: !held.is_run(),
+            geometry,
+            ..ModeTables::default()
+        }
+    }
+
     /// Adds one evaluation's rows, made with push policy `rank` if given.
     pub fn extend(
         &mut self,
@@ -58,6 +75,18 @@ impl ModeTables {
             "tau" => decisions.iter().map(|d| d.tau).collect::<Vec<_>>(),
             "held_at_start" => decisions.iter().map(|d| d.held_at_start).collect::<Vec<_>>(),
         )?;
+        if self.refused {
+            let refused: Vec<bool> = decisions.iter().map(|d| d.refused).collect();
+            log.with_column(Column::new("refused".into(), refused))?;
+        }
+        if self.geometry {
+            let clusters: Vec<u32> = decisions.iter().map(|d| d.clusters).collect();
+            let lccm_goal: Vec<f64> = decisions.iter().map(|d| d.lccm_goal).collect();
+            let gap: Vec<f64> = decisions.iter().map(|d| d.cluster_gap).collect();
+            log.with_column(Column::new("clusters".into(), clusters))?;
+            log.with_column(Column::new("lccm_goal".into(), lccm_goal))?;
+            log.with_column(Column::new("cluster_gap".into(), gap))?;
+        }
         if !self.row_policy.is_empty() {
             evaluation.with_column(Column::new("push_policy".into(), &self.row_policy))?;
             log.with_column(Column::new("push_policy".into(), &self.decision_policy))?;

@@ -87,12 +87,9 @@ impl StageKind for ModeTrain {
     type Params = ModeTrainParams;
 
     fn plan(p: &ModeTrainParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
-        p.simplified
-            .params
-            .validate()
-            .map_err(|e| prefixed("simplified", e))?;
-        p.main.params.validate().map_err(|e| prefixed("main", e))?;
         p.sheep.params.validate()?;
+        p.simplified.validate_with("simplified", &p.sheep)?;
+        p.main.validate_with("main", &p.sheep)?;
         p.learner.validate().map_err(config_error)?;
         let simplified = match ctx.condition {
             Some(Condition::NonCurriculum) => 0,
@@ -147,17 +144,4 @@ pub fn push_training_cell(evaluated: &InputCell) -> anyhow::Result<&InputCell> {
         .inputs
         .first()
         .ok_or_else(|| anyhow::anyhow!("push-eval cell {} lists no trained policy", evaluated.id))
-}
-
-/// `e` with its parameter name under `prefix` (e.g. `main.env.side`).
-pub fn prefixed(prefix: &str, e: ParamError) -> ParamError {
-    let name = e
-        .parameter
-        .strip_prefix("env.")
-        .unwrap_or(&e.parameter)
-        .to_owned();
-    ParamError {
-        parameter: format!("{prefix}.{name}"),
-        ..e
-    }
 }

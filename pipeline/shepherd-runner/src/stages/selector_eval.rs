@@ -9,7 +9,7 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::mode_train::{prefixed, push_training_cell};
+use crate::stages::mode_train::push_training_cell;
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
@@ -47,6 +47,10 @@ pub struct SelectorEvalParams {
     /// Record every this many steps (and the last step).
     #[serde(default = "recording::default_record_every")]
     pub record_every: u32,
+    /// Log the flock's geometry at every decision (`clusters, lccm_goal, cluster_gap` in
+    /// `decisions`); default false, the tables as before.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub geometry: bool,
 }
 
 impl StageKind for SelectorEval {
@@ -57,8 +61,8 @@ impl StageKind for SelectorEval {
     type Params = SelectorEvalParams;
 
     fn plan(p: &SelectorEvalParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
-        p.main.params.validate().map_err(|e| prefixed("main", e))?;
         p.sheep.params.validate()?;
+        p.main.validate_with("main", &p.sheep)?;
         p.options.validate()?;
         recording::validate(p.record_every)?;
         let set = ctx.eval_set("eval_set", &p.eval_set)?;
@@ -77,7 +81,7 @@ impl StageKind for SelectorEval {
             cell.id
         );
         let seeds = cell.eval_set(&p.eval_set)?.scenario_seeds();
-        let mut tables = ModeTables::default();
+        let mut tables = ModeTables::new(p.options.held, p.geometry);
         let mut recorder = recording::ModeRecorder::new(p.record, "main", |k| {
             recording::meta(
                 cell,

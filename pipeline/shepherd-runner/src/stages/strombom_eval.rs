@@ -53,8 +53,8 @@ impl StageKind for StrombomEval {
     type Params = StrombomEvalParams;
 
     fn plan(p: &StrombomEvalParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
-        p.env.params.validate()?;
         p.sheep.params.validate()?;
+        p.env.validate_with("env", &p.sheep)?;
         p.strombom.validate()?;
         recording::validate(p.record_every)?;
         let set = ctx.eval_set("eval_set", &p.eval_set)?;
