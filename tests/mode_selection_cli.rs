@@ -2,7 +2,8 @@
 //! sampled and greedy evaluation as a grid axis, the drive offset inherited (matched, not
 //! crossed) from the training cell, the reference selectors on the same push policies, and
 //! the refusals of bad values (exit 2, file:line:col, the accepted values) before anything
-//! is written.
+//! is written; worlds whose flock starts as k groups, with `options.held` and the decision
+//! geometry logged.
 
 use std::fs;
 use std::path::{Path, PathBuf};
@@ -194,5 +195,152 @@ fn unknown_selector_actions_and_preset_are_spec_errors_listing_the_values() {
             }
             assert!(!case.artifacts().exists(), "{command} wrote artifacts");
         }
+    }
+}
+
+/// A tiny experiment in k-group worlds (k = 1, the paper's square, and k = 3): 15 sheep on
+/// L = 200, push and mode training of a few episodes, greedy evaluation with
+/// `options.held` run and refuse, decision geometry, and the Strömbom dog.
+fn groups_spec() -> String {
+    let world =
+        r#"{ preset = "simplified", side = 200.0, start = "groups", budget_rule = "per-group" }"#;
+    format!(
+        r#"experiment = "modes"
+[eval_sets.push]
+scenarios = 2
+[eval_sets.herding]
+scenarios = 6
+
+[[stage]]
+name = "push-train"
+kind = "push-train"
+grid = {{ seeds = 1, conditions = ["curriculum"] }}
+params = {{ episodes = 20 }}
+
+[[stage]]
+name = "push-eval"
+kind = "push-eval"
+params = {{ eval_set = "push" }}
+[[stage.inputs]]
+name = "policy"
+from = "push-train"
+each = true
+
+[[stage]]
+name = "mode-train"
+kind = "mode-train"
+grid = {{ seeds = 1, conditions = ["non-curriculum"], params = {{ "main.groups" = [1, 3] }} }}
+params = {{ main_episodes = 1, main = {world} }}
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+condition = "curriculum"
+rank_by = "evaluation.success"
+top = 1
+
+[[stage]]
+name = "mode-eval"
+kind = "mode-eval"
+grid = {{ params = {{ "main.groups" = [1, 3], actions = ["greedy"], "options.held" = ["run", "refuse"] }} }}
+params = {{ eval_set = "herding", record = 0, geometry = true, main = {world} }}
+[[stage.inputs]]
+name = "policy"
+from = "mode-train"
+each = true
+
+[[stage]]
+name = "strombom"
+kind = "strombom-eval"
+grid.params."env.groups" = [1, 3]
+params = {{ eval_set = "herding", env = {world} }}
+"#
+    )
+}
+
+fn read_table(path: &Path) -> polars::prelude::DataFrame {
+    use polars::prelude::*;
+    ParquetReader::new(fs::File::open(path).unwrap())
+        .finish()
+        .unwrap()
+}
+
+#[test]
+fn group_worlds_start_as_k_clusters_with_a_budget_per_group_and_refusals_logged() {
+    let case = Case::new(&groups_spec());
+    case.run(&[]);
+    for k in [1u32, 3] {
+        let strombom = cell(&case, &format!("strombom/env.groups-{k}"));
+        let config = fs::read_to_string(strombom.join("config.toml")).unwrap();
+        // k = 1 is the paper's square: nothing about the start is written.
+        assert_eq!(config.contains("start = \"groups\""), k > 1, "{config}");
+        assert!(
+            config.contains(&format!("t_max_decisions = {}", 150 * k)),
+            "{config}"
+        );
+        let train = format!("mode-train/non-curriculum/main.groups-{k}/seed-00");
+        for held in ["run", "refuse"] {
+            let dir = cell(
+                &case,
+                &format!("mode-eval/non-curriculum/main.groups-{k}/seed-00/actions-greedy/options.held-{held}"),
+            );
+            let config = fs::read_to_string(dir.join("config.toml")).unwrap();
+            assert!(config.contains(&train), "{config}");
+            let decisions = read_table(&dir.join("decisions.parquet"));
+            let names: Vec<&str> = decisions
+                .get_column_names()
+                .iter()
+                .map(|s| s.as_str())
+                .collect();
+            assert_eq!(names.contains(&"refused"), held == "refuse", "{names:?}");
+            for column in ["clusters", "lccm_goal", "cluster_gap"] {
+                assert!(names.contains(&column), "{column} in {names:?}");
+            }
+        }
+        // Every scenario of the set starts as exactly k clusters, for every selector.
+        for dir in [
+            strombom.clone(),
+            cell(
+                &case,
+                &format!("mode-eval/non-curriculum/main.groups-{k}/seed-00/actions-greedy/options.held-run"),
+            ),
+        ] {
+            let evaluation = read_table(&dir.join("evaluation.parquet"));
+            let clusters = evaluation.column("initial_clusters").unwrap();
+            let clusters = clusters.cast(&polars::prelude::DataType::UInt32).unwrap();
+            let clusters: Vec<u32> = clusters.u32().unwrap().into_no_null_iter().collect();
+            assert_eq!(clusters, vec![k; 6], "{}", dir.display());
+        }
+    }
+}
+
+#[test]
+fn bad_start_layouts_and_held_values_are_spec_errors_listing_the_values() {
+    let base = groups_spec();
+    let cases = [
+        (
+            base.replace("start = \"groups\"", "start = \"spiral\""),
+            vec!["spiral", "square", "groups", "scattered"],
+        ),
+        (
+            base.replace(
+                "\"main.groups\" = [1, 3] } }",
+                "\"main.groups\" = [1, 0] } }",
+            ),
+            vec!["groups = 0", "at least 1"],
+        ),
+        (
+            base.replace("[1, 3]", "[1, 9]"),
+            vec!["9 groups", "do not fit", "3 × 3"],
+        ),
+        (
+            base.replace(
+                "\"options.held\" = [\"run\", \"refuse\"]",
+                "\"options.held\" = [\"skip\"]",
+            ),
+            vec!["skip", "run", "refuse"],
+        ),
+    ];
+    for (spec, needles) in cases {
+        Case::new(&spec).refused(&needles);
     }
 }

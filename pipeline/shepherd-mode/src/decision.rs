@@ -77,7 +77,7 @@ impl DecisionGeometry {
         }
         let mut sums = vec![Vec2::ZERO; clusters];
         for (&label, &p) in flock.labels.iter().zip(sheep) {
-            sums[label as usize] = sums[label as usize] + p;
+            sums[label as usize] += p;
         }
         let cluster_gap = (0..clusters)
             .filter(|&c| c != flock.largest as usize)

@@ -465,4 +465,39 @@ mod tests {
             assert!(e.contains(rule), "{text}: {e}");
         }
     }
+
+    #[test]
+    fn a_groups_start_resolves_with_its_budget_and_one_group_is_the_paper_s_square() {
+        let at = |k: u32| -> HerdingEnvConfig {
+            toml::from_str(&format!(
+                "start = \"groups\"\ngroups = {k}\nbudget_rule = \"per-group\""
+            ))
+            .unwrap()
+        };
+        assert_eq!(at(1), HerdingEnvConfig::default());
+        let written = toml::to_string(&at(1)).unwrap();
+        assert!(
+            !written.contains("start") && !written.contains("group"),
+            "{written}"
+        );
+        let c = at(3);
+        assert_eq!(c.params.t_max_decisions, 3 * 350);
+        assert_eq!(
+            c.params.start,
+            StartLayout::Groups {
+                groups: 3,
+                group_side: DEFAULT_GROUP_SIDE,
+                group_gap: DEFAULT_GROUP_GAP
+            }
+        );
+        let written = toml::to_string(&c).unwrap();
+        assert!(written.contains("start = \"groups\"") && written.contains("groups = 3"));
+        assert_eq!(toml::from_str::<HerdingEnvConfig>(&written).unwrap(), c);
+        let scattered: HerdingEnvConfig = toml::from_str("start = \"scattered\"").unwrap();
+        let written = toml::to_string(&scattered).unwrap();
+        assert_eq!(
+            toml::from_str::<HerdingEnvConfig>(&written).unwrap(),
+            scattered
+        );
+    }
 }

@@ -82,7 +82,7 @@ impl StartLayout {
                     format!(
                         "{groups} groups of side {group_side} with gap {group_gap} do not fit \
                          in the field (L = {side}): they go in a {cols} × {rows} grid of cells \
-                         of side {cell}, which needs group_side + {borders}·group_gap ≤ {cell}"
+                         of side {cell:.2}, which needs group_side + {borders}·group_gap ≤ {cell:.2}"
                     ),
                 ));
             }

@@ -108,3 +108,39 @@ impl StageKind for StrombomEval {
         recording::write(cell, &trajectories)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::source::SpecSource;
+    use std::path::Path;
+
+    /// `experiments/split-starts.toml`'s worlds, on every scenario of its eval set: the
+    /// groups worlds by construction, the paper's square (k = 1) as measured on this set.
+    #[test]
+    fn every_scenario_of_the_split_starts_set_starts_as_exactly_k_clusters() {
+        let file =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../experiments/split-starts.toml");
+        let source = SpecSource::read(&file).unwrap();
+        let plan = crate::plan::plan(&source, &crate::load::load(&source).unwrap()).unwrap();
+        let set = plan.eval_sets.iter().find(|s| s.name == "herding").unwrap();
+        let (mut kernel, mut flock) = (FlockKernel::new(), Flock::default());
+        let mut worlds = Vec::new();
+        for cell in &plan.stage("strombom").unwrap().cells {
+            let p: StrombomEvalParams = toml::Value::Table(cell.params.clone()).try_into().unwrap();
+            let k = p.env.params.start.groups();
+            for seed in set.scenario_seeds() {
+                let scenario = scenario_for_seed(&p.env.params, seed);
+                kernel.analyse(&scenario.sheep, p.sheep.params.r_cohesion, &mut flock);
+                assert_eq!(
+                    flock.cluster_sizes.len(),
+                    k as usize,
+                    "{} seed {seed}",
+                    cell.id
+                );
+            }
+            worlds.push(k);
+        }
+        assert_eq!(worlds, [1, 2, 3, 4]);
+    }
+}
