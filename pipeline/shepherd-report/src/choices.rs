@@ -137,6 +137,8 @@ mod tests {
                 .map(|(i, c)| (10.0 * i as f64, *c))
                 .collect(),
             held_at_start: Some(held.to_vec()),
+            refused: None,
+            geometry: None,
         }
     }
 

@@ -144,6 +144,8 @@ mod tests {
             ended_by: None,
             decisions: vec![(0.0, true), (10.0, true), (40.0, false), (70.0, false)],
             held_at_start: None,
+            refused: None,
+            geometry: None,
         };
         let b = EpisodeDecisions {
             steps: 30.0,
@@ -151,6 +153,8 @@ mod tests {
             ended_by: None,
             decisions: vec![(0.0, false), (10.0, false), (20.0, false)],
             held_at_start: None,
+            refused: None,
+            geometry: None,
         };
         let s = &mode_shares(&[log(vec![a, b])], 5)[0];
         let got: Vec<(f64, f64, f64)> = s

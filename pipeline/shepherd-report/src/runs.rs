@@ -159,6 +159,21 @@ pub struct EpisodeDecisions {
     pub decisions: Vec<(f64, bool)>,
     /// Per decision, whether its option's Eq. 4 already held when it started, if recorded.
     pub held_at_start: Option<Vec<bool>>,
+    /// Per decision, whether the chooser's mode was refused (`options.held = "refuse"`),
+    /// if recorded.
+    pub refused: Option<Vec<bool>>,
+    /// Per decision, the flock's geometry when it was taken (`geometry = true`), if
+    /// recorded.
+    pub geometry: Option<Vec<FlockGeometry>>,
+}
+
+/// The flock at a decision: clusters, ‖LCCM − P_G‖, the LCCM's distance to the nearest
+/// other cluster's centroid (0 for one cluster).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlockGeometry {
+    pub clusters: f64,
+    pub lccm_goal: f64,
+    pub cluster_gap: f64,
 }
 
 /// The decision log of one mode policy in one env.
@@ -350,7 +365,15 @@ fn read_mode_train(cell: &CellInput, group: Group) -> Result<ModeTrainRun, Repor
 }
 
 /// One logged decision: index, start step, collect?, Eq. 4 held at its start?
-type LoggedDecision = (f64, f64, bool, Option<bool>);
+/// One logged decision: index, start step, collect, and the optional columns.
+struct LoggedDecision {
+    index: f64,
+    start: f64,
+    collect: bool,
+    held: Option<bool>,
+    refused: Option<bool>,
+    geometry: Option<FlockGeometry>,
+}
 
 /// `mode-eval` and `selector-eval`: one run (and decision log) per env, and per push
 /// policy when the table has that column (selector-eval requires it).
@@ -390,6 +413,15 @@ fn read_herding_eval(
     let d_mode = d.texts("mode")?;
     d.numbers("tau")?;
     let d_held = d.optional_flags("held_at_start")?;
+    let d_refused = d.optional_flags("refused")?;
+    let d_geometry = match (
+        d.optional_numbers("clusters")?,
+        d.optional_numbers("lccm_goal")?,
+        d.optional_numbers("cluster_gap")?,
+    ) {
+        (Some(c), Some(g), Some(gap)) => Some((c, g, gap)),
+        _ => None,
+    };
     let d_policy: Vec<Option<u32>> = if by_policy {
         d.numbers("push_policy")?
             .into_iter()
@@ -414,12 +446,18 @@ fn read_herding_eval(
         logged
             .entry((d_env[i].clone(), d_policy[i], d_scenario[i] as u64))
             .or_default()
-            .push((
-                d_index[i],
-                d_start[i],
-                is_collect,
-                d_held.as_ref().map(|h| h[i]),
-            ));
+            .push(LoggedDecision {
+                index: d_index[i],
+                start: d_start[i],
+                collect: is_collect,
+                held: d_held.as_ref().map(|h| h[i]),
+                refused: d_refused.as_ref().map(|r| r[i]),
+                geometry: d_geometry.as_ref().map(|(c, g, gap)| FlockGeometry {
+                    clusters: c[i],
+                    lccm_goal: g[i],
+                    cluster_gap: gap[i],
+                }),
+            });
     }
 
     let mut keys: Vec<(u8, String, Option<u32>)> = env
@@ -441,15 +479,24 @@ fn read_herding_eval(
                 let mut decisions = logged
                     .remove(&(e.clone(), p, scenario[*i] as u64))
                     .unwrap_or_default();
-                decisions.sort_by(|a, b| a.0.total_cmp(&b.0));
+                decisions.sort_by(|a, b| a.index.total_cmp(&b.index));
                 EpisodeDecisions {
                     steps: steps[*i],
                     success: success[*i],
                     ended_by: ended_by.as_ref().map(|v| v[*i].clone()),
-                    decisions: decisions.iter().map(|(_, s, c, _)| (*s, *c)).collect(),
+                    decisions: decisions.iter().map(|d| (d.start, d.collect)).collect(),
                     held_at_start: d_held
                         .as_ref()
-                        .map(|_| decisions.iter().map(|d| d.3.unwrap_or(false)).collect()),
+                        .map(|_| decisions.iter().map(|d| d.held.unwrap_or(false)).collect()),
+                    refused: d_refused.as_ref().map(|_| {
+                        decisions
+                            .iter()
+                            .map(|d| d.refused.unwrap_or(false))
+                            .collect()
+                    }),
+                    geometry: d_geometry
+                        .as_ref()
+                        .map(|_| decisions.iter().filter_map(|d| d.geometry).collect()),
                 }
             })
             .collect();

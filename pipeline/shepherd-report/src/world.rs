@@ -2,7 +2,9 @@
 //! (`main.n_sheep`, `main.side` of a mode-selection cell; `env.n_sheep`, `env.side` of a
 //! Strömbom cell in the main env). Results are set side by side, and paired scenario by
 //! scenario, only within one world: the same scenario seed draws another scenario at
-//! another N or L. Every cell of the paper's protocol runs in Table 3's main row.
+//! another N or L. Every cell of the paper's protocol runs in Table 3's main row. A flock
+//! starting as k groups (`main.groups`, `env.groups`; 1 when not written: the paper's
+//! square) is another world too.
 
 use crate::contract::{MODE_EVAL, SELECTOR_EVAL, STROMBOM_EVAL};
 use crate::input::CellInput;
@@ -17,6 +19,8 @@ pub struct World {
     pub n_sheep: u64,
     /// L in thousandths (exact comparison of values written with a few decimals).
     side_milli: u64,
+    /// k: the groups the flock starts as (1: the paper's square).
+    pub groups: u64,
 }
 
 impl World {
@@ -24,6 +28,7 @@ impl World {
         World {
             n_sheep,
             side_milli: (side * 1000.0).round() as u64,
+            groups: 1,
         }
     }
 
@@ -46,7 +51,14 @@ impl World {
         let get = |key: &str| cell.config_summary.get(&format!("{prefix}.{key}"));
         let n_sheep = get("n_sheep")?.parse().ok()?;
         let side: f64 = get("side")?.parse().ok()?;
-        Some(World::new(n_sheep, side))
+        let groups = match get("groups") {
+            Some(k) => k.parse().ok()?,
+            None => 1,
+        };
+        Some(World {
+            groups,
+            ..World::new(n_sheep, side)
+        })
     }
 
     /// L.

@@ -92,6 +92,8 @@ registry! {
     mode::Mode,
     selectors::Selectors,
     strombom::Strombom,
+    split_starts::SplitStarts,
+    split_behaviour::SplitBehaviour,
     swarm::Swarm,
     summarised::Summarised,
     trajectory::Trajectory,

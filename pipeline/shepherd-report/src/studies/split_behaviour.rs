@@ -1,0 +1,259 @@
+//! The paper's behavioural claims as measurements, per selector and world of
+//! `experiments/split-starts.toml`: the collect share per fifth of scenario time (Fig. 4;
+//! the paper: about 60 % collect in the first fifth in the main env, its simplified-env
+//! policies "rarely" collect), and, over the decisions taken while the flock is split, the
+//! share of drive decisions by the largest cluster's distance to the goal and by the
+//! distance between clusters (the paper: its policies "drive sub-clusters without collecting
+//! them when at least one is very close to the goal or when sub-clusters are very distant
+//! from each other", §6.2.2). Decision-level shares are descriptive (decisions of one
+//! episode are not independent). Written only where [`super::split_starts`] is.
+
+use super::split_starts::{held, split_runs, world_groups};
+use super::{Builder, Inputs, Study};
+use crate::error::ReportError;
+use crate::mode_shares::{mode_shares, ModeShares};
+use crate::runs::DecisionLog;
+use crate::table::{Table, Value};
+
+/// Fig. 4's intervals.
+const FIFTHS: usize = 5;
+/// Bins of ‖LCCM − P_G‖ (upper bounds; L = 200, R_G = 15.8): at the goal, near, mid-field,
+/// far. Chosen before any split-world result was seen.
+const GOAL_BINS: [f64; 4] = [25.0, 50.0, 100.0, f64::INFINITY];
+/// Bins of the LCCM's distance to the nearest other cluster's centroid (upper bounds; two
+/// groups start at least 60 + 30 apart, R_Λ = 55).
+const GAP_BINS: [f64; 4] = [75.0, 100.0, 150.0, f64::INFINITY];
+
+/// Drive share of split decisions in one bin.
+struct Bin {
+    upper: f64,
+    decisions: usize,
+    drive: usize,
+}
+
+/// One selector's split decisions, binned.
+struct SplitDrive {
+    k: u64,
+    label: String,
+    by_goal: Vec<Bin>,
+    by_gap: Vec<Bin>,
+    refused: Option<(usize, usize)>,
+}
+
+pub struct SplitFindings {
+    shares: Vec<(u64, ModeShares)>,
+    split: Vec<SplitDrive>,
+}
+
+pub struct SplitBehaviour;
+
+fn bins(uppers: &[f64]) -> Vec<Bin> {
+    uppers
+        .iter()
+        .map(|&upper| Bin {
+            upper,
+            decisions: 0,
+            drive: 0,
+        })
+        .collect()
+}
+
+fn add(bins: &mut [Bin], value: f64, drive: bool) {
+    if let Some(b) = bins.iter_mut().find(|b| value < b.upper) {
+        b.decisions += 1;
+        b.drive += usize::from(drive);
+    }
+}
+
+/// The split decisions of one group's logs, binned; and its refusals, if logged.
+fn split_drive(k: u64, label: String, logs: &[&DecisionLog]) -> SplitDrive {
+    let (mut by_goal, mut by_gap) = (bins(&GOAL_BINS), bins(&GAP_BINS));
+    let (mut refused, mut decisions, mut logged_refusals) = (0, 0, false);
+    for e in logs.iter().flat_map(|l| &l.episodes) {
+        if let Some(r) = &e.refused {
+            logged_refusals = true;
+            refused += r.iter().filter(|&&x| x).count();
+            decisions += r.len();
+        }
+        let Some(geometry) = &e.geometry else {
+            continue;
+        };
+        for (g, &(_, collect)) in geometry.iter().zip(&e.decisions) {
+            if g.clusters >= 2.0 {
+                add(&mut by_goal, g.lccm_goal, !collect);
+                add(&mut by_gap, g.cluster_gap, !collect);
+            }
+        }
+    }
+    SplitDrive {
+        k,
+        label,
+        by_goal,
+        by_gap,
+        refused: logged_refusals.then_some((refused, decisions)),
+    }
+}
+
+impl Study for SplitBehaviour {
+    const NAME: &'static str = "split-behaviour";
+    type Findings<'a> = Option<SplitFindings>;
+
+    fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
+        if split_runs(inputs).is_none() {
+            return Ok(None);
+        }
+        let logs: Vec<&DecisionLog> = inputs
+            .runs
+            .mode_decisions
+            .iter()
+            .chain(&inputs.runs.selector_decisions)
+            .collect();
+        let mut worlds: Vec<u64> = logs.iter().map(|l| world_groups(&l.group)).collect();
+        worlds.sort_unstable();
+        worlds.dedup();
+        let (mut shares, mut split) = (Vec::new(), Vec::new());
+        for &k in &worlds {
+            // Fig. 4's horizon per world: the longest learned episode of that world.
+            let of_world: Vec<DecisionLog> = logs
+                .iter()
+                .filter(|l| world_groups(&l.group) == k && held(&l.group) == "run")
+                .map(|l| (*l).clone())
+                .collect();
+            shares.extend(mode_shares(&of_world, FIFTHS).into_iter().map(|s| (k, s)));
+            let mut labels: Vec<(String, String)> = logs
+                .iter()
+                .filter(|l| world_groups(&l.group) == k && l.env == "main")
+                .map(|l| (l.group.label(), l.env.clone()))
+                .collect();
+            labels.sort();
+            labels.dedup();
+            for (label, _) in labels {
+                let members: Vec<&DecisionLog> = logs
+                    .iter()
+                    .filter(|l| {
+                        world_groups(&l.group) == k && l.env == "main" && l.group.label() == label
+                    })
+                    .copied()
+                    .collect();
+                split.push(split_drive(k, label, &members));
+            }
+        }
+        Ok(Some(SplitFindings { shares, split }))
+    }
+
+    fn write(b: &mut Builder<'_>, findings: &Self::Findings<'_>) -> Result<(), ReportError> {
+        if let Some(f) = findings {
+            write(b, f);
+        }
+        Ok(())
+    }
+}
+
+fn percent(part: usize, whole: usize) -> Value {
+    Value::Num(if whole == 0 {
+        f64::NAN
+    } else {
+        100.0 * part as f64 / whole as f64
+    })
+}
+
+fn write(b: &mut Builder<'_>, f: &SplitFindings) {
+    b.heading(3, "The paper's behaviours, measured in each world");
+    let mut t = Table::new(
+        "split_collect_fifths",
+        "Collect share (%) of the decisions in force, per fifth of scenario time (Fig. 4), per world",
+        &[
+            "k", "env", "group", "episodes", "1st fifth", "2nd", "3rd", "4th", "5th",
+        ],
+    )
+    .with_note(
+        "The paper: about 60 % collect in the first fifth (main env); its simplified-env \
+         policies \"rarely\" collect. Collect / (collect + drive) among the episodes still \
+         running in the interval; the horizon is the longest learned episode of the world; \
+         held = run only.",
+    );
+    for (k, s) in &f.shares {
+        let mut row = vec![
+            Value::Count(*k as usize),
+            Value::text(s.env.clone()),
+            Value::text(s.group.label()),
+            Value::Count(s.episodes),
+        ];
+        row.extend(s.intervals.iter().map(|i| {
+            Value::Num(if i.collect + i.drive > 0.0 {
+                100.0 * i.collect / (i.collect + i.drive)
+            } else {
+                f64::NAN
+            })
+        }));
+        t.push(row);
+    }
+    b.table(t);
+    let header = |what: &str, uppers: &[f64]| -> Vec<String> {
+        let mut h = vec!["k".to_string(), "group".to_string()];
+        let mut lower = 0.0;
+        for u in uppers {
+            let range = if u.is_finite() {
+                format!("{lower}–{u}")
+            } else {
+                format!("≥ {lower}")
+            };
+            h.push(format!("{what} {range}: drive (%)"));
+            h.push(format!("{what} {range}: decisions"));
+            lower = *u;
+        }
+        h
+    };
+    for (stem, title, what, uppers, pick) in [
+        (
+            "split_drive_by_goal",
+            "Drive share of the decisions taken while the flock is split, by the largest cluster's distance to the goal",
+            "‖LCCM − P_G‖",
+            &GOAL_BINS[..],
+            (|s: &SplitDrive| &s.by_goal) as fn(&SplitDrive) -> &Vec<Bin>,
+        ),
+        (
+            "split_drive_by_gap",
+            "Drive share of the decisions taken while the flock is split, by the distance between clusters",
+            "cluster gap",
+            &GAP_BINS[..],
+            |s: &SplitDrive| &s.by_gap,
+        ),
+    ] {
+        let h = header(what, uppers);
+        let h: Vec<&str> = h.iter().map(String::as_str).collect();
+        let mut t = Table::new(stem, title, &h).with_note(
+            "Descriptive (decisions, not runs, are counted). The paper: sub-clusters are \
+             driven without collecting when one is very close to the goal or they are far \
+             apart, so the drive share should rise in the first bins of the goal distance \
+             and the last bins of the gap. Cluster gap: the LCCM's distance to the nearest \
+             other cluster's centroid.",
+        );
+        for s in f.split.iter().filter(|s| pick(s).iter().any(|b| b.decisions > 0)) {
+            let mut row = vec![Value::Count(s.k as usize), Value::text(s.label.clone())];
+            for bin in pick(s) {
+                row.push(percent(bin.drive, bin.decisions));
+                row.push(Value::Count(bin.decisions));
+            }
+            t.push(row);
+        }
+        b.table(t);
+    }
+    let mut t = Table::new(
+        "split_refusals",
+        "Decisions refused under `options.held = \"refuse\"` (the chosen option's Eq. 4 already held)",
+        &["k", "group", "decisions", "refused", "refused (%)"],
+    );
+    for s in &f.split {
+        if let Some((refused, decisions)) = s.refused {
+            t.push(vec![
+                Value::Count(s.k as usize),
+                Value::text(s.label.clone()),
+                Value::Count(decisions),
+                Value::Count(refused),
+                percent(refused, decisions),
+            ]);
+        }
+    }
+    b.table(t);
+}
