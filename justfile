@@ -30,6 +30,13 @@ experiment spec:
 swarm-size:
     just experiment experiments/swarm-size.toml
 
+# Beyond the paper: the main env's flock starting as k = 1 (the paper's square), 2, 3, 4
+# separated groups (experiments/split-starts.toml). Not in reproduce-all: 320 mode-training
+# runs whose episodes grow with k; a 1,000-episode run of one seed per world took 8–130 s
+# per training cell on this machine, so the whole is tens of core-hours (`shepherd slurm`).
+split-starts:
+    just experiment experiments/split-starts.toml
+
 # The same pipeline, small (experiments/quick.toml), ending with reports/quick/.
 quick:
     just experiment experiments/quick.toml

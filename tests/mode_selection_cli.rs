@@ -311,6 +311,25 @@ fn group_worlds_start_as_k_clusters_with_a_budget_per_group_and_refusals_logged(
             assert_eq!(clusters, vec![k; 6], "{}", dir.display());
         }
     }
+    // The report's split-world studies: every table written, the refusals counted.
+    let out = case.shepherd(&["report"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let tables = case.dir.path().join("reports/modes/tables");
+    for table in [
+        "split_summary",
+        "split_paired",
+        "split_held",
+        "split_collect_fifths",
+        "split_drive_by_goal",
+        "split_drive_by_gap",
+        "split_refusals",
+    ] {
+        let path = tables.join(format!("{table}.csv"));
+        assert!(path.exists(), "{}", path.display());
+    }
+    let refusals = fs::read_to_string(tables.join("split_refusals.csv")).unwrap();
+    assert!(refusals.contains("options.held=refuse"), "{refusals}");
+    assert!(!refusals.contains("options.held=run"), "{refusals}");
 }
 
 #[test]
