@@ -232,6 +232,36 @@ fn write(b: &mut Builder<'_>, f: &SplitFindings) {
         &f.held,
     );
     b.table(t);
+    b.paragraph(
+        "What the tests say where the flock starts split (k ≥ 2), success: the learned \
+         selectors against the Strömbom dog (a learned selector that does not beat it is a \
+         result), and refusing held options against not refusing (if refusing closes the \
+         greedy gap, the explanation of the gap stands).",
+    );
+    let said = |c: &Compared| {
+        format!(
+            "k = {}: {} against {}: {} ({:+.1} points)",
+            world_groups(&c.learned),
+            c.learned.label(),
+            c.reference.label(),
+            b.family
+                .verdict(&c.result, c.tested, c.metric.better)
+                .word(),
+            c.result.mean_a - c.result.mean_b
+        )
+    };
+    let split_success = |c: &&Compared| world_groups(&c.learned) > 1 && c.metric.key == SUCCESS.key;
+    let lines: Vec<String> = f
+        .against
+        .iter()
+        .filter(|c| matches!(c.reference.who, Who::Strombom))
+        .chain(&f.held)
+        .filter(split_success)
+        .map(said)
+        .collect();
+    if !lines.is_empty() {
+        b.bullets(lines);
+    }
 }
 
 fn run_level_table(b: &Builder<'_>, stem: &str, title: &str, tests: &[Compared]) -> Table {
