@@ -1,10 +1,11 @@
-//! Clusters (SPEC §3): connected components of the graph "distance < R_Λ", the centre of
-//! mass of the largest cluster (LCCM), the global centre of mass (GCM), the sheep furthest
-//! from the GCM (π*), and each sheep's neighbour count (for Eq. 5) — one pass over pairs.
+//! Clusters (docs/model.md, Clusters): connected components of the graph "distance < R_Λ",
+//! the centre of mass of the largest cluster (LCCM), the global centre of mass (GCM), the
+//! sheep furthest from the GCM (π*), and each sheep's neighbour count (for Eq. 5) — one
+//! pass over pairs.
 
 use crate::geometry::{all_within, Vec2};
 use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
-use crate::simd::SimdPath;
+use crate::simd::SupportedSimd;
 
 mod within;
 
@@ -57,7 +58,7 @@ pub struct FlockKernel {
     ys: Vec<f64>,
     /// The SIMD path of the gathered test and the bitset rows, [`crate::simd::selected`] at
     /// the first analysis.
-    path: Option<SimdPath>,
+    simd: Option<SupportedSimd>,
     seen: Vec<u64>,
     stack: Vec<u32>,
 }
@@ -74,7 +75,7 @@ impl FlockKernel {
         flock.labels.clear();
         flock.cluster_sizes.clear();
         flock.neighbour_counts.clear();
-        if all_within(self.path(), sheep, r_cohesion * r_cohesion) {
+        if all_within(self.simd(), sheep, r_cohesion * r_cohesion) {
             // One cluster, every sheep the neighbour of every other: what either pass below
             // finds, without visiting the pairs (the usual case of a gathered flock).
             flock.labels.resize(n, 0);
@@ -106,13 +107,8 @@ impl FlockKernel {
     }
 
     /// The SIMD path of the analysis, [`crate::simd::selected`] at its first use.
-    fn path(&mut self) -> SimdPath {
-        *self
-            .path
-            .get_or_insert_with(|| match crate::simd::selected() {
-                Ok(path) => path,
-                Err(e) => panic!("{e}"),
-            })
+    fn simd(&mut self) -> SupportedSimd {
+        *self.simd.get_or_insert_with(SupportedSimd::selected)
     }
 
     /// Small flocks: every sheep's neighbours as a bitset row (`words` u64 per sheep), the
@@ -122,7 +118,7 @@ impl FlockKernel {
         let n = sheep.len();
         let words = n.div_ceil(64);
         let r2 = r_cohesion * r_cohesion;
-        let path = self.path();
+        let path = self.simd();
         let (xs, ys, rows) = (&mut self.xs, &mut self.ys, &mut self.rows);
         // NaN padding to whole chunks: never within R_Λ.
         let padded = n.div_ceil(within::CHUNK) * within::CHUNK;

@@ -1,9 +1,12 @@
 //! Plane geometry: a small `Vec2`, the `unit` map with `unit(0) = 0`, and the deterministic
-//! fallback direction used wherever two points coincide (SPEC §1: never a NaN).
+//! fallback direction used wherever two points coincide (docs/model.md, Eq. 2: never a NaN).
 
-use crate::simd::SimdPath;
+use crate::simd::{SimdPath, SupportedSimd};
 use serde::{Deserialize, Serialize};
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+#[cfg(target_arch = "x86_64")]
+mod x86;
 
 /// A point or displacement in the field, in field units. `repr(C)`: a slice of them is
 /// the f64 sequence x, y, x, y, …, which the SIMD sheep update loads whole.
@@ -58,7 +61,7 @@ impl Vec2 {
         (self - other).norm_squared()
     }
 
-    /// `unit(v) = v / ‖v‖`, and `unit(0) = 0` (SPEC §1).
+    /// `unit(v) = v / ‖v‖`, and `unit(0) = 0` (docs/model.md, Eq. 2).
     pub fn unit_or_zero(self) -> Vec2 {
         let n2 = self.norm_squared();
         if n2 > 0.0 {
@@ -117,13 +120,11 @@ pub fn fallback_direction(i: usize, j: usize) -> Vec2 {
 /// pair's squared distance the box's `w·w + h·h`; when that is below `r2`, every pair's is.
 /// False when a coordinate is not finite. Every `path` gives the same answer (minima and
 /// maxima are exact); AVX-512F takes four points a register.
-pub fn all_within(path: SimdPath, points: &[Vec2], r2: f64) -> bool {
-    match path {
-        // SAFETY: checked here (the detection is cached).
+pub fn all_within(simd: SupportedSimd, points: &[Vec2], r2: f64) -> bool {
+    match simd.path() {
+        // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it.
         #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx512 if std::arch::is_x86_feature_detected!("avx512f") => unsafe {
-            all_within_avx512(points, r2)
-        },
+        SimdPath::Avx512 => unsafe { x86::all_within_avx512(points, r2) },
         _ => all_within_portable(points, r2),
     }
 }
@@ -157,52 +158,6 @@ fn all_within_portable(points: &[Vec2], r2: f64) -> bool {
     let (x_lo, y_lo) = (reduce(&lo, 0, f64::min), reduce(&lo, 1, f64::min));
     let (x_hi, y_hi) = (reduce(&hi, 0, f64::max), reduce(&hi, 1, f64::max));
     finite.iter().all(|&f| f) && box_within(Vec2::new(x_lo, y_lo), Vec2::new(x_hi, y_hi), r2)
-}
-
-/// [`all_within`] in AVX-512F: the coordinates x, y, x, y, … eight at a time (the last
-/// four points or fewer in masked lanes) into running minima and maxima, two of each so
-/// that their chains of dependent operations are half as long, and a flag of any
-/// coordinate not finite; the lanes then halve down to one x and one y. The portable code
-/// compiles to SSE2, two lanes at a time, and was 4.6 % of a mode-training step (perf).
-///
-/// # Safety
-/// The CPU must support AVX-512F.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn all_within_avx512(points: &[Vec2], r2: f64) -> bool {
-    use std::arch::x86_64::*;
-    let infinity = _mm512_set1_pd(f64::INFINITY);
-    let (mut lo, mut hi) = ([infinity; 2], [_mm512_set1_pd(f64::NEG_INFINITY); 2]);
-    let mut not_finite = 0u8;
-    let coordinates = 2 * points.len();
-    let at = points.as_ptr() as *const f64;
-    let mut fold = |k: usize, valid: u8, v: __m512d| {
-        lo[k] = _mm512_mask_min_pd(lo[k], valid, v, lo[k]);
-        hi[k] = _mm512_mask_max_pd(hi[k], valid, v, hi[k]);
-        // |v| < ∞ fails for ±∞ and NaN alike.
-        not_finite |= _mm512_mask_cmp_pd_mask::<_CMP_NLT_UQ>(valid, _mm512_abs_pd(v), infinity);
-    };
-    let whole = coordinates / 8;
-    for c in 0..whole {
-        // SAFETY: Vec2 is repr(C), two f64; chunk c lies below `coordinates`.
-        fold(c % 2, 0xff, unsafe { _mm512_loadu_pd(at.add(8 * c)) });
-    }
-    if !coordinates.is_multiple_of(8) {
-        let valid = (0xffu32 >> (8 - coordinates % 8)) as u8;
-        // SAFETY: only the `valid` lanes, all below `coordinates`, are read.
-        fold(whole % 2, valid, unsafe {
-            _mm512_maskz_loadu_pd(valid, at.add(8 * whole))
-        });
-    }
-    // Lane parity is the axis: halving keeps x in even lanes, y in odd ones.
-    let lo = _mm512_min_pd(lo[0], lo[1]);
-    let hi = _mm512_max_pd(hi[0], hi[1]);
-    let lo = _mm256_min_pd(_mm512_castpd512_pd256(lo), _mm512_extractf64x4_pd::<1>(lo));
-    let hi = _mm256_max_pd(_mm512_castpd512_pd256(hi), _mm512_extractf64x4_pd::<1>(hi));
-    let lo = _mm_min_pd(_mm256_castpd256_pd128(lo), _mm256_extractf128_pd::<1>(lo));
-    let hi = _mm_max_pd(_mm256_castpd256_pd128(hi), _mm256_extractf128_pd::<1>(hi));
-    let pair = |v: __m128d| Vec2::new(_mm_cvtsd_f64(v), _mm_cvtsd_f64(_mm_unpackhi_pd(v, v)));
-    not_finite == 0 && box_within(pair(lo), pair(hi), r2)
 }
 
 /// The test of [`all_within`] on the bounding box `lo`–`hi` of finite points.
@@ -302,7 +257,7 @@ mod tests {
         ) {
             let points: Vec<Vec2> = pts.iter().map(|&(x, y)| Vec2::new(100.0 + x * scale, 50.0 + y * scale)).collect();
             let r2 = r * r;
-            let answer = all_within(SimdPath::Portable, &points, r2);
+            let answer = all_within(SupportedSimd::portable(), &points, r2);
             if answer {
                 for a in &points {
                     for b in &points {
@@ -310,7 +265,7 @@ mod tests {
                     }
                 }
             }
-            for path in SimdPath::available() {
+            for path in SupportedSimd::available() {
                 proptest::prop_assert_eq!(all_within(path, &points, r2), answer, "{}", path);
             }
         }
@@ -323,7 +278,7 @@ mod tests {
             Vec2::new(3.0, 4.0),
             Vec2::new(1.0, 1.0),
         ];
-        for path in SimdPath::available() {
+        for path in SupportedSimd::available() {
             assert!(all_within(path, &square, 25.000001));
             assert!(!all_within(path, &square, 25.0));
             assert!(all_within(path, &[Vec2::new(2.0, 2.0)], 1e-9));

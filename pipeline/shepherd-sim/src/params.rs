@@ -1,13 +1,13 @@
-//! Table 1: the sheep and sheepdog parameters, with the two readings of SPEC §1.
+//! Table 1: the sheep and sheepdog parameters, with its readings (docs/model.md, Table 1).
 
 use crate::error::{non_negative, positive, ParamError};
 use crate::geometry::Vec2;
 use serde::{Deserialize, Serialize};
 
-/// Which reading of Table 1 to use (SPEC §1). The extraction prints the row's first three
-/// values as the digits `0.4455`; the presets name the three ways to split them. Every
-/// preset takes the weights and speeds in Strömbom's order (separation outweighs cohesion,
-/// the dog is faster than the sheep) but `paper-literal`.
+/// Which reading of Table 1 to use (docs/model.md, Table 1). The extraction prints the
+/// row's first three values as the digits `0.4455`; the presets name the three ways to
+/// split them. Every preset takes the weights and speeds in Strömbom's order (separation
+/// outweighs cohesion, the dog is faster than the sheep) but `paper-literal`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SheepPreset {
@@ -57,7 +57,7 @@ impl SheepPreset {
         Err(match name {
             "paper-4-55" => "the sheep preset \"paper-4-55\" was renamed: reading B \
                              (R_πβ = 4, R_Λ = 55) is now the default preset \"paper\" \
-                             (SPEC §1); the old \"paper\" (R_πβ = 45, R_Λ = 5) is \"paper-45-5\""
+                             (docs/model.md, Table 1); the old \"paper\" (R_πβ = 45, R_Λ = 5) is \"paper-45-5\""
                 .to_string(),
             _ => format!(
                 "unknown sheep preset {name:?}; expected one of: {}",
@@ -74,7 +74,7 @@ impl<'de> Deserialize<'de> for SheepPreset {
     }
 }
 
-/// When a sheep moves (SPEC §1, "When sheep respond").
+/// When a sheep moves (docs/model.md, Eq. 2, "When sheep respond").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Respond {
@@ -164,19 +164,22 @@ impl SheepParams {
         Ok(())
     }
 
-    /// Whether a sheep at `sheep` moves this step, the dog standing at `dog`.
-    pub fn responds(&self, sheep: Vec2, dog: Vec2) -> bool {
+    /// The distance below which the dog makes a sheep move, `None` when sheep always move:
+    /// with `respond = "dog-in-range"`, [`SheepParams::respond_range`], or R_πβ when that
+    /// is 0. The one statement of the rule; the vector motion path reads it too.
+    pub fn detection_range(&self) -> Option<f64> {
         match self.respond {
-            Respond::Always => true,
-            Respond::DogInRange => {
-                let range = if self.respond_range > 0.0 {
-                    self.respond_range
-                } else {
-                    self.r_dog
-                };
-                (sheep - dog).norm() < range
-            }
+            Respond::Always => None,
+            Respond::DogInRange if self.respond_range > 0.0 => Some(self.respond_range),
+            Respond::DogInRange => Some(self.r_dog),
         }
+    }
+
+    /// Whether a sheep at `sheep` moves this step, the dog standing at `dog`: the dog
+    /// strictly within [`SheepParams::detection_range`].
+    pub fn responds(&self, sheep: Vec2, dog: Vec2) -> bool {
+        self.detection_range()
+            .is_none_or(|range| (sheep - dog).norm() < range)
     }
 }
 

@@ -10,8 +10,10 @@
 //! pairs once each (`separation`), and moves eight sheep at a time (`motion`). A gathered
 //! flock, every pair within R_Λ (the usual case once the dog has collected it), skips the
 //! sweeps: its cohesion comes from one total (`centroid`) and its close pairs from flags
-//! alone (`close`). The tests below hold the fast one to the reference, and every SIMD path
-//! to the portable bits.
+//! alone (`close`); which of these a step takes is [`strategy`]'s one decision. Both
+//! implementations end in [`eq2_move`], the weighted sum, speed cap and clamp, which the
+//! vector motion path follows lane by lane. The tests below hold the fast one to the
+//! reference, and every SIMD path to the portable bits (docs/model.md, Eq. 2).
 
 mod centroid;
 mod close;
@@ -19,17 +21,20 @@ mod motion;
 mod pairs;
 mod reference;
 mod separation;
+mod strategy;
 mod sweeps;
 
 pub use reference::reference_sheep_step;
 
 use crate::field::Field;
 use crate::geometry::{all_within, unit_away, Vec2};
-use crate::neighbours::{NeighbourGrid, BRUTE_FORCE_MAX};
+use crate::neighbours::NeighbourGrid;
 use crate::params::SheepParams;
+use crate::simd::SupportedSimd;
 use motion::Motion;
-use pairs::{PairForces, GATHERED_FLAGS};
-use sweeps::{SweepPath, GROUP, GROUP_MASKS, LANES};
+use pairs::PairForces;
+use strategy::Strategy;
+use sweeps::{GROUP, GROUP_MASKS, LANES};
 
 /// Rows a sheep sweeps: one for small flocks, the three of its 3 × 3 cells otherwise.
 const ROWS: usize = 3;
@@ -53,8 +58,8 @@ pub struct SheepKernel {
     close_masks: Vec<u8>,
     close_words: Vec<u64>,
     close_pairs: Vec<u64>,
-    /// The cohesion sweep's implementation (all give the same bits).
-    sweep_path: SweepPath,
+    /// The SIMD path of the sweeps, close tests and motion (all give the same bits).
+    simd: SupportedSimd,
 }
 
 /// A kernel on the path [`crate::simd::selected`] names.
@@ -74,7 +79,7 @@ impl Default for SheepKernel {
             close_masks: Vec::new(),
             close_words: Vec::new(),
             close_pairs: Vec::new(),
-            sweep_path: SweepPath::selected(),
+            simd: SupportedSimd::selected(),
         }
     }
 }
@@ -85,11 +90,11 @@ impl SheepKernel {
         SheepKernel::default()
     }
 
-    /// A kernel that runs the cohesion sweep on `path`, to test every path in a full step.
+    /// A kernel on the path `simd`, to test every path in a full step.
     #[cfg(test)]
-    fn with_sweep_path(sweep_path: SweepPath) -> Self {
+    fn with_simd(simd: SupportedSimd) -> Self {
         SheepKernel {
-            sweep_path,
+            simd,
             ..SheepKernel::default()
         }
     }
@@ -97,21 +102,20 @@ impl SheepKernel {
     /// Moves every sheep one step (Eq. 2) given the dog's position (already updated).
     pub fn step(&mut self, params: &SheepParams, field: &Field, sheep: &mut [Vec2], dog: Vec2) {
         let n = sheep.len();
-        if n == 1 {
-            // No pairs: cohesion and separation are zero, only the dog moves the sheep (the
-            // sums below would give the same +0 offsets).
+        let radius = params.r_cohesion.max(params.r_separation);
+        let strategy = Strategy::choose(n, radius, || {
+            all_within(self.simd, sheep, params.r_cohesion * params.r_cohesion)
+        });
+        if strategy == Strategy::Lone {
+            // No pairs: cohesion and separation are zero (the sums below would give the
+            // same +0 units), only the dog moves the sheep.
             let p = sheep[0];
             if params.responds(p, dog) {
                 let f_dog = dog_repulsion(p, dog, params.r_dog, 0, 1);
-                // The general sum's terms, zeros included, so the bits are its bits.
-                let v = Vec2::ZERO * params.w_cohesion
-                    + Vec2::ZERO * params.w_separation
-                    + f_dog * params.w_dog;
-                sheep[0] = field.clamp(p + v.clamp_norm(params.v_sheep));
+                sheep[0] = eq2_move(params, field, p, Vec2::ZERO, Vec2::ZERO, f_dog);
             }
             return;
         }
-        let radius = params.r_cohesion.max(params.r_separation);
         let SheepKernel {
             grid,
             xs,
@@ -122,17 +126,12 @@ impl SheepKernel {
             close_masks,
             close_words,
             close_pairs,
-            sweep_path,
+            simd,
         } = self;
-        // A gathered flock (every pair within R_Λ) takes its cohesion from one total, and
-        // its slots in the sheep's order: the sweeps then only look for close pairs.
-        let gathered = all_within(
-            sweep_path.simd(),
-            sheep,
-            params.r_cohesion * params.r_cohesion,
-        );
-        let brute_force = gathered || n <= BRUTE_FORCE_MAX || radius <= 0.0;
-        let order: &[u32] = if brute_force {
+        // A gathered flock takes its cohesion from one total: the sweeps then only look
+        // for close pairs.
+        let gathered = strategy.gathered();
+        let order: &[u32] = if strategy.in_sheep_order() {
             xs.clear();
             xs.extend(sheep.iter().map(|p| p.x));
             ys.clear();
@@ -172,7 +171,7 @@ impl SheepKernel {
             pairs_found: 0,
             r_cohesion2: params.r_cohesion * params.r_cohesion,
             r_separation2: params.r_separation * params.r_separation,
-            sweep_path: *sweep_path,
+            simd: *simd,
         };
         // A gathered flock's offsets are all written below, so only the others start at 0.
         if !gathered {
@@ -182,25 +181,26 @@ impl SheepKernel {
         if gathered {
             centroid::gathered_offsets(xs, ys, n, offsets);
         }
-        if gathered && n <= GATHERED_FLAGS {
-            forces.of_gathered(n);
-        } else if brute_force && !gathered && n >= GROUP && n.div_ceil(LANES) <= GROUP_MASKS {
-            // Every sheep sweeps the one row of all slots.
-            forces.grouped(0..n, |forces, first, skip| {
+        match strategy {
+            Strategy::Lone => unreachable!("handled above"),
+            Strategy::GatheredFlags => forces.of_gathered(n),
+            Strategy::GroupSweeps => forces.grouped(0..n, |forces, first, skip| {
                 forces.of_group_in_row(first, skip, n, offsets)
-            });
-        } else if brute_force {
-            for (slot, offset) in offsets.iter_mut().enumerate() {
-                let sums = forces.of_slot(slot, std::iter::once(0..n));
-                if !gathered {
-                    *offset = sums;
+            }),
+            Strategy::GatheredSweeps | Strategy::SlotSweeps => {
+                for (slot, offset) in offsets.iter_mut().enumerate() {
+                    let sums = forces.of_slot(slot, std::iter::once(0..n));
+                    if !gathered {
+                        *offset = sums;
+                    }
                 }
             }
-        } else {
-            // The sheep of a cell share their three rows.
-            for cell in grid.cells() {
-                let rows = grid.stencil_rows(cell.start);
-                forces.of_cell(cell, &rows, offsets);
+            Strategy::Grid => {
+                // The sheep of a cell share their three rows.
+                for cell in grid.cells() {
+                    let rows = grid.stencil_rows(cell.start);
+                    forces.of_cell(cell, &rows, offsets);
+                }
             }
         }
         forces.add_separation();
@@ -213,8 +213,27 @@ impl SheepKernel {
             offsets,
             away,
         }
-        .apply(*sweep_path, (!brute_force).then_some(order), sheep);
+        .apply(*simd, (!strategy.in_sheep_order()).then_some(order), sheep);
     }
+}
+
+/// The last step of Eq. 2 for the sheep at `p` (docs/model.md, Eq. 2): the weighted sum
+/// `v = W_Λ F_Λ + W_ππ F_ππ + W_πβ F_πβ` of its three forces, scaled down to norm V_π when
+/// longer, added to `p`, and the result clamped to the field. Every scalar path ends here
+/// (the reference, the lone sheep, the kernel's motion); the AVX-512F motion does these
+/// operations in this order in each lane, which the kernel's tests hold to the same bits.
+#[inline]
+pub(crate) fn eq2_move(
+    params: &SheepParams,
+    field: &Field,
+    p: Vec2,
+    f_cohesion: Vec2,
+    f_separation: Vec2,
+    f_dog: Vec2,
+) -> Vec2 {
+    let v =
+        f_cohesion * params.w_cohesion + f_separation * params.w_separation + f_dog * params.w_dog;
+    field.clamp(p + v.clamp_norm(params.v_sheep))
 }
 
 /// `F_πβ = unit(P_i − P_β) / d` when `d = ‖P_i − P_β‖ < R_πβ`, else 0 (Eq. 2). The dog counts
@@ -421,9 +440,9 @@ mod tests {
                 proptest::prop_assert!((*a - *b).norm() < 1e-9, "{a:?} vs {b:?}");
             }
             let bits = |v: &[Vec2]| v.iter().map(|q| (q.x.to_bits(), q.y.to_bits())).collect::<Vec<_>>();
-            for path in SweepPath::available() {
+            for path in SupportedSimd::available() {
                 let mut moved = start.clone();
-                SheepKernel::with_sweep_path(path).step(&p, &f, &mut moved, dog);
+                SheepKernel::with_simd(path).step(&p, &f, &mut moved, dog);
                 for (a, b) in moved.iter().zip(&expected) {
                     proptest::prop_assert!((*a - *b).norm() < 1e-9, "{path:?}: {a:?} vs {b:?}");
                 }

@@ -1,6 +1,8 @@
-//! Which implementation of the Eq. 2 pair sweep the sheep kernel runs: portable Rust, SSE2,
-//! AVX or AVX-512F. Every path gives the same bits (they share one summation order, tested
-//! in `sheep::sweeps`), so the choice changes speed, never a result.
+//! Which implementation of the simulator's vector kernels runs (the Eq. 2 pair sweep first
+//! among them): portable Rust, SSE2, AVX or AVX-512F. Every path gives the same bits (the
+//! sweeps share one summation order, tested in `sheep::sweeps`; each kernel tests its
+//! paths against its portable code), so the choice changes speed, never a result.
+//! [`SupportedSimd`] is what a kernel takes: a path this CPU is known to run.
 //!
 //! The default is the fastest path this CPU runs. The environment variable
 //! [`SIMD_ENV`] (`SHEPHERD_SIMD=portable|sse2|avx|avx512`) forces one; it is read once per
@@ -87,6 +89,53 @@ impl SimdPath {
 impl fmt::Display for SimdPath {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// A SIMD path this CPU supports: the only way to hand a kernel a path, which is what
+/// makes running the SIMD ones sound. Every kernel with intrinsics (the sheep sweeps and
+/// motion, the close test, the gathered test, the cluster rows) takes one, and a kernel
+/// only matches on [`SupportedSimd::path`] to pick its `x86` child module's code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct SupportedSimd(SimdPath);
+
+impl SupportedSimd {
+    /// `path`, if this CPU runs it.
+    pub fn new(path: SimdPath) -> Option<SupportedSimd> {
+        path.is_supported().then_some(SupportedSimd(path))
+    }
+
+    /// The portable path, supported everywhere.
+    pub fn portable() -> SupportedSimd {
+        SupportedSimd(SimdPath::Portable)
+    }
+
+    /// The path [`selected`] names. A value of [`SIMD_ENV`] that cannot be honoured panics
+    /// here with its message: a kernel never runs a path nobody chose.
+    pub fn selected() -> SupportedSimd {
+        match selected() {
+            Ok(path) => SupportedSimd::new(path).expect("selected paths are supported"),
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// Every path this CPU runs, portable first.
+    pub fn available() -> Vec<SupportedSimd> {
+        SimdPath::available()
+            .into_iter()
+            .map(SupportedSimd)
+            .collect()
+    }
+
+    /// The instruction set the path names.
+    pub fn path(self) -> SimdPath {
+        self.0
+    }
+}
+
+impl fmt::Display for SupportedSimd {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        self.0.fmt(f)
     }
 }
 

@@ -4,16 +4,19 @@
 //! portable loop.
 
 use crate::geometry::Vec2;
-use crate::simd::SimdPath;
+use crate::simd::{SimdPath, SupportedSimd};
+
+#[cfg(target_arch = "x86_64")]
+mod x86;
 
 /// Points per comparison chunk; `xs` and `ys` are padded (with NaN) to whole chunks.
 pub(super) const CHUNK: usize = 8;
 
 /// Bit `b` of `row[w]` set when point `64 w + b` of `xs`, `ys` is closer to `p` than √`r2`,
 /// the squared distance as `Vec2::norm_squared` of `P_j − p` computes it. `row` has one
-/// word per 64 points; `xs`, `ys` hold whole chunks. `path` must be supported by this CPU.
+/// word per 64 points; `xs`, `ys` hold whole chunks.
 pub(super) fn within_row(
-    path: SimdPath,
+    simd: SupportedSimd,
     xs: &[f64],
     ys: &[f64],
     p: Vec2,
@@ -21,11 +24,11 @@ pub(super) fn within_row(
     row: &mut [u64],
 ) {
     assert!(xs.len() == ys.len() && xs.len().is_multiple_of(CHUNK) && row.len() * 64 >= xs.len());
-    match path {
-        // SAFETY: the selected path is supported by this CPU (crate::simd::selected);
-        // lengths asserted above.
+    match simd.path() {
+        // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it; lengths
+        // asserted above.
         #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx512 => unsafe { avx512(xs, ys, p, r2, row) },
+        SimdPath::Avx512 => unsafe { x86::avx512(xs, ys, p, r2, row) },
         _ => portable(xs, ys, p, r2, row),
     }
 }
@@ -38,30 +41,6 @@ fn portable(xs: &[f64], ys: &[f64], p: Vec2, r2: f64, row: &mut [u64]) {
             bits |= u64::from(d.norm_squared() < r2) << b;
         }
         *word = bits;
-    }
-}
-
-/// # Safety
-/// The CPU must support AVX-512F; lengths as [`within_row`] asserts.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn avx512(xs: &[f64], ys: &[f64], p: Vec2, r2: f64, row: &mut [u64]) {
-    use std::arch::x86_64::*;
-    let (px, py, r2) = (_mm512_set1_pd(p.x), _mm512_set1_pd(p.y), _mm512_set1_pd(r2));
-    row.fill(0);
-    for c in 0..xs.len() / CHUNK {
-        let at = c * CHUNK;
-        // SAFETY: at + 7 < xs.len() == ys.len() (whole chunks, asserted by the caller).
-        let (x, y) = unsafe {
-            (
-                _mm512_loadu_pd(xs.as_ptr().add(at)),
-                _mm512_loadu_pd(ys.as_ptr().add(at)),
-            )
-        };
-        let (dx, dy) = (_mm512_sub_pd(x, px), _mm512_sub_pd(y, py));
-        let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-        let close = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2, r2);
-        row[at / 64] |= u64::from(close) << (at % 64);
     }
 }
 
@@ -85,7 +64,7 @@ mod tests {
             let words = pts.len().div_ceil(64);
             let mut reference = vec![0u64; words];
             portable(&xs, &ys, p, r * r, &mut reference);
-            for path in SimdPath::available() {
+            for path in SupportedSimd::available() {
                 let mut row = vec![u64::MAX; words];
                 within_row(path, &xs, &ys, p, r * r, &mut row);
                 proptest::prop_assert_eq!(&row, &reference, "{:?}", path);

@@ -7,10 +7,11 @@
 //! precision where that provably gives the f64 flags (`narrow`), in f64 elsewhere.
 
 mod narrow;
+#[cfg(target_arch = "x86_64")]
+mod x86;
 
-use super::pairs::GATHERED_FLAGS;
-use super::sweeps::{groups, SweepPath, GROUP, LANES};
-use crate::simd::SimdPath;
+use super::sweeps::{GROUP, LANES};
+use crate::simd::{SimdPath, SupportedSimd};
 
 /// 64-bit words of flags per slot for a flock of `n`.
 pub(super) fn words_per_slot(n: usize) -> usize {
@@ -25,7 +26,7 @@ pub(super) fn words_per_slot(n: usize) -> usize {
 ///
 /// `xs`, `ys` hold `n` slots and are readable up to whole chunks of [`LANES`].
 pub(super) fn close_flags(
-    path: SweepPath,
+    path: SupportedSimd,
     xs: &[f64],
     ys: &[f64],
     n: usize,
@@ -34,11 +35,11 @@ pub(super) fn close_flags(
 ) {
     let padded = n.div_ceil(LANES) * LANES;
     assert!(xs.len() >= padded && ys.len() >= padded && words.len() >= n * words_per_slot(n));
-    match path.simd() {
-        // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; lengths
+    match path.path() {
+        // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it; lengths
         // asserted above.
         #[cfg(target_arch = "x86_64")]
-        SimdPath::Avx512 if n >= GROUP => unsafe { avx512(xs, ys, n, r_sep2, words) },
+        SimdPath::Avx512 if n >= GROUP => unsafe { x86::avx512(xs, ys, n, r_sep2, words) },
         _ => portable(xs, ys, n, r_sep2, words),
     }
 }
@@ -52,76 +53,6 @@ fn portable(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
         for t in s + 1..n {
             let (dx, dy) = (xs[t] - xs[s], ys[t] - ys[s]);
             row[t / 64] |= u64::from(dx * dx + dy * dy < r_sep2) << (t % 64);
-        }
-    }
-}
-
-/// [`close_flags`] in AVX-512F: the single-precision test of [`narrow`] where it is used
-/// (it leaves the groups it cannot decide to f64, [`avx512_group`]), f64 elsewhere.
-///
-/// # Safety
-/// The CPU must support AVX-512F; `n ≥ GROUP`, and the lengths are those [`close_flags`]
-/// asserts.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn avx512(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
-    // SAFETY: as this function's.
-    if n <= GATHERED_FLAGS && unsafe { narrow::avx512(xs, ys, n, r_sep2, words) } {
-        return;
-    }
-    for (first, _) in groups(0..n) {
-        // SAFETY: as this function's; first + GROUP ≤ n.
-        unsafe { avx512_group(xs, ys, n, r_sep2, first, words) };
-    }
-}
-
-/// The flags of the [`GROUP`] slots from `first` in f64: each slot against each chunk of
-/// [`LANES`] slots from the chunk of `first`, each slot's flags gathered into its word in
-/// a register and stored once (eight byte stores read back as one word would wait for all
-/// of them to retire).
-///
-/// # Safety
-/// As [`avx512`]'s, and `first + GROUP ≤ n`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-unsafe fn avx512_group(
-    xs: &[f64],
-    ys: &[f64],
-    n: usize,
-    r_sep2: f64,
-    first: usize,
-    words: &mut [u64],
-) {
-    use std::arch::x86_64::*;
-    let (per, chunks) = (words_per_slot(n), n.div_ceil(LANES));
-    let rs2 = _mm512_set1_pd(r_sep2);
-    // Loops, not array::from_fn, whose closure would not be compiled for AVX-512F.
-    let (mut xi, mut yi) = ([_mm512_setzero_pd(); GROUP], [_mm512_setzero_pd(); GROUP]);
-    for k in 0..GROUP {
-        (xi[k], yi[k]) = (_mm512_set1_pd(xs[first + k]), _mm512_set1_pd(ys[first + k]));
-    }
-    let rows = &mut words[first * per..][..GROUP * per];
-    let mut word = [0u64; GROUP];
-    for c in first / LANES..chunks {
-        let valid = (0xffu32 >> (LANES - (n - c * LANES).min(LANES))) as u8;
-        // SAFETY: c < chunks, so slots c·LANES .. c·LANES + LANES are readable.
-        let (lx, ly) = unsafe {
-            (
-                _mm512_loadu_pd(xs.as_ptr().add(c * LANES)),
-                _mm512_loadu_pd(ys.as_ptr().add(c * LANES)),
-            )
-        };
-        for k in 0..GROUP {
-            let dx = _mm512_sub_pd(lx, xi[k]);
-            let dy = _mm512_sub_pd(ly, yi[k]);
-            let d2 = _mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
-            let close = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, d2, rs2);
-            word[k] |= u64::from(close) << (8 * (c % 8));
-        }
-        if c % 8 == 7 || c + 1 == chunks {
-            for k in 0..GROUP {
-                rows[k * per + c / 8] = std::mem::take(&mut word[k]);
-            }
         }
     }
 }
@@ -144,7 +75,7 @@ mod tests {
         let xs = pad(pts.iter().map(|p| p.0).collect());
         let ys = pad(pts.iter().map(|p| p.1).collect());
         let per = words_per_slot(n);
-        for path in SweepPath::available() {
+        for path in SupportedSimd::available() {
             let mut words = vec![0xA5A5_A5A5_A5A5_A5A5u64; n * per];
             close_flags(path, &xs, &ys, n, r_sep2, &mut words);
             for s in 0..n {

@@ -3,11 +3,10 @@
 //! pairs `(s, t)`, `s < t`, in slot order, for the separation pass.
 
 use super::close::{self, close_flags};
-use super::sweeps::{
-    groups, pair, GroupSweep, RowSums, Sweep, SweepPath, GROUP, GROUP_MASKS, LANES,
-};
+use super::sweeps::{groups, pair, GroupSweep, RowSums, Sweep, GROUP, GROUP_MASKS, LANES};
 use super::ROWS;
 use crate::geometry::Vec2;
+use crate::simd::SupportedSimd;
 use std::ops::Range;
 
 /// The neighbour sums of Eq. 2 for one sheep over rows of sorted slots that hold every
@@ -36,7 +35,7 @@ pub(super) struct PairForces<'a> {
     pub(super) pairs_found: usize,
     pub(super) r_cohesion2: f64,
     pub(super) r_separation2: f64,
-    pub(super) sweep_path: SweepPath,
+    pub(super) simd: SupportedSimd,
 }
 
 impl PairForces<'_> {
@@ -169,14 +168,7 @@ impl PairForces<'_> {
             self.close_words.resize(n * per, 0);
         }
         let words = &mut self.close_words[..];
-        close_flags(
-            self.sweep_path,
-            self.xs,
-            self.ys,
-            n,
-            self.r_separation2,
-            words,
-        );
+        close_flags(self.simd, self.xs, self.ys, n, self.r_separation2, words);
         self.reserve_pairs(n * (n - 1) / 2);
         let found_pairs = &mut self.close_pairs[..];
         let mut found = self.pairs_found;
@@ -213,7 +205,7 @@ impl PairForces<'_> {
             // Pairs (s, t) have t > s ≥ first.
             from: first.saturating_sub(row.start),
         }
-        .run(self.sweep_path)
+        .run(self.simd)
     }
 
     /// Room for `more` pairs and the two spare stores of [`push_pairs`], checked once.
@@ -242,7 +234,7 @@ impl PairForces<'_> {
             r_coh2: self.r_cohesion2,
             r_sep2: self.r_separation2,
         };
-        sweep.run(self.sweep_path)
+        sweep.run(self.simd)
     }
 
     /// Each slot t > s of `row` flagged in `close_masks` (by the sweep of `s` over `row`),

@@ -1,10 +1,10 @@
 //! Eq. 2 written the obvious way: per sheep, over every other sheep, the terms in the order
-//! SPEC §1 gives them. It costs O(N²) a step and allocates, so the simulator runs
+//! docs/model.md, Eq. 2 gives them. It costs O(N²) a step and allocates, so the simulator runs
 //! [`SheepKernel::step`](super::SheepKernel::step) instead, which computes the same update
 //! with a neighbour grid and SIMD sweeps. The two agree up to rounding (they sum in different
 //! orders), which the tests beside the kernel check; this one is for reading and for checking.
 
-use super::dog_repulsion;
+use super::{dog_repulsion, eq2_move};
 use crate::field::Field;
 use crate::geometry::{unit_away, Vec2};
 use crate::params::SheepParams;
@@ -53,10 +53,14 @@ pub fn reference_sheep_step(
         };
         let f_separation = away.unit_or_zero();
         let f_dog = dog_repulsion(p_i, dog, params.r_dog, i, n);
-        let v = f_cohesion * params.w_cohesion
-            + f_separation * params.w_separation
-            + f_dog * params.w_dog;
-        next.push(field.clamp(p_i + v.clamp_norm(params.v_sheep)));
+        next.push(eq2_move(
+            params,
+            field,
+            p_i,
+            f_cohesion,
+            f_separation,
+            f_dog,
+        ));
     }
     next
 }

@@ -24,7 +24,7 @@ impl PairForces<'_> {
                 dx[l] = self.xs[s] - self.xs[t];
                 dy[l] = self.ys[s] - self.ys[t];
             }
-            let units = AwayUnits::of(self.sweep_path, &dx, &dy);
+            let units = AwayUnits::of(self.simd, &dx, &dy);
             for (l, &pair) in batch.iter().enumerate() {
                 let (s, t) = unpair(pair);
                 let unit = if units.d2[l] > 0.0 {

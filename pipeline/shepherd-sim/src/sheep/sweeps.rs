@@ -20,7 +20,7 @@
 //! portable code.
 
 use crate::geometry::Vec2;
-use crate::simd::SimdPath;
+use crate::simd::{SimdPath, SupportedSimd};
 
 #[cfg(target_arch = "x86_64")]
 mod x86;
@@ -96,43 +96,6 @@ pub(super) struct RowSums {
     pub any_close: bool,
 }
 
-/// A path of the sweep that this CPU runs: the only way to name one, which is what makes
-/// running the SIMD ones sound.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) struct SweepPath(SimdPath);
-
-impl SweepPath {
-    /// `path`, if this CPU runs it.
-    pub fn new(path: SimdPath) -> Option<SweepPath> {
-        path.is_supported().then_some(SweepPath(path))
-    }
-
-    /// The path [`crate::simd::selected`] names. A value of `SHEPHERD_SIMD` that cannot be
-    /// honoured panics here with its message: the kernel never runs a path nobody chose.
-    pub fn selected() -> SweepPath {
-        match crate::simd::selected() {
-            Ok(path) => SweepPath::new(path).expect("selected paths are supported"),
-            Err(e) => panic!("{e}"),
-        }
-    }
-
-    /// The instruction set the path names.
-    pub fn simd(self) -> SimdPath {
-        self.0
-    }
-
-    /// Every path this CPU runs, portable first.
-    #[cfg(test)]
-    pub fn available() -> Vec<SweepPath> {
-        SimdPath::available().into_iter().map(SweepPath).collect()
-    }
-
-    #[cfg(test)]
-    pub fn portable() -> SweepPath {
-        SweepPath(SimdPath::Portable)
-    }
-}
-
 /// The lane sums' reduction, the same on every path.
 #[inline]
 pub(super) fn row_total(v: [f64; LANES]) -> f64 {
@@ -143,18 +106,18 @@ impl Sweep<'_> {
     /// Runs the sweep on `path`: the offsets of slots within R_Λ summed for sheep i (in the
     /// order the module docs give); `masks` gets the slots within R_ππ.
     #[inline]
-    pub fn run(self, path: SweepPath) -> RowSums {
+    pub fn run(self, path: SupportedSimd) -> RowSums {
         let padded = self.masks.len() * LANES;
         assert!(
             self.masks.len() == self.len.div_ceil(LANES)
                 && self.xs.len() >= padded
                 && self.ys.len() >= padded
         );
-        match path.0 {
+        match path.path() {
             // SAFETY: SSE2 is part of every x86_64 CPU.
             #[cfg(target_arch = "x86_64")]
             SimdPath::Sse2 => unsafe { self.sse2() },
-            // SAFETY: a SweepPath names AVX only when the CPU supports it; lengths asserted
+            // SAFETY: a SupportedSimd names AVX only when the CPU supports it; lengths asserted
             // above (whole chunks readable).
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx => unsafe { self.avx() },
@@ -223,9 +186,9 @@ impl AwayUnits {
     /// The directions of the offsets `(dx[l], dy[l])` on `path`: square roots and
     /// divisions are correctly rounded on every path, so all give the same bits.
     #[inline]
-    pub fn of(path: SweepPath, dx: &[f64; LANES], dy: &[f64; LANES]) -> AwayUnits {
-        match path.0 {
-            // SAFETY: a SweepPath names AVX-512F only when the CPU supports it.
+    pub fn of(path: SupportedSimd, dx: &[f64; LANES], dy: &[f64; LANES]) -> AwayUnits {
+        match path.path() {
+            // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it.
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx512 => unsafe { AwayUnits::avx512(dx, dy) },
             _ => AwayUnits::portable(dx, dy),
@@ -261,7 +224,7 @@ impl GroupSweep<'_> {
     /// Runs the [`GROUP`] sweeps on `path`: each sheep's summed offsets and masks those of
     /// its own [`Sweep::run`].
     #[inline]
-    pub fn run(self, path: SweepPath) -> [Vec2; GROUP] {
+    pub fn run(self, path: SupportedSimd) -> [Vec2; GROUP] {
         let chunks = self.len.div_ceil(LANES);
         assert!(
             chunks <= GROUP_MASKS
@@ -269,8 +232,8 @@ impl GroupSweep<'_> {
                 && self.xs.len() >= chunks * LANES
                 && self.ys.len() >= chunks * LANES
         );
-        match path.0 {
-            // SAFETY: a SweepPath names AVX-512F only when the CPU supports it; lengths
+        match path.path() {
+            // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it; lengths
             // asserted above (whole chunks readable, one mask per chunk and sheep).
             #[cfg(target_arch = "x86_64")]
             SimdPath::Avx512 => unsafe { self.avx512() },
@@ -279,7 +242,7 @@ impl GroupSweep<'_> {
     }
 
     /// The sweeps one after the other, each on `path`.
-    fn one_by_one(self, path: SweepPath) -> [Vec2; GROUP] {
+    fn one_by_one(self, path: SupportedSimd) -> [Vec2; GROUP] {
         let chunks = self.len.div_ceil(LANES);
         let mut masks = self.masks.chunks_exact_mut(GROUP_MASKS);
         std::array::from_fn(|k| {
@@ -339,7 +302,7 @@ mod tests {
             let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(centre.0)).take(padded).collect();
             let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(centre.1)).take(padded).collect();
             let (xi, yi) = centre;
-            let run = |path: SweepPath| {
+            let run = |path: SupportedSimd| {
                 let mut masks = vec![0xAAu8; n.div_ceil(LANES)];
                 let sweep = Sweep {
                     xi,
@@ -354,8 +317,8 @@ mod tests {
                 let sums = sweep.run(path);
                 (sums, masks)
             };
-            let portable = run(SweepPath::portable());
-            for path in SweepPath::available() {
+            let portable = run(SupportedSimd::portable());
+            for path in SupportedSimd::available() {
                 let other = run(path);
                 proptest::prop_assert_eq!(portable.0.x.to_bits(), other.0.x.to_bits(), "{:?}", path);
                 proptest::prop_assert_eq!(portable.0.y.to_bits(), other.0.y.to_bits(), "{:?}", path);
@@ -379,7 +342,7 @@ mod tests {
             let chunks = n.div_ceil(LANES);
             let xs: Vec<f64> = pts.iter().map(|p| p.0).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
             let ys: Vec<f64> = pts.iter().map(|p| p.1).chain(std::iter::repeat(1.0)).take(chunks * LANES).collect();
-            for path in SweepPath::available() {
+            for path in SupportedSimd::available() {
                 let mut masks = vec![0xAAu8; GROUP * GROUP_MASKS];
                 let sums = GroupSweep {
                     xi: &std::array::from_fn(|k| sheep[k].0),
@@ -398,7 +361,7 @@ mod tests {
                 for (k, &(xi, yi)) in sheep.iter().enumerate() {
                     let mut own = vec![0x55u8; chunks];
                     let one = Sweep { xi, yi, xs: &xs, ys: &ys, len: n, masks: &mut own, r_coh2: r_coh * r_coh, r_sep2: 4.0 }
-                        .run(SweepPath::portable());
+                        .run(SupportedSimd::portable());
                     own[..flagged.min(chunks)].fill(0);
                     proptest::prop_assert_eq!(one.x.to_bits(), sums[k].x.to_bits(), "{:?}", path);
                     proptest::prop_assert_eq!(one.y.to_bits(), sums[k].y.to_bits(), "{:?}", path);
@@ -418,7 +381,7 @@ mod tests {
         ) {
             let dx: [f64; LANES] = std::array::from_fn(|l| offsets[l].0);
             let dy: [f64; LANES] = std::array::from_fn(|l| offsets[l].1);
-            for path in SweepPath::available() {
+            for path in SupportedSimd::available() {
                 let u = AwayUnits::of(path, &dx, &dy);
                 for l in 0..LANES {
                     let d = crate::geometry::Vec2::new(dx[l], dy[l]);
@@ -439,7 +402,7 @@ mod tests {
         let lane0 = v[0] + v[8];
         let tree = ((lane0 + v[4]) + (v[2] + v[6])) + ((v[1] + v[5]) + (v[3] + v[7]));
         let ys = [0.0; 16];
-        for path in SweepPath::available() {
+        for path in SupportedSimd::available() {
             let mut masks = [0u8; 2];
             let sums = Sweep {
                 xi: 0.0,
