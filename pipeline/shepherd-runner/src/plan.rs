@@ -5,7 +5,7 @@
 
 use crate::dag::{check_stages, dependency_order, depends_on};
 use crate::error::SpecError;
-use crate::grid::expand_stage;
+use crate::grid::StageGrid;
 use crate::names::check_name;
 use crate::source::{KeyPath, SpecSource};
 use crate::spec::{Condition, ExperimentSpec, InputRule};
@@ -129,17 +129,16 @@ pub fn plan_with_code(
         for upstream in stages.iter().filter(|s| depends.contains(&s.name)) {
             code.extend(upstream.code.iter().map(|(k, v)| (k.clone(), *v)));
         }
-        let cells = expand_stage(
+        let grid = StageGrid {
             source,
             spec,
-            &at,
+            at: &at,
             stage,
-            kinds[index],
-            root_seed,
-            &eval_sets,
-            &stages,
-            &code,
-        )?;
+            kind: kinds[index],
+            eval_sets: &eval_sets,
+            code: &code,
+        };
+        let cells = grid.expand(root_seed, &stages)?;
         stages.push(StagePlan {
             name: stage.name.clone(),
             kind: kinds[index],

@@ -4,6 +4,8 @@
 pub mod mode_eval;
 pub mod mode_tables;
 pub mod mode_train;
+pub mod param_errors;
+pub mod policies;
 pub mod push_eval;
 pub mod push_train;
 pub mod recording;

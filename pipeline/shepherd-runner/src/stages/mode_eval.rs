@@ -9,17 +9,14 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::mode_train::prefixed;
-use crate::stages::push_eval::read_push_policy;
+use crate::stages::param_errors::prefixed;
+use crate::stages::policies::{read_mode_policy, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
-use anyhow::Context;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
-use shepherd_mode::{
-    evaluate_mode_observed, Actions, EvalObserver, ModeEvaluation, ModePolicy, Selector,
-};
+use shepherd_mode::{evaluate_mode_observed, Actions, EvalObserver, ModeEvaluation, Selector};
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
 
@@ -57,12 +54,6 @@ pub struct ModeEvalParams {
 
 fn simplified_env() -> HerdingEnvConfig {
     HerdingEnvConfig::from_preset(HerdingPreset::Simplified)
-}
-
-/// Reads a mode policy file, naming it in any error.
-pub fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
-    let bytes = std::fs::read(path).with_context(|| format!("while reading {}", path.display()))?;
-    ModePolicy::from_bytes(&bytes).with_context(|| format!("while reading {}", path.display()))
 }
 
 impl StageKind for ModeEval {

@@ -7,9 +7,9 @@
 //! `episode, env, reward, success, decisions, steps, collect, drive`.
 
 use crate::spec::Condition;
-use crate::stage::{CellRun, CellWork, InputCell, PlanContext, StageKind};
-use crate::stages::push_eval::read_push_policy;
-use crate::stages::push_train::config_error;
+use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::param_errors::{config_error, prefixed};
+use crate::stages::policies::{push_training_cell, read_push_policy};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -138,26 +138,5 @@ impl StageKind for ModeTrain {
             "drive" => rows.iter().map(|r| r.drive).collect::<Vec<_>>(),
         )?;
         cell.write_table(&contract::MODE_EPISODES, &mut table)
-    }
-}
-
-/// The push-train cell behind a `push_policy` input (a push-eval cell).
-pub fn push_training_cell(evaluated: &InputCell) -> anyhow::Result<&InputCell> {
-    evaluated
-        .inputs
-        .first()
-        .ok_or_else(|| anyhow::anyhow!("push-eval cell {} lists no trained policy", evaluated.id))
-}
-
-/// `e` with its parameter name under `prefix` (e.g. `main.env.side`).
-pub fn prefixed(prefix: &str, e: ParamError) -> ParamError {
-    let name = e
-        .parameter
-        .strip_prefix("env.")
-        .unwrap_or(&e.parameter)
-        .to_owned();
-    ParamError {
-        parameter: format!("{prefix}.{name}"),
-        ..e
     }
 }

@@ -5,12 +5,12 @@
 //! success` (Eq. 4 within T_max), `length`.
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::policies::read_push_policy;
 use crate::stages::trained_world;
 use crate::world_config::SheepConfig;
-use anyhow::Context;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
-use shepherd_learn::{evaluate_push, PushController, PushPolicy, StrombomPush};
+use shepherd_learn::{evaluate_push, PushController, StrombomPush};
 use shepherd_report::contract;
 use shepherd_sim::push::PushEnvParams;
 use shepherd_sim::strombom::StrombomParams;
@@ -83,12 +83,6 @@ fn run_eval(
         "length" => rows.iter().map(|r| r.length).collect::<Vec<_>>(),
     )?;
     cell.write_table(&contract::PUSH_EVALUATION, &mut table)
-}
-
-/// Reads a push policy file, naming it in any error.
-pub fn read_push_policy(path: &std::path::Path) -> anyhow::Result<PushPolicy> {
-    let bytes = std::fs::read(path).with_context(|| format!("while reading {}", path.display()))?;
-    PushPolicy::from_bytes(&bytes).with_context(|| format!("while reading {}", path.display()))
 }
 
 impl StageKind for PushEval {

@@ -6,6 +6,7 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::param_errors::config_error;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -105,15 +106,5 @@ impl StageKind for PushTrain {
             "bound_d_a_dog" => rows.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
         )?;
         cell.write_table(&contract::PUSH_EPISODES, &mut table)
-    }
-}
-
-/// A learner's configuration error as the runner reports parameter errors.
-pub fn config_error(e: shepherd_learn::ConfigError) -> ParamError {
-    use shepherd_learn::ConfigError;
-    match e {
-        ConfigError::World(e) => e,
-        ConfigError::Features(e) => ParamError::new("basis", "(the tile layout)", e.0),
-        ConfigError::Learner { parameter, rule } => ParamError::new(parameter, "(as given)", rule),
     }
 }

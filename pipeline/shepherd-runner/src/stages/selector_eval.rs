@@ -9,8 +9,8 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::mode_train::{prefixed, push_training_cell};
-use crate::stages::push_eval::read_push_policy;
+use crate::stages::param_errors::prefixed;
+use crate::stages::policies::{push_training_cell, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use serde::{Deserialize, Serialize};
