@@ -38,6 +38,15 @@ quick:
 expand spec="experiments/paper.toml":
     cargo run --release --locked -p shepherd-runner -- expand {{spec}}
 
+# Every stage kind's parameters (key, type, default, meaning), or one kind's:
+# `just kinds strombom-eval`. docs/parameters.md holds the same reference.
+kinds kind="":
+    cargo run --release --locked -p shepherd-runner -- kinds {{kind}}
+
+# Regenerate docs/parameters.md from the parameter types (a test fails when it is stale).
+parameters:
+    cargo run --release --locked -p shepherd-runner -- kinds > docs/parameters.md
+
 # Formatting and lints, as required at every commit.
 lint:
     cargo fmt --all -- --check

@@ -353,6 +353,27 @@ fn bad_arguments_exit_with_status_2() {
 }
 
 #[test]
+fn kinds_prints_each_kind_s_parameters_and_refuses_an_unknown_kind() {
+    let out = Command::new(BIN)
+        .args(["kinds", "strombom-eval"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let printed = String::from_utf8_lossy(&out.stdout);
+    assert!(printed.starts_with("## `strombom-eval`"), "{printed}");
+    assert!(
+        printed.contains("| `env.n_sheep` | integer | `50` | N: number of sheep. |"),
+        "{printed}"
+    );
+    let out = Command::new(BIN)
+        .args(["kinds", "no-such-kind"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("strombom-eval"), "{}", text(&out));
+}
+
+#[test]
 fn evaluation_in_other_physics_than_training_fails_naming_both() {
     let spec = |eval_sheep: &str| {
         format!(

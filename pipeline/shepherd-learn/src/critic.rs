@@ -7,6 +7,7 @@ use ndarray::Array1;
 use serde::{Deserialize, Serialize};
 
 /// The critic's learning parameters.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CriticConfig {

@@ -14,6 +14,7 @@ use serde::{Deserialize, Serialize};
 const CRITIC: usize = 2;
 
 /// How the linear mean is mapped into [−1, 1].
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum MeanSquash {
@@ -25,6 +26,7 @@ pub enum MeanSquash {
 }
 
 /// Whether σ follows a schedule or is learned.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SigmaMode {
@@ -37,6 +39,7 @@ pub enum SigmaMode {
 }
 
 /// The exploration noise σ of the Gaussian actor.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SigmaConfig {

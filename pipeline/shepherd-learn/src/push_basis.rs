@@ -39,6 +39,7 @@ pub struct PushView {
 }
 
 /// Which basis the pushing policy uses.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum PushBasisKind {
@@ -55,6 +56,7 @@ pub enum PushBasisKind {
 }
 
 /// Which axis a `frame` action is read along.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ActionAxis {
@@ -67,6 +69,7 @@ pub enum ActionAxis {
 }
 
 /// How the `walls` and `dog_walls` coders see a distance to a wall.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum WallDistance {
@@ -78,6 +81,7 @@ pub enum WallDistance {
 }
 
 /// The pushing basis, as configured. Only the section named by `kind` is used.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushBasisConfig {

@@ -29,6 +29,7 @@ pub enum PushCondition {
 }
 
 /// The actor's learning parameters.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ActorConfig {
@@ -59,10 +60,11 @@ impl Default for ActorConfig {
 }
 
 /// The learner: discount, critic, actor, exploration and traces.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushLearnerConfig {
-    /// γ (SPEC §4: 0.98).
+    /// γ (docs/model.md, Learning core: 0.98).
     pub gamma: f64,
     /// The critic's step size and λ.
     pub critic: CriticConfig,
@@ -101,7 +103,7 @@ impl Default for PushLearnerConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushTrainConfig {
-    /// Training episodes (SPEC §2: 10,000).
+    /// Training episodes (docs/model.md, Sub-task 1: 10,000).
     pub episodes: usize,
     /// `"curriculum"` (Algorithm 1) or `"non-curriculum"` (unrestricted scenarios).
     pub condition: PushCondition,

@@ -12,6 +12,7 @@ pub const MAX_DIMS: usize = 8;
 
 /// The layout of a tile coder. Part of a policy's feature layout: a policy is only ever
 /// loaded against the same layout it was trained with.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TileCoding {

@@ -19,6 +19,7 @@ use shepherd_sim::streams::{derive_seed, stream};
 use shepherd_sim::{ParamError, Vec2};
 
 /// How a frozen learned policy picks its modes in evaluation (SPEC §3).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Actions {
@@ -31,6 +32,7 @@ pub enum Actions {
 }
 
 /// A fixed selector a learned one is compared with (SPEC §3, reference selectors).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ReferenceSelector {

@@ -17,6 +17,7 @@ pub const MODE_STATE_NAMES: [&str; 6] = [
 ];
 
 /// One tile coder over some components of Eq. 5.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FeatureGroup {
@@ -26,9 +27,13 @@ pub struct FeatureGroup {
 }
 
 /// The whole feature layout; saved with every mode policy.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModeFeatureConfig {
+    /// The tile coders, each `{ dims, tiling }`: `dims` index the Eq. 5 components (0 =
+    /// μ_nb/(N−1), …, 5 = mean D(π_i, π*)/L), `tiling` as the push basis's tilings; the
+    /// features are every coder's, one after the other.
     pub groups: Vec<FeatureGroup>,
 }
 

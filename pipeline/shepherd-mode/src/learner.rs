@@ -17,10 +17,12 @@ use shepherd_learn::traces::TraceKind;
 use shepherd_learn::ConfigError;
 
 /// Learning parameters of mode selection.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModeLearnerConfig {
-    /// γ per low-level step (SPEC §3: 0.999); an option of τ steps discounts by γ^τ.
+    /// γ per low-level step (docs/model.md, Sub-task 2: 0.999); an option of τ steps
+    /// discounts by γ^τ.
     pub gamma: f64,
     pub critic: CriticConfig,
     /// α_θ per option, before division by the number of active features.
@@ -29,7 +31,9 @@ pub struct ModeLearnerConfig {
     pub actor_lambda: f64,
     /// `"accumulating"` or `"replacing"` traces.
     pub traces: TraceKind,
+    /// Trace entries smaller than this are dropped (keeps a step O(live entries)).
     pub trace_cutoff: f64,
+    /// The tile-coded features of the mode state (Eq. 5).
     pub features: ModeFeatureConfig,
 }
 

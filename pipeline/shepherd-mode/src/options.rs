@@ -43,6 +43,7 @@ impl Mode {
 }
 
 /// How an option follows the flock while it runs.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Retarget {
@@ -55,6 +56,7 @@ pub enum Retarget {
 }
 
 /// Which L the pushing policy's state is normalised by.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum PushNormalisation {
@@ -110,7 +112,8 @@ pub fn points_now(mode: Mode, flock: &Flock, sheep: &[Vec2], goal: Vec2) -> (Vec
     }
 }
 
-/// The option settings of SPEC §3.
+/// The option settings (docs/model.md, Options).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptionConfig {
@@ -122,7 +125,7 @@ pub struct OptionConfig {
     /// `k·√n` behind the LCCM (away from the goal, n = the tracked cluster's size) instead
     /// of at the LCCM, so a policy trained to stand about one unit behind one sheep stands
     /// behind the flock rather than inside it, as the Strömbom dog drives from `r_a·√N`
-    /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: SPEC §3.
+    /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: the paper's option (docs/model.md, Options).
     pub drive_offset: f64,
 }
 

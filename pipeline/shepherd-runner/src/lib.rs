@@ -34,6 +34,7 @@ pub mod load;
 pub mod machine;
 pub mod manifest;
 pub mod names;
+pub mod parameters;
 pub mod plan;
 pub mod progress;
 pub mod provenance;

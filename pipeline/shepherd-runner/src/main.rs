@@ -10,7 +10,7 @@ use shepherd_runner::run::{run, RunOptions};
 use shepherd_runner::shard::Shard;
 use shepherd_runner::source::SpecSource;
 use shepherd_runner::store::Store;
-use shepherd_runner::{expand, load, plan, provenance, report, verify};
+use shepherd_runner::{expand, load, parameters, plan, provenance, report, stages, verify};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -45,6 +45,13 @@ enum Command {
         /// Also print each cell's resolved config.toml.
         #[arg(long)]
         configs: bool,
+    },
+    /// Print the parameter reference: every stage kind's `[stage.params]` keys with type,
+    /// default and meaning, as Markdown (`shepherd kinds > docs/parameters.md` regenerates
+    /// that file).
+    Kinds {
+        /// Only this kind (e.g. `strombom-eval`).
+        kind: Option<String>,
     },
     /// Run the experiment's cells, skipping complete ones.
     Run {
@@ -197,6 +204,22 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             }
             Err(e) => Err(RunnerError::BadInput(e.to_string())),
         },
+        Command::Kinds { kind } => {
+            let text = match kind {
+                None => parameters::markdown(stages::registry()),
+                Some(name) => match stages::find(&name) {
+                    Some(kind) => parameters::kind_markdown(kind),
+                    None => {
+                        return Err(RunnerError::BadInput(format!(
+                            "no stage kind {name:?}; kinds: {}",
+                            stages::names().join(", ")
+                        )))
+                    }
+                },
+            };
+            print!("{text}");
+            Ok(())
+        }
         Command::Expand { spec, configs } => {
             print!("{}", expand::render(&load_plan(&spec)?, configs));
             Ok(())

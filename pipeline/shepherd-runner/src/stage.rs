@@ -40,8 +40,10 @@ pub trait StageKind: Send + Sync + 'static {
     /// (`shepherd_learn::policy_bytes::FORMAT_VERSION`) enters the hash too.
     const POLICIES: bool = false;
     /// The `[stage.params]` table: `#[serde(deny_unknown_fields)]`, every default in the
-    /// type's `Default` (or a `#[serde(default = …)]`), serialising every field.
-    type Params: Serialize + DeserializeOwned + Send + Sync;
+    /// type's `Default` (or a `#[serde(default = …)]`), serialising every field, and every
+    /// field documented: its JSON schema, doc comments included, is the kind's entry in the
+    /// parameter reference ([`crate::parameters`]).
+    type Params: Serialize + DeserializeOwned + schemars::JsonSchema + Send + Sync;
 
     /// Checks values beyond their types (ranges, consistency) and says what a cell will do.
     /// Errors name the field relative to `params` (e.g. `env.n_sheep`).
@@ -232,6 +234,9 @@ pub trait DynStageKind: Send + Sync {
     fn seconds_per_episode(&self) -> f64;
     /// The top-level keys of the kind's params (which `[defaults]` keys apply to it).
     fn param_keys(&self) -> &'static [&'static str];
+    /// The JSON schema of [`StageKind::Params`], as deserialised: names, types, defaults
+    /// and the doc comments.
+    fn params_schema(&self) -> schemars::Schema;
     /// The code versions behind the kind's results: its own [`StageKind::VERSION`] under
     /// its name, the simulator's under `simulator` if it simulates, and the policy format
     /// under `policy-format` if it uses policies.
@@ -300,6 +305,10 @@ impl<K: StageKind> DynStageKind for Registered<K> {
 
     fn param_keys(&self) -> &'static [&'static str] {
         serde_aux::serde_introspection::serde_introspect::<K::Params>()
+    }
+
+    fn params_schema(&self) -> schemars::Schema {
+        schemars::schema_for!(K::Params)
     }
 
     fn code(&self) -> CodeVersions {

@@ -2,6 +2,7 @@
 //! any field overridable. The resolved form writes every field out, so a cell's
 //! `config.toml` shows the values that ran, not just the preset's name.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
 use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
@@ -9,7 +10,7 @@ use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
 /// The shepherding environment: a row of Table 3, fields overridable
 /// (e.g. `env = { preset = "main", n_sheep = 30 }`), the side, goal and budget optionally
 /// following N by a rule (e.g. `env = { n_sheep = 500, side_rule = "constant-density" }`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(try_from = "HerdingEnvInput", into = "HerdingEnvInput")]
 pub struct HerdingEnvConfig {
     /// The Table 3 row the fields start from.
@@ -35,7 +36,7 @@ impl HerdingEnvConfig {
 }
 
 /// The written form of [`HerdingEnvConfig`]: the preset, then optional overrides.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HerdingEnvInput {
     /// `"simplified"` or `"main"` (Table 3); default `"main"`.
@@ -66,7 +67,7 @@ pub struct HerdingEnvInput {
 }
 
 /// How the field's side follows the number of sheep (see [`HerdingEnvInput::side_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum SideRule {
     #[default]
@@ -75,7 +76,7 @@ pub enum SideRule {
 }
 
 /// How the goal radius follows the number of sheep (see [`HerdingEnvInput::goal_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum GoalRule {
     #[default]
@@ -85,7 +86,7 @@ pub enum GoalRule {
 }
 
 /// How the decision budget follows the field's side (see [`HerdingEnvInput::budget_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum BudgetRule {
     #[default]
@@ -192,9 +193,9 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
     }
 }
 
-/// The sheep and dog of Table 1: a preset (SPEC §1), fields overridable
+/// The sheep and dog of Table 1: a preset (docs/model.md, Table 1), fields overridable
 /// (e.g. `sheep = { preset = "paper-literal" }`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(from = "SheepInput", into = "SheepInput")]
 pub struct SheepConfig {
     /// The reading of Table 1 the fields start from.
@@ -204,11 +205,11 @@ pub struct SheepConfig {
 }
 
 /// The written form of [`SheepConfig`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SheepInput {
     /// `"paper"` (default, reading B), `"paper-45-5"`, `"paper-044-5-5"` or
-    /// `"paper-literal"` (SPEC §1; see `SheepPreset`).
+    /// `"paper-literal"` (docs/model.md, Table 1).
     #[serde(default)]
     pub preset: SheepPreset,
     /// R_ππ: separation radius.

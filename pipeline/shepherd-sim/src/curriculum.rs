@@ -7,6 +7,7 @@ use crate::push::PushBounds;
 use serde::{Deserialize, Serialize};
 
 /// Table 2's curriculum parameters.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CurriculumParams {

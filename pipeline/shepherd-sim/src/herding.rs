@@ -25,6 +25,7 @@ impl Goal {
 }
 
 /// Which row of Table 3.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum HerdingPreset {

@@ -74,7 +74,25 @@ impl<'de> Deserialize<'de> for SheepPreset {
     }
 }
 
+/// The schema of the preset's written form: one of its names.
+#[cfg(feature = "schema")]
+impl schemars::JsonSchema for SheepPreset {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "SheepPreset".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let names: Vec<&str> = SheepPreset::ALL.iter().map(|(_, n)| *n).collect();
+        schemars::json_schema!({
+            "description": "A reading of Table 1 (docs/model.md, Table 1).",
+            "type": "string",
+            "enum": names,
+        })
+    }
+}
+
 /// When a sheep moves (docs/model.md, Eq. 2, "When sheep respond").
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum Respond {

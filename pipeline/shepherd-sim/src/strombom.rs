@@ -10,6 +10,7 @@ use crate::herding::HerdingEnv;
 use serde::{Deserialize, Serialize};
 
 /// The rule's distances, all in field units.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct StrombomParams {
@@ -49,6 +50,7 @@ impl StrombomParams {
 }
 
 /// Which behaviour the rule chose.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StrombomMode {

@@ -13,6 +13,7 @@ use crate::stages::param_errors::prefixed;
 use crate::stages::policies::{read_mode_policy, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
@@ -24,7 +25,7 @@ use shepherd_sim::ParamError;
 pub struct ModeEval;
 
 /// `[stage.params]` of a `mode-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModeEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.

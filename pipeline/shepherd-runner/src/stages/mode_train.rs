@@ -12,6 +12,7 @@ use crate::stages::param_errors::{config_error, prefixed};
 use crate::stages::policies::{push_training_cell, read_push_policy};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::learner::ModeLearnerConfig;
 use shepherd_mode::options::OptionConfig;
@@ -25,12 +26,12 @@ use std::io::Write;
 pub struct ModeTrain;
 
 /// `[stage.params]` of a `mode-train` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ModeTrainParams {
-    /// Episodes in the simplified env (curriculum cells; SPEC §3: 500).
+    /// Episodes in the simplified env (curriculum cells; docs/model.md, Sub-task 2: 500).
     pub simplified_episodes: usize,
-    /// Episodes in the main env (SPEC §3: 10,000).
+    /// Episodes in the main env (docs/model.md, Sub-task 2: 10,000).
     pub main_episodes: usize,
     /// Table 3, simplified row (preset, fields overridable).
     pub simplified: HerdingEnvConfig,

@@ -9,6 +9,7 @@ use crate::stages::policies::read_push_policy;
 use crate::stages::trained_world;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::{evaluate_push, PushController, StrombomPush};
 use shepherd_report::contract;
@@ -23,7 +24,7 @@ pub struct PushEval;
 pub struct PushStrombom;
 
 /// `[stage.params]` of a `push-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PushEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
@@ -37,15 +38,16 @@ pub struct PushEvalParams {
 }
 
 /// `[stage.params]` of a `push-strombom` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PushStrombomParams {
+    /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
     pub eval_set: String,
     #[serde(default)]
     pub env: PushEnvParams,
     #[serde(default)]
     pub sheep: SheepConfig,
-    /// The rule's distances (SPEC §5); pushing one sheep uses the drive offset for N = 1.
+    /// The rule's distances (docs/model.md, The Strömbom dog); pushing one sheep uses the drive offset for N = 1.
     #[serde(default)]
     pub strombom: StrombomParams,
 }

@@ -9,6 +9,7 @@ use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::param_errors::config_error;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::push_basis::PushBasisConfig;
 use shepherd_learn::push_train::PushLearnerConfig;
@@ -24,10 +25,10 @@ pub struct PushTrain;
 
 /// `[stage.params]` of a `push-train` stage: a `PushTrainConfig` whose condition comes from
 /// the cell's grid axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushTrainParams {
-    /// Training episodes (SPEC §2: 10,000).
+    /// Training episodes (docs/model.md, Sub-task 1: 10,000).
     pub episodes: usize,
     /// Table 2 and the reward.
     pub env: PushEnvParams,

@@ -15,6 +15,7 @@
 
 use crate::report::{self, RECORD};
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_sim::ParamError;
 
@@ -23,7 +24,7 @@ pub struct Report;
 
 /// `[stage.params]` of a `report` stage: none (the report's own choices, such as the
 /// smoothing window, are `shepherd_report::ReportOptions` defaults).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ReportParams {}
 

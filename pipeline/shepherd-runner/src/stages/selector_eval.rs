@@ -13,6 +13,7 @@ use crate::stages::param_errors::prefixed;
 use crate::stages::policies::{push_training_cell, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
@@ -25,7 +26,7 @@ use shepherd_sim::ParamError;
 pub struct SelectorEval;
 
 /// `[stage.params]` of a `selector-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SelectorEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.

@@ -11,6 +11,7 @@ use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::recording;
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_record::record_strombom_episode;
 use shepherd_report::contract;
@@ -24,7 +25,7 @@ use shepherd_sim::ParamError;
 pub struct StrombomEval;
 
 /// `[stage.params]` of a `strombom-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StrombomEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
@@ -35,7 +36,7 @@ pub struct StrombomEvalParams {
     /// Sheep and dog parameters (Table 1 preset, overridable); default `paper`.
     #[serde(default)]
     pub sheep: SheepConfig,
-    /// The rule's distances (SPEC §5).
+    /// The rule's distances (docs/model.md, The Strömbom dog).
     #[serde(default)]
     pub strombom: StrombomParams,
     /// K: record the first K scenarios (0: none).
