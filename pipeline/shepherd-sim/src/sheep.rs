@@ -10,10 +10,10 @@
 //! pairs once each (`separation`), and moves eight sheep at a time (`motion`). A gathered
 //! flock, every pair within R_Λ (the usual case once the dog has collected it), skips the
 //! sweeps: its cohesion comes from one total (`centroid`) and its close pairs from flags
-//! alone (`close`); which of these a step takes is [`strategy`]'s one decision. Both
-//! implementations end in [`eq2_move`], the weighted sum, speed cap and clamp, which the
-//! vector motion path follows lane by lane. The tests below hold the fast one to the
-//! reference, and every SIMD path to the portable bits (docs/model.md, Eq. 2).
+//! alone (`close`); which of these a step takes is one decision, `Strategy::choose`
+//! (`strategy`). Both implementations end in `eq2_move`, the weighted sum, speed cap and
+//! clamp, which the vector motion path follows lane by lane. The tests below hold the fast
+//! one to the reference, and every SIMD path to the portable bits (docs/model.md, Eq. 2).
 
 mod centroid;
 mod close;
