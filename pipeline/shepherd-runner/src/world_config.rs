@@ -2,16 +2,19 @@
 //! any field overridable. The resolved form writes every field out, so a cell's
 //! `config.toml` shows the values that ran, not just the preset's name.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
 use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
 use shepherd_sim::start::StartLayout;
 use shepherd_sim::ParamError;
 
+use crate::stages::param_errors::prefixed;
+
 /// The shepherding environment: a row of Table 3, fields overridable
 /// (e.g. `env = { preset = "main", n_sheep = 30 }`), the side, goal and budget optionally
 /// following N by a rule (e.g. `env = { n_sheep = 500, side_rule = "constant-density" }`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(try_from = "HerdingEnvInput", into = "HerdingEnvInput")]
 pub struct HerdingEnvConfig {
     /// The Table 3 row the fields start from.
@@ -45,21 +48,8 @@ impl HerdingEnvConfig {
     }
 }
 
-/// `e` with its parameter name under `prefix` (e.g. `main.side` for `env.side`).
-pub fn prefixed(prefix: &str, e: ParamError) -> ParamError {
-    let name = e
-        .parameter
-        .strip_prefix("env.")
-        .unwrap_or(&e.parameter)
-        .to_owned();
-    ParamError {
-        parameter: format!("{prefix}.{name}"),
-        ..e
-    }
-}
-
 /// The written form of [`HerdingEnvConfig`]: the preset, then optional overrides.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HerdingEnvInput {
     /// `"simplified"` or `"main"` (Table 3); default `"main"`.
@@ -124,7 +114,7 @@ pub const DEFAULT_GROUP_SIDE: f64 = 30.0;
 pub const DEFAULT_GROUP_GAP: f64 = 60.0;
 
 /// How the field's side follows the number of sheep (see [`HerdingEnvInput::side_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum SideRule {
     #[default]
@@ -133,7 +123,7 @@ pub enum SideRule {
 }
 
 /// How the goal radius follows the number of sheep (see [`HerdingEnvInput::goal_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum GoalRule {
     #[default]
@@ -143,7 +133,7 @@ pub enum GoalRule {
 }
 
 /// How the decision budget follows the field's side (see [`HerdingEnvInput::budget_rule`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum BudgetRule {
     #[default]
@@ -313,9 +303,9 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
     }
 }
 
-/// The sheep and dog of Table 1: a preset (SPEC §1), fields overridable
+/// The sheep and dog of Table 1: a preset (docs/model.md, Table 1), fields overridable
 /// (e.g. `sheep = { preset = "paper-literal" }`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(from = "SheepInput", into = "SheepInput")]
 pub struct SheepConfig {
     /// The reading of Table 1 the fields start from.
@@ -325,11 +315,11 @@ pub struct SheepConfig {
 }
 
 /// The written form of [`SheepConfig`].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SheepInput {
     /// `"paper"` (default, reading B), `"paper-45-5"`, `"paper-044-5-5"` or
-    /// `"paper-literal"` (SPEC §1; see `SheepPreset`).
+    /// `"paper-literal"` (docs/model.md, Table 1).
     #[serde(default)]
     pub preset: SheepPreset,
     /// R_ππ: separation radius.

@@ -9,16 +9,14 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::push_eval::read_push_policy;
+use crate::stages::policies::{read_mode_policy, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
-use anyhow::Context;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
-use shepherd_mode::{
-    evaluate_mode_observed, Actions, EvalObserver, ModeEvaluation, ModePolicy, Selector,
-};
+use shepherd_mode::{evaluate_mode_observed, Actions, EvalObserver, ModeEvaluation, Selector};
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
 
@@ -26,7 +24,7 @@ use shepherd_sim::ParamError;
 pub struct ModeEval;
 
 /// `[stage.params]` of a `mode-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ModeEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
@@ -60,12 +58,6 @@ pub struct ModeEvalParams {
 
 fn simplified_env() -> HerdingEnvConfig {
     HerdingEnvConfig::from_preset(HerdingPreset::Simplified)
-}
-
-/// Reads a mode policy file, naming it in any error.
-pub fn read_mode_policy(path: &std::path::Path) -> anyhow::Result<ModePolicy> {
-    let bytes = std::fs::read(path).with_context(|| format!("while reading {}", path.display()))?;
-    ModePolicy::from_bytes(&bytes).with_context(|| format!("while reading {}", path.display()))
 }
 
 impl StageKind for ModeEval {

@@ -6,8 +6,10 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::param_errors::config_error;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::push_basis::PushBasisConfig;
 use shepherd_learn::push_train::PushLearnerConfig;
@@ -23,10 +25,10 @@ pub struct PushTrain;
 
 /// `[stage.params]` of a `push-train` stage: a `PushTrainConfig` whose condition comes from
 /// the cell's grid axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct PushTrainParams {
-    /// Training episodes (SPEC §2: 10,000).
+    /// Training episodes (docs/model.md, Sub-task 1: 10,000).
     pub episodes: usize,
     /// Table 2 and the reward.
     pub env: PushEnvParams,
@@ -105,15 +107,5 @@ impl StageKind for PushTrain {
             "bound_d_a_dog" => rows.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
         )?;
         cell.write_table(&contract::PUSH_EPISODES, &mut table)
-    }
-}
-
-/// A learner's configuration error as the runner reports parameter errors.
-pub fn config_error(e: shepherd_learn::ConfigError) -> ParamError {
-    use shepherd_learn::ConfigError;
-    match e {
-        ConfigError::World(e) => e,
-        ConfigError::Features(e) => ParamError::new("basis", "(the tile layout)", e.0),
-        ConfigError::Learner { parameter, rule } => ParamError::new(parameter, "(as given)", rule),
     }
 }

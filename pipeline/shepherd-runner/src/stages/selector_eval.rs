@@ -9,10 +9,10 @@
 
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use crate::stages::mode_tables::ModeTables;
-use crate::stages::mode_train::push_training_cell;
-use crate::stages::push_eval::read_push_policy;
+use crate::stages::policies::{push_training_cell, read_push_policy};
 use crate::stages::{recording, trained_world};
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::episode::Pusher;
 use shepherd_mode::options::OptionConfig;
@@ -25,7 +25,7 @@ use shepherd_sim::ParamError;
 pub struct SelectorEval;
 
 /// `[stage.params]` of a `selector-eval` stage.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SelectorEvalParams {
     /// The shared evaluation scenarios: a name declared under `[eval_sets]`.
