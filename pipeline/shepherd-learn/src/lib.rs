@@ -13,6 +13,7 @@
 //! | Gaussian actor (push) | [`gaussian::GaussianActor`] |
 //! | softmax actor (mode selection) | [`softmax::SoftmaxActor`] |
 //! | push training, Algorithm 1 | [`push_train::train_push`] |
+//! | learning-curve checkpoints (the frozen policy every K episodes) | [`checkpoints::Checkpoints`], [`push_train::train_push_checkpointed`] |
 //! | push evaluation (§6.1.2) | [`push_eval::evaluate_push`] |
 //! | Strömbom reference | [`controller::StrombomPush`] |
 //! | policy format | [`policy_bytes`], [`push_policy::PushPolicy::to_bytes`] |
@@ -20,6 +21,7 @@
 #![forbid(unsafe_code)]
 
 pub mod approx;
+pub mod checkpoints;
 pub mod controller;
 pub mod critic;
 pub mod error;
@@ -33,9 +35,13 @@ pub mod softmax;
 pub mod tiles;
 pub mod traces;
 
+pub use checkpoints::Checkpoints;
 pub use controller::{PushController, StrombomPush};
 pub use error::{ConfigError, PolicyFileError};
 pub use push_basis::{PushBasisConfig, PushBasisKind, PushFeatureLayout, PushView};
 pub use push_eval::{evaluate_push, evaluation_seeds, PushEvalRow};
 pub use push_policy::PushPolicy;
-pub use push_train::{train_push, PushCondition, PushEpisodeRow, PushTrainConfig, PushTrainOutput};
+pub use push_train::{
+    train_push, train_push_checkpointed, PushCondition, PushCurveRow, PushEpisodeRow,
+    PushTrainConfig, PushTrainOutput,
+};

@@ -1,13 +1,17 @@
 //! Push training (SPEC §2, §5.2.1): linear actor-critic with eligibility traces on the
 //! pushing sub-task, with Algorithm 1's curriculum or without it. A pure function of the
 //! configuration and the seed: episode k draws its scenario and every action from the
-//! stream `derive_indexed(derive_seed(seed, "push-train"), k)`.
+//! stream `derive_indexed(derive_seed(seed, "push-train"), k)`. With [`Checkpoints`], the
+//! policy as it stands every K episodes is scored greedily on unrestricted (D = D_max)
+//! scenarios: the learning curve.
 
+use crate::checkpoints::Checkpoints;
 use crate::critic::CriticConfig;
 use crate::error::ConfigError;
 use crate::gaussian::{GaussianActor, MeanSquash, SigmaConfig, SigmaMode};
 use crate::policy_bytes::fnv1a_hex;
 use crate::push_basis::{PushBasis, PushBasisConfig, PushFeatureLayout, PushObservation, PushView};
+use crate::push_eval::{evaluate_push, summarise};
 use crate::push_policy::{PushPolicy, PushPolicyMeta};
 use crate::traces::TraceKind;
 use serde::{Deserialize, Serialize};
@@ -200,6 +204,23 @@ pub struct PushEpisodeRow {
     pub bound_d_a_dog: f64,
 }
 
+/// One learning-curve checkpoint: the policy after `episode` training episodes, scored
+/// greedily on the checkpoint scenarios (unrestricted, D = D_max).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PushCurveRow {
+    /// Training episodes done (0 = the untrained policy).
+    pub episode: u32,
+    /// Share of the scenarios where Eq. 4 was reached within T_max.
+    pub success: f64,
+    /// Mean episode length over all scenarios (a failure counts T_max).
+    pub mean_steps: f64,
+    /// Algorithm 1's bound D⁰_ab in force at the last episode trained (D_max without
+    /// curriculum; the initial bound at episode 0).
+    pub bound_d_ab: f64,
+    /// Algorithm 1's bound D⁰_aβ in force.
+    pub bound_d_a_dog: f64,
+}
+
 /// What a training run returns.
 #[derive(Debug, Clone)]
 pub struct PushTrainOutput {
@@ -207,10 +228,23 @@ pub struct PushTrainOutput {
     pub policy: PushPolicy,
     /// One row per training episode, in order.
     pub episodes: Vec<PushEpisodeRow>,
+    /// One row per checkpoint, in order (empty without checkpoints).
+    pub curve: Vec<PushCurveRow>,
 }
 
 /// Trains a pushing policy (SPEC §2) with the linear actor-critic of SPEC §4.
 pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput, ConfigError> {
+    train_push_checkpointed(config, seed, &Checkpoints::off())
+}
+
+/// [`train_push`], scoring the policy at each of `checkpoints` (the learning curve). The
+/// policy scored is the one training would return if it stopped there: the current actor,
+/// or the running average once averaging has begun.
+pub fn train_push_checkpointed(
+    config: &PushTrainConfig,
+    seed: u64,
+    checkpoints: &Checkpoints,
+) -> Result<PushTrainOutput, ConfigError> {
     config.validate()?;
     let env_params = config.env;
     let layout = PushFeatureLayout {
@@ -250,8 +284,45 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
     let mut env = PushEnv::new(env_params, config.sheep, &first)?;
     let (mut s, mut s_next) = (PushObservation::default(), PushObservation::default());
     let mut rows = Vec::with_capacity(config.episodes);
+    let mut curve = Vec::new();
+    let meta = |episodes: usize, sigma: [f64; 2]| PushPolicyMeta {
+        layout: layout.clone(),
+        squash: l.actor.squash,
+        sigma,
+        training_config_hash: config.hash(),
+        seed,
+        episodes,
+    };
+    let mut score = |done: usize,
+                     actor: &GaussianActor,
+                     average: &Option<ndarray::Array2<f64>>,
+                     bounds: PushBounds|
+     -> Result<(), ConfigError> {
+        if !checkpoints.due(done, config.episodes) {
+            return Ok(());
+        }
+        let theta = average.clone().unwrap_or_else(|| actor.theta());
+        let mut frozen = PushPolicy::new(meta(done, actor.sigma), theta, actor.critic_weights())
+            .expect("the weights fit their own layout");
+        let scored = evaluate_push(&mut frozen, &env_params, &config.sheep, &checkpoints.seeds)?;
+        let (success, mean_steps) = summarise(&scored);
+        curve.push(PushCurveRow {
+            episode: done as u32,
+            success,
+            mean_steps,
+            bound_d_ab: bounds.d_ab,
+            bound_d_a_dog: bounds.d_a_dog,
+        });
+        Ok(())
+    };
+    let in_force = |curriculum: &Option<Algorithm1Curriculum>| {
+        curriculum
+            .as_ref()
+            .map_or(unrestricted, Algorithm1Curriculum::bounds)
+    };
 
     for episode in 0..config.episodes {
+        score(episode, &actor, &average, in_force(&curriculum))?;
         let bounds = curriculum
             .as_mut()
             .map_or(unrestricted, Algorithm1Curriculum::bounds_for_next_episode);
@@ -333,20 +404,18 @@ pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput
         });
     }
 
-    let meta = PushPolicyMeta {
-        layout,
-        squash: l.actor.squash,
-        sigma: actor.sigma,
-        training_config_hash: config.hash(),
-        seed,
-        episodes: config.episodes,
-    };
+    score(config.episodes, &actor, &average, in_force(&curriculum))?;
     let theta = average.unwrap_or_else(|| actor.theta());
-    let policy = PushPolicy::new(meta, theta, actor.critic_weights())
-        .expect("the trained weights fit their own layout");
+    let policy = PushPolicy::new(
+        meta(config.episodes, actor.sigma),
+        theta,
+        actor.critic_weights(),
+    )
+    .expect("the trained weights fit their own layout");
     Ok(PushTrainOutput {
         policy,
         episodes: rows,
+        curve,
     })
 }
 
@@ -432,6 +501,62 @@ mod tests {
         assert_eq!(a.policy.to_bytes(), b.policy.to_bytes());
         let c = train_push(&config, 6).unwrap();
         assert_ne!(a.episodes, c.episodes);
+    }
+
+    #[test]
+    fn checkpoints_score_the_frozen_policy_without_changing_training() {
+        let config = PushTrainConfig {
+            episodes: 250,
+            ..small()
+        };
+        let plain = train_push(&config, 4).unwrap();
+        let checkpoints = Checkpoints {
+            every: 100,
+            seeds: evaluation_seeds(11, 30),
+        };
+        let traced = train_push_checkpointed(&config, 4, &checkpoints).unwrap();
+        assert!(plain.curve.is_empty());
+        assert_eq!(traced.policy.to_bytes(), plain.policy.to_bytes());
+        assert_eq!(traced.episodes, plain.episodes);
+        let at: Vec<u32> = traced.curve.iter().map(|r| r.episode).collect();
+        assert_eq!(at, [0, 100, 200, 250]);
+        // The last checkpoint is the returned policy, scored on the same scenarios.
+        let mut policy = plain.policy;
+        let rows = evaluate_push(&mut policy, &config.env, &config.sheep, &checkpoints.seeds);
+        let (success, mean_steps) = summarise(&rows.unwrap());
+        let last = traced.curve.last().unwrap();
+        assert_eq!((last.success, last.mean_steps), (success, mean_steps));
+        // The bound in force is the one the last episode trained under.
+        let first = traced.curve[0];
+        assert!((first.bound_d_ab - 3.2).abs() < 1e-12);
+        assert_eq!(last.bound_d_ab, plain.episodes[249].bound_d_ab);
+        assert_eq!(
+            traced.curve[1].bound_d_a_dog,
+            plain.episodes[99].bound_d_a_dog
+        );
+    }
+
+    #[test]
+    fn checkpoints_score_the_running_average_once_averaging_begins() {
+        let mut config = PushTrainConfig {
+            episodes: 120,
+            ..small()
+        };
+        config.learner.average_last_episodes = 50;
+        let checkpoints = Checkpoints {
+            every: 60,
+            seeds: evaluation_seeds(12, 20),
+        };
+        let out = train_push_checkpointed(&config, 8, &checkpoints).unwrap();
+        assert_eq!(
+            out.policy.to_bytes(),
+            train_push(&config, 8).unwrap().policy.to_bytes()
+        );
+        let mut policy = out.policy;
+        let rows = evaluate_push(&mut policy, &config.env, &config.sheep, &checkpoints.seeds);
+        let last = out.curve.last().unwrap();
+        assert_eq!(last.episode, 120);
+        assert_eq!((last.success, last.mean_steps), summarise(&rows.unwrap()));
     }
 
     #[test]

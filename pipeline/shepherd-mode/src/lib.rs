@@ -11,6 +11,7 @@
 //! | softmax actor-critic, γ^τ per option | [`learner::ModeLearner`] |
 //! | one episode (training, sampled, greedy or a fixed selector) | [`episode::run_mode_episode`] |
 //! | simplified → main curriculum | [`train::train_mode`] |
+//! | learning-curve checkpoints (sampled, main env) | [`train::train_mode_checkpointed`] |
 //! | evaluation (`actions`, reference selectors), decision log | [`eval::evaluate_mode`] |
 
 #![forbid(unsafe_code)]
@@ -31,6 +32,6 @@ pub use eval::{
 pub use options::{Mode, PushNormalisation, Retarget};
 pub use policy::ModePolicy;
 pub use train::{
-    train_mode, train_mode_observed, ModeCondition, ModeEpisodeRow, ModeTrainConfig,
-    ModeTrainOutput,
+    checkpoint_stream_label, train_mode, train_mode_checkpointed, train_mode_observed,
+    ModeCondition, ModeCurveRow, ModeEpisodeRow, ModeTrainConfig, ModeTrainOutput,
 };

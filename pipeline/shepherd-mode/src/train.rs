@@ -1,14 +1,17 @@
 //! Mode-selection training (SPEC §3): curriculum = 500 episodes in the simplified env, then
 //! 10,000 in the main env, the policy and value carried over; non-curriculum = 10,000 in
-//! the main env. One row per training episode.
+//! the main env. One row per training episode. With [`Checkpoints`], the policy as it
+//! stands every K episodes is scored on main-env scenarios, its modes sampled from the
+//! frozen softmax (the paper's evaluation): the learning curve.
 
 use crate::episode::{run_mode_episode, Chooser, Pusher};
+use crate::eval::{evaluate_mode, Actions, ModeEvaluation, Selector};
 use crate::learner::{ModeLearner, ModeLearnerConfig};
 use crate::options::{OptionConfig, OptionRunner};
 use crate::policy::ModePolicy;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::policy_bytes::fnv1a_hex;
-use shepherd_learn::{ConfigError, PushController};
+use shepherd_learn::{Checkpoints, ConfigError, PushController};
 use shepherd_sim::herding::{draw_herding_scenario, HerdingEnv, HerdingEnvParams, HerdingPreset};
 use shepherd_sim::params::SheepParams;
 use shepherd_sim::streams::{derive_indexed, derive_seed, stream};
@@ -81,6 +84,21 @@ pub struct ModeEpisodeRow {
     pub drive: u32,
 }
 
+/// One learning-curve checkpoint: the policy after `episode` training episodes, its modes
+/// sampled, on the checkpoint scenarios of the main env.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ModeCurveRow {
+    /// Training episodes done, simplified ones included (0 = the untrained policy).
+    pub episode: u32,
+    /// The env of the last episode trained (`"simplified"` or `"main"`; at episode 0 the
+    /// first phase's).
+    pub env: &'static str,
+    /// Share of the scenarios solved (Eq. 1) within the budgets.
+    pub success: f64,
+    /// Mean low-level steps over all scenarios (a failure counts the steps it took).
+    pub mean_steps: f64,
+}
+
 /// What a run produces.
 #[derive(Debug, Clone)]
 pub struct ModeTrainOutput {
@@ -88,6 +106,8 @@ pub struct ModeTrainOutput {
     /// The policy as it stood after the simplified episodes (curriculum only).
     pub after_simplified: Option<ModePolicy>,
     pub episodes: Vec<ModeEpisodeRow>,
+    /// One row per checkpoint, in order (empty without checkpoints).
+    pub curve: Vec<ModeCurveRow>,
 }
 
 /// Trains a mode selector on top of a fixed pushing policy `push` (trained with field side
@@ -107,6 +127,32 @@ pub fn train_mode_observed<P: PushController>(
     push: &mut P,
     trained_side: f64,
     seed: u64,
+    on_episode: impl FnMut(&ModeEpisodeRow),
+) -> Result<ModeTrainOutput, ConfigError> {
+    train_mode_checkpointed(
+        config,
+        push,
+        trained_side,
+        seed,
+        &Checkpoints::off(),
+        on_episode,
+    )
+}
+
+/// The name of the sampling streams of a run's checkpoints: scenario k's modes come from
+/// `derive_seed(seeds[k], label)`, the same at every checkpoint of the run (common random
+/// numbers along the curve) and apart from every training stream.
+pub fn checkpoint_stream_label(seed: u64) -> String {
+    format!("mode-train-checkpoint/{seed}")
+}
+
+/// [`train_mode_observed`], scoring the policy at each of `checkpoints` in the main env.
+pub fn train_mode_checkpointed<P: PushController>(
+    config: &ModeTrainConfig,
+    push: &mut P,
+    trained_side: f64,
+    seed: u64,
+    checkpoints: &Checkpoints,
     mut on_episode: impl FnMut(&ModeEpisodeRow),
 ) -> Result<ModeTrainOutput, ConfigError> {
     config.simplified.validate()?;
@@ -132,6 +178,36 @@ pub fn train_mode_observed<P: PushController>(
     let mut rows = Vec::with_capacity(phases.iter().map(|p| p.2).sum());
     let mut after_simplified = None;
     let mut episode = 0usize;
+    let budget: usize = phases.iter().map(|p| p.2).sum();
+    let label = checkpoint_stream_label(seed);
+    let mut curve = Vec::new();
+    let mut score = |done: usize,
+                     env: &'static str,
+                     learner: &ModeLearner,
+                     pusher: &mut Pusher<'_, P>|
+     -> Result<(), ConfigError> {
+        if !checkpoints.due(done, budget) {
+            return Ok(());
+        }
+        let frozen = learner.snapshot(&hash, seed, done);
+        let eval = ModeEvaluation {
+            selector: Selector::Learned(&frozen, Actions::Sample),
+            stream_label: &label,
+            env_params: &config.main,
+            env_name: "main",
+            sheep: &config.sheep,
+        };
+        let (rows, _) = evaluate_mode(&eval, pusher, &checkpoints.seeds)?;
+        let n = rows.len().max(1) as f64;
+        curve.push(ModeCurveRow {
+            episode: done as u32,
+            env,
+            success: rows.iter().filter(|r| r.success).count() as f64 / n,
+            mean_steps: rows.iter().map(|r| f64::from(r.steps)).sum::<f64>() / n,
+        });
+        Ok(())
+    };
+    let mut last_env = phases.first().map_or("main", |p| p.0);
     for (name, params, count) in phases {
         let mut env = HerdingEnv::new(
             params,
@@ -139,6 +215,8 @@ pub fn train_mode_observed<P: PushController>(
             &draw_herding_scenario(&params, &mut stream(run)),
         )?;
         for _ in 0..count {
+            score(episode, last_env, &learner, &mut pusher)?;
+            last_env = name;
             let mut rng = stream(derive_indexed(run, episode as u64));
             let scenario = draw_herding_scenario(&params, &mut rng);
             let ep = run_mode_episode(
@@ -166,10 +244,12 @@ pub fn train_mode_observed<P: PushController>(
             after_simplified = Some(learner.snapshot(&hash, seed, episode));
         }
     }
+    score(episode, last_env, &learner, &mut pusher)?;
     Ok(ModeTrainOutput {
         policy: learner.snapshot(&hash, seed, episode),
         after_simplified,
         episodes: rows,
+        curve,
     })
 }
 
@@ -252,6 +332,63 @@ mod tests {
             learned > random,
             "learned {learned}/60 vs uniform random {random}/60"
         );
+    }
+
+    #[test]
+    fn checkpoints_score_the_frozen_policy_without_changing_training() {
+        // The simplified env stands in for main so the test stays fast.
+        let config = ModeTrainConfig {
+            simplified_episodes: 12,
+            main_episodes: 9,
+            main: HerdingEnvParams::preset(HerdingPreset::Simplified),
+            ..ModeTrainConfig::default()
+        };
+        let mut push = StrombomPush {
+            offset: 1.0,
+            v_dog: config.sheep.v_dog,
+        };
+        let plain = train_mode(&config, &mut push, 60.0, 5).unwrap();
+        let seeds: Vec<u64> = (0..4)
+            .map(|k| derive_indexed(derive_seed(2, "test-curve"), k))
+            .collect();
+        let checkpoints = Checkpoints {
+            every: 10,
+            seeds: seeds.clone(),
+        };
+        let traced =
+            train_mode_checkpointed(&config, &mut push, 60.0, 5, &checkpoints, |_| {}).unwrap();
+        assert!(plain.curve.is_empty());
+        assert_eq!(traced.policy.to_bytes(), plain.policy.to_bytes());
+        assert_eq!(traced.episodes, plain.episodes);
+        let at: Vec<(u32, &str)> = traced.curve.iter().map(|r| (r.episode, r.env)).collect();
+        assert_eq!(
+            at,
+            [
+                (0, "simplified"),
+                (10, "simplified"),
+                (20, "main"),
+                (21, "main")
+            ]
+        );
+        // The last checkpoint is the returned policy, sampled on the checkpoint streams.
+        let mut pusher = Pusher {
+            policy: &mut push,
+            trained_side: 60.0,
+            options: config.options,
+        };
+        let label = checkpoint_stream_label(5);
+        let eval = ModeEvaluation {
+            selector: Selector::Learned(&plain.policy, Actions::Sample),
+            stream_label: &label,
+            env_params: &config.main,
+            env_name: "main",
+            sheep: &config.sheep,
+        };
+        let (rows, _) = evaluate_mode(&eval, &mut pusher, &seeds).unwrap();
+        let last = traced.curve.last().unwrap();
+        let steps = rows.iter().map(|r| f64::from(r.steps)).sum::<f64>() / 4.0;
+        let solved = rows.iter().filter(|r| r.success).count() as f64 / 4.0;
+        assert_eq!((last.success, last.mean_steps), (solved, steps));
     }
 
     #[test]
