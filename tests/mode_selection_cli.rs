@@ -153,6 +153,62 @@ fn actions_cross_the_inherited_drive_offset_is_matched_and_selectors_share_push_
 }
 
 #[test]
+fn learning_curves_leave_every_trained_policy_and_table_as_without_them() {
+    let plain = Case::new(&spec(MODE_EVAL_GRID, r#""drive-only""#));
+    let curves = spec(MODE_EVAL_GRID, r#""drive-only""#)
+        .replace(
+            "[eval_sets.herding]",
+            "[eval_sets.curve]\nscenarios = 2\n[eval_sets.herding]",
+        )
+        .replace(
+            "params = { episodes = 20 }",
+            "params = { episodes = 20, eval_every = 8, curve_eval_set = \"curve\" }",
+        )
+        .replace(
+            "params = { main_episodes = 2,",
+            "params = { eval_every = 1, curve_eval_set = \"curve\", main_episodes = 2,",
+        );
+    let traced = Case::new(&curves);
+    for case in [&plain, &traced] {
+        let out = case.shepherd(&["run"]);
+        assert!(out.status.success(), "{}", text(&out));
+    }
+    // Every output but the curves (and manifests, configs: the keys are in them) is the
+    // same bytes: training never sees its checkpoints.
+    let outputs = |case: &Case| {
+        common::files(&case.artifacts().join("modes"))
+            .into_iter()
+            .filter(|(name, _)| {
+                name.ends_with(".bin")
+                    || (name.ends_with(".parquet") && !name.ends_with("learning_curve.parquet"))
+            })
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    let (a, b) = (outputs(&plain), outputs(&traced));
+    assert!(
+        a.keys().any(|k| k.starts_with("mode-train/")),
+        "{:?}",
+        a.keys()
+    );
+    assert_eq!(a, b);
+    for (id, columns) in [
+        ("push-train/curriculum/seed-00", "bound_d_ab"),
+        (
+            "mode-train/non-curriculum/options.drive_offset-0.5/seed-00",
+            "mean_steps",
+        ),
+    ] {
+        let table = cell(&traced, id).join("learning_curve.parquet");
+        assert!(
+            parquet_columns(&table).contains(columns),
+            "{}",
+            table.display()
+        );
+        assert!(!cell(&plain, id).join("learning_curve.parquet").exists());
+    }
+}
+
+#[test]
 fn an_inherited_axis_without_the_upstream_value_is_refused() {
     let case = Case::new(&spec(
         r#"actions = ["sample"], "options.drive_offset" = [0.0]"#,

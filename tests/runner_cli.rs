@@ -197,6 +197,33 @@ fn impossible_worlds_of_the_size_rules_are_refused_naming_the_cell() {
 }
 
 #[test]
+fn learning_curve_keys_out_of_place_are_refused() {
+    let spec = |params: &str| {
+        Case::new(&format!(
+            "{HEADER}[[stage]]\nname = \"push\"\nkind = \"push-train\"\nparams = {{ episodes = 20, {params} }}\n"
+        ))
+    };
+    spec("eval_every = 5").refused(&[
+        "spec.toml:7:",
+        "`stage[0].params.eval_every` = 5",
+        "needs curve_eval_set",
+    ]);
+    spec("curve_eval_set = \"herding\"").refused(&[
+        "spec.toml:7:",
+        "`stage[0].params.curve_eval_set` = \"herding\"",
+        "only with eval_every > 0",
+    ]);
+    spec("eval_every = 50, curve_eval_set = \"herding\"").refused(&[
+        "`stage[0].params.eval_every` = 50",
+        "at most the run's 20 training episodes",
+    ]);
+    spec("eval_every = 5, curve_eval_set = \"nowhere\"").refused(&[
+        "`stage[0].params.curve_eval_set` = \"nowhere\"",
+        "no such eval set",
+    ]);
+}
+
+#[test]
 fn an_experiment_without_stages_is_refused() {
     let case = Case::new("experiment = \"empty\"\n[eval_sets.herding]\nscenarios = 2\n");
     case.refused(&["no `[[stage]]`", "nothing to run"]);

@@ -5,13 +5,19 @@
 //! |---|---|---|
 //! | `push-train` | `episodes` | episode, reward, normalized_reward, success, length, d_ab, d_a_dog, bound_d_ab, bound_d_a_dog |
 //! | `push-eval` | `evaluation` | scenario, success, length |
+//! | `push-train` | `learning_curve`? | episode, success, mean_steps, bound_d_ab, bound_d_a_dog |
 //! | `mode-train` | `episodes` | episode, env, reward, success, decisions, steps, collect, drive |
+//! | `mode-train` | `learning_curve`? | episode, env, success, mean_steps |
 //! | `mode-eval` | `evaluation` | scenario, env, success, steps, decisions, ended_by?, initial_clusters? |
 //! | `mode-eval` | `decisions` | scenario, env, index, start_step, mode, tau, held_at_start? |
 //! | `selector-eval` | `evaluation` | the mode-eval columns and push_policy |
 //! | `selector-eval` | `decisions` | the mode-eval decision columns and push_policy |
 //! | `push-strombom` | `evaluation` | the push-eval columns (the Strömbom dog pushing one sheep) |
 //! | `strombom-eval` | `evaluation` | scenario, success, steps, ended_by?, initial_clusters? |
+//!
+//! A table marked `?` is written only by cells that ask for it (`eval_every > 0`): one row
+//! per checkpoint, the frozen policy scored on a fixed eval set (success a share in [0, 1],
+//! mean steps over all scenarios, a failure counted at the steps it ran).
 //!
 //! `ended_by` is `success`, `decisions` (T_max decisions reached) or `steps` (the
 //! 3,500-step budget ran out); `initial_clusters` counts the clusters (connected components
@@ -214,6 +220,19 @@ pub const PUSH_EPISODES: TableSpec = TableSpec {
     optional: &[],
 };
 
+/// `push-train` → `learning_curve` (cells with `eval_every > 0`): one row per checkpoint.
+pub const PUSH_LEARNING_CURVE: TableSpec = TableSpec {
+    table: "learning_curve",
+    columns: &[
+        ("episode", Integer),
+        ("success", Float),
+        ("mean_steps", Float),
+        ("bound_d_ab", Float),
+        ("bound_d_a_dog", Float),
+    ],
+    optional: &[],
+};
+
 /// `push-eval` and `push-strombom` → `evaluation`: one row per evaluation scenario.
 pub const PUSH_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
@@ -237,6 +256,18 @@ pub const MODE_EPISODES: TableSpec = TableSpec {
         ("steps", Integer),
         ("collect", Integer),
         ("drive", Integer),
+    ],
+    optional: &[],
+};
+
+/// `mode-train` → `learning_curve` (cells with `eval_every > 0`): one row per checkpoint.
+pub const MODE_LEARNING_CURVE: TableSpec = TableSpec {
+    table: "learning_curve",
+    columns: &[
+        ("episode", Integer),
+        ("env", Text),
+        ("success", Float),
+        ("mean_steps", Float),
     ],
     optional: &[],
 };

@@ -1,6 +1,7 @@
 //! The registry of stage kinds. Adding a kind: write `stages/<kind>.rs` implementing
 //! [`crate::stage::StageKind`], declare it below, and add its one line to [`registry`].
 
+pub mod learning_curve;
 pub mod mode_eval;
 pub mod mode_tables;
 pub mod mode_train;

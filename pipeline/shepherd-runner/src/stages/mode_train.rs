@@ -4,10 +4,15 @@
 //! the simplified env, then 10,000 in the main env; non-curriculum cells only the main
 //! env. Outputs `policy.bin`, `after-simplified.bin` (curriculum cells), `push_policy.bin`
 //! (the push policy it used, so evaluation runs the same one) and `episodes.parquet`:
-//! `episode, env, reward, success, decisions, steps, collect, drive`.
+//! `episode, env, reward, success, decisions, steps, collect, drive`. With `eval_every = K`
+//! (see [`crate::stages::learning_curve`]) also `learning_curve.parquet`, one row per
+//! checkpoint: `episode` (simplified episodes included), `env` (of the last episode
+//! trained), `success, mean_steps` of the frozen policy, its modes sampled, on the main-env
+//! scenarios of `curve_eval_set`.
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, InputCell, PlanContext, StageKind};
+use crate::stages::learning_curve;
 use crate::stages::push_eval::read_push_policy;
 use crate::stages::push_train::config_error;
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
@@ -15,7 +20,7 @@ use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_mode::learner::ModeLearnerConfig;
 use shepherd_mode::options::OptionConfig;
-use shepherd_mode::{train_mode_observed, ModeCondition, ModeTrainConfig};
+use shepherd_mode::{train_mode_checkpointed, ModeCondition, ModeTrainConfig};
 use shepherd_report::contract;
 use shepherd_sim::herding::HerdingPreset;
 use shepherd_sim::ParamError;
@@ -42,6 +47,14 @@ pub struct ModeTrainParams {
     pub options: OptionConfig,
     /// γ, step sizes, traces, features of Eq. 5.
     pub learner: ModeLearnerConfig,
+    /// Learning-curve checkpoints every K episodes, simplified ones counted (0 = off, the
+    /// default).
+    #[serde(skip_serializing_if = "learning_curve::is_off")]
+    pub eval_every: usize,
+    /// The eval set the checkpoints score the policy on, in the main env (with
+    /// `eval_every` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curve_eval_set: Option<String>,
 }
 
 impl Default for ModeTrainParams {
@@ -55,6 +68,8 @@ impl Default for ModeTrainParams {
             sheep: SheepConfig::default(),
             options: c.options,
             learner: c.learner,
+            eval_every: 0,
+            curve_eval_set: None,
         }
     }
 }
@@ -98,9 +113,12 @@ impl StageKind for ModeTrain {
             Some(Condition::NonCurriculum) => 0,
             _ => p.simplified_episodes,
         };
+        let budget = simplified + p.main_episodes;
+        let eval_sets =
+            learning_curve::plan(p.eval_every, p.curve_eval_set.as_deref(), budget, ctx)?;
         Ok(CellWork {
-            episodes: (simplified + p.main_episodes) as u64,
-            eval_sets: Vec::new(),
+            episodes: budget as u64,
+            eval_sets,
         })
     }
 
@@ -117,7 +135,12 @@ impl StageKind for ModeTrain {
         let mut push = read_push_policy(&path)?;
         let side = push.meta.layout.scale;
         let config = p.config(cell.condition);
-        let out = train_mode_observed(&config, &mut push, side, cell.seed, |_| cell.advance(1))?;
+        let checkpoints =
+            learning_curve::checkpoints(p.eval_every, p.curve_eval_set.as_deref(), cell)?;
+        let out =
+            train_mode_checkpointed(&config, &mut push, side, cell.seed, &checkpoints, |_| {
+                cell.advance(1)
+            })?;
         let push_bytes = std::fs::read(&path)?;
         cell.write_with("push_policy.bin", |f| Ok(f.write_all(&push_bytes)?))?;
         let bytes = out.policy.to_bytes();
@@ -137,7 +160,18 @@ impl StageKind for ModeTrain {
             "collect" => rows.iter().map(|r| r.collect).collect::<Vec<_>>(),
             "drive" => rows.iter().map(|r| r.drive).collect::<Vec<_>>(),
         )?;
-        cell.write_table(&contract::MODE_EPISODES, &mut table)
+        cell.write_table(&contract::MODE_EPISODES, &mut table)?;
+        if checkpoints.every == 0 {
+            return Ok(());
+        }
+        let curve = &out.curve;
+        let mut table = df!(
+            "episode" => curve.iter().map(|r| r.episode).collect::<Vec<_>>(),
+            "env" => curve.iter().map(|r| r.env).collect::<Vec<_>>(),
+            "success" => curve.iter().map(|r| r.success).collect::<Vec<_>>(),
+            "mean_steps" => curve.iter().map(|r| r.mean_steps).collect::<Vec<_>>(),
+        )?;
+        cell.write_table(&contract::MODE_LEARNING_CURVE, &mut table)
     }
 }
 

@@ -3,15 +3,20 @@
 //! cell's condition. Outputs `policy.bin` (lossless, versioned) and `episodes.parquet`, one
 //! row per episode: `episode, reward, normalized_reward` (Eq. 6), `success, length, d_ab,
 //! d_a_dog` (initial distances), `bound_d_ab, bound_d_a_dog` (the curriculum bounds).
+//! With `eval_every = K` (see [`crate::stages::learning_curve`]) also
+//! `learning_curve.parquet`, one row per checkpoint: `episode, success, mean_steps` of the
+//! frozen policy, greedy on the unrestricted scenarios of `curve_eval_set`, and
+//! `bound_d_ab, bound_d_a_dog`, Algorithm 1's bounds in force.
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::learning_curve;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
 use serde::{Deserialize, Serialize};
 use shepherd_learn::push_basis::PushBasisConfig;
 use shepherd_learn::push_train::PushLearnerConfig;
-use shepherd_learn::{train_push, PushCondition, PushTrainConfig};
+use shepherd_learn::{train_push_checkpointed, PushCondition, PushTrainConfig};
 use shepherd_report::contract;
 use shepherd_sim::curriculum::CurriculumParams;
 use shepherd_sim::push::PushEnvParams;
@@ -38,6 +43,12 @@ pub struct PushTrainParams {
     pub basis: PushBasisConfig,
     /// Discount, step sizes, traces, exploration.
     pub learner: PushLearnerConfig,
+    /// Learning-curve checkpoints every K episodes (0 = off, the default).
+    #[serde(skip_serializing_if = "learning_curve::is_off")]
+    pub eval_every: usize,
+    /// The eval set the checkpoints score the policy on (with `eval_every` only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curve_eval_set: Option<String>,
 }
 
 impl Default for PushTrainParams {
@@ -50,6 +61,8 @@ impl Default for PushTrainParams {
             curriculum: c.curriculum,
             basis: c.basis,
             learner: c.learner,
+            eval_every: 0,
+            curve_eval_set: None,
         }
     }
 }
@@ -81,14 +94,18 @@ impl StageKind for PushTrain {
 
     fn plan(p: &PushTrainParams, ctx: &PlanContext<'_>) -> Result<CellWork, ParamError> {
         p.config(ctx.condition).validate().map_err(config_error)?;
+        let eval_sets =
+            learning_curve::plan(p.eval_every, p.curve_eval_set.as_deref(), p.episodes, ctx)?;
         Ok(CellWork {
             episodes: p.episodes as u64,
-            eval_sets: Vec::new(),
+            eval_sets,
         })
     }
 
     fn run(p: &PushTrainParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
-        let out = train_push(&p.config(cell.condition), cell.seed)?;
+        let checkpoints =
+            learning_curve::checkpoints(p.eval_every, p.curve_eval_set.as_deref(), cell)?;
+        let out = train_push_checkpointed(&p.config(cell.condition), cell.seed, &checkpoints)?;
         cell.advance(p.episodes as u64);
         let bytes = out.policy.to_bytes();
         cell.write_with("policy.bin", |f| Ok(f.write_all(&bytes)?))?;
@@ -104,7 +121,19 @@ impl StageKind for PushTrain {
             "bound_d_ab" => rows.iter().map(|r| r.bound_d_ab).collect::<Vec<_>>(),
             "bound_d_a_dog" => rows.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
         )?;
-        cell.write_table(&contract::PUSH_EPISODES, &mut table)
+        cell.write_table(&contract::PUSH_EPISODES, &mut table)?;
+        if checkpoints.every == 0 {
+            return Ok(());
+        }
+        let curve = &out.curve;
+        let mut table = df!(
+            "episode" => curve.iter().map(|r| r.episode).collect::<Vec<_>>(),
+            "success" => curve.iter().map(|r| r.success).collect::<Vec<_>>(),
+            "mean_steps" => curve.iter().map(|r| r.mean_steps).collect::<Vec<_>>(),
+            "bound_d_ab" => curve.iter().map(|r| r.bound_d_ab).collect::<Vec<_>>(),
+            "bound_d_a_dog" => curve.iter().map(|r| r.bound_d_a_dog).collect::<Vec<_>>(),
+        )?;
+        cell.write_table(&contract::PUSH_LEARNING_CURVE, &mut table)
     }
 }
 
