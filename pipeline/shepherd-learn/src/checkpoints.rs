@@ -21,7 +21,9 @@ impl Checkpoints {
     /// Whether the policy after `done` of `budget` training episodes is scored: the
     /// untrained policy (0), every K-th, and the final one.
     pub fn due(&self, done: usize, budget: usize) -> bool {
-        self.every > 0 && !self.seeds.is_empty() && (done % self.every == 0 || done == budget)
+        self.every > 0
+            && !self.seeds.is_empty()
+            && (done.is_multiple_of(self.every) || done == budget)
     }
 }
 

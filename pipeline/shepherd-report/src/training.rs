@@ -36,6 +36,18 @@ pub struct Curve {
     pub mean: Vec<f64>,
     /// Standard error over the runs present at that episode (0 with one run).
     pub se: Vec<f64>,
+    /// A band drawn instead of mean ± SE (e.g. a bootstrap interval): (low, high).
+    pub band: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl Curve {
+    /// The band at point `i`: [`Curve::band`] if given, else mean ± SE.
+    pub fn band_at(&self, i: usize) -> (f64, f64) {
+        match &self.band {
+            Some((low, high)) => (low[i], high[i]),
+            None => (self.mean[i] - self.se[i], self.mean[i] + self.se[i]),
+        }
+    }
 }
 
 /// Mean and SE over runs of each run's smoothed series. Runs of different lengths
@@ -49,6 +61,7 @@ pub fn mean_curve(group: Group, runs: &[Vec<f64>], window: usize) -> Curve {
         episode: Vec::with_capacity(longest),
         mean: Vec::with_capacity(longest),
         se: Vec::with_capacity(longest),
+        band: None,
     };
     for i in 0..longest {
         let at: Vec<f64> = smoothed.iter().filter_map(|r| r.get(i).copied()).collect();

@@ -1,5 +1,5 @@
 //! Training curves (Figs 1 and 2): one or more stacked panels, each a mean line per group
-//! with a shaded ± SE band.
+//! with a shaded band (± SE, or the curve's own interval), over the curves' episodes.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -53,17 +53,13 @@ fn draw_panel<DB: DrawingBackend>(
     panel: &CurvePanel,
     x_label: &str,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let x_max = panel
-        .curves
-        .iter()
-        .map(|c| c.episode.len())
-        .max()
-        .unwrap_or(1)
-        .max(2) as f64;
+    let episodes = panel.curves.iter().flat_map(|c| c.episode.iter().copied());
+    let x_min = episodes.clone().fold(f64::INFINITY, f64::min).min(1.0);
+    let x_max = episodes.fold(2.0, f64::max);
     let (lo, hi) = panel
         .curves
         .iter()
-        .flat_map(|c| c.mean.iter().zip(&c.se).map(|(m, s)| (m - s, m + s)))
+        .flat_map(|c| (0..c.mean.len()).map(|i| c.band_at(i)))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (a, b)| {
             (lo.min(a), hi.max(b))
         });
@@ -74,7 +70,7 @@ fn draw_panel<DB: DrawingBackend>(
         .margin_right(30)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(1.0..x_max, y0..y1)?;
+        .build_cartesian_2d(x_min..x_max, y0..y1)?;
     chart
         .configure_mesh()
         .x_label_formatter(&tick)
@@ -98,12 +94,12 @@ fn draw_panel<DB: DrawingBackend>(
             .collect();
         let mut band: Vec<(f64, f64)> = idx
             .iter()
-            .map(|i| (curve.episode[*i], curve.mean[*i] + curve.se[*i]))
+            .map(|i| (curve.episode[*i], curve.band_at(*i).1))
             .collect();
         band.extend(
             idx.iter()
                 .rev()
-                .map(|i| (curve.episode[*i], curve.mean[*i] - curve.se[*i])),
+                .map(|i| (curve.episode[*i], curve.band_at(*i).0)),
         );
         chart.draw_series(std::iter::once(Polygon::new(
             band,

@@ -90,6 +90,7 @@ registry! {
     readings::Readings,
     push::Push,
     mode::Mode,
+    learning_curves::LearningCurves,
     selectors::Selectors,
     strombom::Strombom,
     swarm::Swarm,
