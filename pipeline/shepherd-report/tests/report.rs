@@ -264,3 +264,62 @@ fn the_runners_strombom_table_shape_is_read_too() {
     let main = fs::read_to_string(dir.path().join("tables/mode_evaluation_main.csv")).unwrap();
     assert!(main.contains("Strömbom,success rate (%),1,20,"), "{main}");
 }
+
+/// Push training cells of `condition` with a `learning_curve` table: checkpoints every 50
+/// of 500 episodes, success rising at `rate` % per episode (capped at 100).
+fn with_curve(condition: &str, seed: u32, rate: f64) -> shepherd_report::CellInput {
+    let mut cell = synthetic::push_train(condition, seed);
+    let episode: Vec<u32> = (0..=10).map(|k| 50 * k).collect();
+    let success: Vec<f64> = episode
+        .iter()
+        .map(|e| (f64::from(*e) * rate).min(100.0) / 100.0)
+        .collect();
+    let n = episode.len();
+    let curve = df!(
+        "episode" => episode, "success" => success, "mean_steps" => vec![100.0; n],
+        "bound_d_ab" => vec![10.0; n], "bound_d_a_dog" => vec![50.0; n]
+    )
+    .unwrap();
+    cell.tables.insert("learning_curve".to_string(), curve);
+    cell
+}
+
+#[test]
+fn learning_curves_give_censored_episodes_to_threshold_and_run_level_contrasts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut input = synthetic::experiment();
+    input.cells.retain(|c| c.kind != "push-train");
+    for seed in 0..6 {
+        // Curriculum reaches 90 % between episodes 150 and 200; non-curriculum never
+        // within 500 (0.15 % per episode reaches 75 %).
+        input
+            .cells
+            .push(with_curve("curriculum", seed, 0.5 + 0.02 * f64::from(seed)));
+        input.cells.push(with_curve("non-curriculum", seed, 0.15));
+    }
+    write_report_with(&input, dir.path(), &quick()).unwrap();
+    let report = fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(report.contains("## Learning curves"), "{report}");
+    let speed = csv_rows(&dir.path().join("tables/learning_speed_push.csv"));
+    let row = |group: &str| speed.iter().find(|r| r[0] == group).unwrap().clone();
+    // group, runs, horizon, reached, median, mean, ...
+    assert_eq!(&row("curriculum")[1..4], ["6", "500", "6"]);
+    assert_eq!(
+        &row("non-curriculum")[1..6],
+        ["6", "500", "0", "500", "500"]
+    );
+    let contrasts = csv_rows(&dir.path().join("tables/learning_speed_contrasts.csv"));
+    assert_eq!(contrasts.len(), 3, "{contrasts:?}");
+    for r in &contrasts[1..] {
+        assert_eq!(r.last().unwrap(), "curriculum faster", "{r:?}");
+    }
+    let curve = csv_rows(&dir.path().join("tables/learning_curve_push.csv"));
+    assert_eq!(curve.len(), 1 + 2 * 11);
+    assert!(dir.path().join("figures/learning_curve_push.svg").exists());
+
+    // Without curve tables the study stays out of the report.
+    let plain = tempfile::tempdir().unwrap();
+    write_report_with(&synthetic::experiment(), plain.path(), &quick()).unwrap();
+    let report = fs::read_to_string(plain.path().join("report.md")).unwrap();
+    assert!(!report.contains("Learning curves"));
+}
