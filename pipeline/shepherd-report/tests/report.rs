@@ -311,7 +311,7 @@ fn learning_curves_give_censored_episodes_to_threshold_and_run_level_contrasts()
     let contrasts = csv_rows(&dir.path().join("tables/learning_speed_contrasts.csv"));
     assert_eq!(contrasts.len(), 3, "{contrasts:?}");
     for r in &contrasts[1..] {
-        assert_eq!(r.last().unwrap(), "curriculum faster", "{r:?}");
+        assert_eq!(r.last().unwrap(), "better", "{r:?}");
     }
     let curve = csv_rows(&dir.path().join("tables/learning_curve_push.csv"));
     assert_eq!(curve.len(), 1 + 2 * 11);

@@ -11,7 +11,7 @@
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use statrs::statistics::Statistics;
 
-use super::{Builder, Inputs, Study};
+use super::{Builder, Inputs, Study, Tested};
 use crate::contract::{
     TableReader, MODE_LEARNING_CURVE, MODE_TRAIN, PUSH_LEARNING_CURVE, PUSH_TRAIN,
 };
@@ -20,15 +20,15 @@ use crate::figures::{CurvePanel, TrainingCurves};
 use crate::group::{Group, Grouping, Variant, Who};
 use crate::input::{CellInput, ReportOptions};
 use crate::inventory::Inventory;
-use crate::stats::{bootstrap_mean_ci, mann_whitney_u, BootstrapSpec};
+use crate::run_level::RunLevel;
+use crate::stats::{
+    bootstrap_mean_ci, mann_whitney_u, tost_welch, welch_difference, Better, BootstrapSpec,
+};
 use crate::table::{Table, Value};
 use crate::training::Curve;
 
 /// Evaluation success (%) a run must reach at a checkpoint to count as learned.
 pub const THRESHOLD: f64 = 90.0;
-
-/// Fewer runs than this in either condition: no test (the report's statistical rule).
-const MIN_RUNS: usize = 5;
 
 /// One training run's checkpoints, in episode order.
 #[derive(Debug, Clone)]
@@ -57,20 +57,54 @@ pub struct GroupCurve {
     pub horizon: f64,
 }
 
-/// Curriculum against non-curriculum of one variant, on one per-run measure.
+/// Curriculum against non-curriculum of one variant, on one per-run measure: the
+/// report's run-level comparison of two learned groups (Welch over runs, with its TOST),
+/// registered in the report's one test family.
 #[derive(Debug, Clone)]
 pub struct Contrast {
     pub variant: Variant,
-    pub measure: &'static str,
+    pub measure: Measure,
     pub curriculum: Vec<f64>,
     pub non_curriculum: Vec<f64>,
-    /// Curriculum − non-curriculum mean, with Welch's 95 % interval.
-    pub difference: f64,
-    pub ci: (f64, f64),
-    /// Mann–Whitney U two-sided p (NaN: fewer than [`MIN_RUNS`] runs), and Holm-adjusted
-    /// over every contrast of the study.
-    pub p: f64,
-    pub p_holm: f64,
+    pub run_level: RunLevel,
+    pub tested: Tested,
+    /// Mann–Whitney U two-sided p over runs, descriptive (on episodes to threshold, with
+    /// every censored run tied at the horizon, Gehan's censored rank test).
+    pub rank_p: f64,
+}
+
+/// A per-run measure of learning speed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Measure {
+    /// Episodes to [`THRESHOLD`] (censored at the horizon): fewer is faster.
+    ToThreshold,
+    /// Mean success over [0, horizon]: higher is faster.
+    Auc,
+}
+
+impl Measure {
+    fn label(self) -> &'static str {
+        match self {
+            Measure::ToThreshold => "episodes to 90 % success",
+            Measure::Auc => "mean success over training (AUC, %)",
+        }
+    }
+
+    fn better(self) -> Better {
+        match self {
+            Measure::ToThreshold => Better::Lower,
+            Measure::Auc => Better::Higher,
+        }
+    }
+
+    /// The equivalence margin: ±2 points of success (as the report's success metric), ±5 %
+    /// of the non-curriculum mean episodes (as its step counts).
+    fn margin(self, mean_non_curriculum: f64) -> f64 {
+        match self {
+            Measure::ToThreshold => 0.05 * mean_non_curriculum.abs(),
+            Measure::Auc => 2.0,
+        }
+    }
 }
 
 /// What the study found, per sub-task (`push`, `mode`).
@@ -80,9 +114,6 @@ pub struct Findings {
     pub mode: Vec<GroupCurve>,
     pub contrasts: Vec<(&'static str, Contrast)>,
 }
-
-const TO_THRESHOLD: &str = "episodes to 90 % success";
-const AUC: &str = "mean success over training (AUC, %)";
 
 /// The learning-curves study.
 pub struct LearningCurves;
@@ -111,13 +142,10 @@ fn analyse(inputs: &Inputs<'_>) -> Result<Findings, ReportError> {
         contrasts: Vec::new(),
     };
     for (subtask, groups) in [("push", &findings.push), ("mode", &findings.mode)] {
+        let found = contrasts(groups, inputs);
         findings
             .contrasts
-            .extend(contrasts(groups).into_iter().map(|c| (subtask, c)));
-    }
-    let p: Vec<f64> = findings.contrasts.iter().map(|(_, c)| c.p).collect();
-    for ((_, c), adjusted) in findings.contrasts.iter_mut().zip(family_adjust(&p)) {
-        c.p_holm = adjusted;
+            .extend(found.into_iter().map(|c| (subtask, c)));
     }
     Ok(findings)
 }
@@ -316,13 +344,11 @@ pub fn mean_over(episode: &[f64], value: &[f64], horizon: f64) -> f64 {
     }
 }
 
-/// Curriculum against non-curriculum of every variant that has both.
-fn contrasts(groups: &[GroupCurve]) -> Vec<Contrast> {
+/// Curriculum against non-curriculum of every variant that has both, each registered in
+/// the report's test family.
+fn contrasts(groups: &[GroupCurve], inputs: &Inputs<'_>) -> Vec<Contrast> {
     let mut out = Vec::new();
-    for c in groups
-        .iter()
-        .filter(|g| g.curve.group.who == Who::Curriculum)
-    {
+    for c in groups.iter().filter(|g| g.curve.group.who == Who::Curriculum) {
         let variant = &c.curve.group.variant;
         let Some(n) = groups
             .iter()
@@ -332,89 +358,37 @@ fn contrasts(groups: &[GroupCurve]) -> Vec<Contrast> {
         };
         let firsts = |g: &GroupCurve| g.to_threshold.iter().map(|t| t.0).collect::<Vec<_>>();
         for (measure, a, b) in [
-            (TO_THRESHOLD, firsts(c), firsts(n)),
-            (AUC, c.auc.clone(), n.auc.clone()),
+            (Measure::ToThreshold, firsts(c), firsts(n)),
+            (Measure::Auc, c.auc.clone(), n.auc.clone()),
         ] {
-            out.push(contrast(variant.clone(), measure, a, b));
+            let run_level = run_level(measure, &a, &b, c.curve.episode.len());
+            out.push(Contrast {
+                variant: variant.clone(),
+                measure,
+                rank_p: mann_whitney_u(&a, &b).p,
+                tested: inputs.family.register(&run_level),
+                run_level,
+                curriculum: a,
+                non_curriculum: b,
+            });
         }
     }
     out
 }
 
-/// A run-level contrast: Mann–Whitney U (runs censored at a common horizon tie above every
-/// reached value, so on episodes-to-threshold it is Gehan's censored rank test) and the
-/// difference of means with Welch's interval.
-fn contrast(variant: Variant, measure: &'static str, a: Vec<f64>, b: Vec<f64>) -> Contrast {
-    let enough = a.len() >= MIN_RUNS && b.len() >= MIN_RUNS;
-    let difference = a.iter().mean() - b.iter().mean();
-    let ci = if enough {
-        welch_interval(&a, &b)
-    } else {
-        (f64::NAN, f64::NAN)
-    };
-    let p = if enough {
-        mann_whitney_u(&a, &b).p
-    } else {
-        f64::NAN
-    };
-    Contrast {
-        variant,
-        measure,
-        curriculum: a,
-        non_curriculum: b,
-        difference,
-        ci,
-        p,
-        p_holm: f64::NAN,
+/// Welch's test over runs of curriculum (`a`) against non-curriculum (`b`), with its TOST.
+fn run_level(measure: Measure, a: &[f64], b: &[f64], checkpoints: usize) -> RunLevel {
+    let mean_b = b.iter().mean();
+    let margin = measure.margin(mean_b);
+    RunLevel {
+        units: a.len().min(b.len()),
+        scenarios: checkpoints,
+        mean_a: a.iter().mean(),
+        mean_b,
+        test: welch_difference(a, b),
+        margin,
+        tost: tost_welch(a, b, -margin, margin),
     }
-}
-
-/// Welch's 95 % interval of mean(a) − mean(b); the point itself when neither varies.
-fn welch_interval(a: &[f64], b: &[f64]) -> (f64, f64) {
-    let (na, nb) = (a.len() as f64, b.len() as f64);
-    let (va, vb) = (a.variance() / na, b.variance() / nb);
-    let d = a.iter().mean() - b.iter().mean();
-    if va + vb == 0.0 {
-        return (d, d);
-    }
-    let df = (va + vb).powi(2) / (va.powi(2) / (na - 1.0) + vb.powi(2) / (nb - 1.0));
-    let t = StudentsT::new(0.0, 1.0, df)
-        .expect("positive degrees of freedom")
-        .inverse_cdf(0.975);
-    let half = t * (va + vb).sqrt();
-    (d - half, d + half)
-}
-
-/// The report's verdict rule: a direction only when the Holm-adjusted p < 0.05 and the
-/// interval excludes 0.
-pub fn verdict(c: &Contrast, lower_is_faster: bool) -> &'static str {
-    if c.p_holm.is_nan() {
-        return "no test (fewer than 5 runs in a condition)";
-    }
-    let excludes_zero = c.ci.0 > 0.0 || c.ci.1 < 0.0;
-    if c.p_holm >= 0.05 || !excludes_zero {
-        return "no detectable difference";
-    }
-    match (c.difference < 0.0) == lower_is_faster {
-        true => "curriculum faster",
-        false => "non-curriculum faster",
-    }
-}
-
-/// The study's family of p-values adjusted (Holm–Bonferroni). The one call to switch to
-/// the report's shared multiplicity rule once `stats` has it.
-fn family_adjust(p: &[f64]) -> Vec<f64> {
-    // As statsmodels' `multipletests(method="holm")`: ascending, the i-th (from 0) times
-    // m − i, made non-decreasing, capped at 1; an undefined p stays out of the family.
-    let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p[i].is_nan()).collect();
-    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
-    let mut adjusted = vec![f64::NAN; p.len()];
-    let mut running = 0.0_f64;
-    for (rank, &i) in order.iter().enumerate() {
-        running = running.max(((order.len() - rank) as f64 * p[i]).min(1.0));
-        adjusted[i] = running;
-    }
-    adjusted
 }
 
 fn write(b: &mut Builder<'_>, findings: &Findings) -> Result<(), ReportError> {
@@ -553,39 +527,30 @@ fn write_contrasts(b: &mut Builder<'_>, findings: &Findings) {
     if findings.contrasts.is_empty() {
         return;
     }
-    let family = findings
-        .contrasts
-        .iter()
-        .filter(|(_, c)| !c.p.is_nan())
-        .count();
     let mut t = Table::new(
         "learning_speed_contrasts",
         "Curriculum against non-curriculum, runs as the unit",
-        &["sub-task", "variant", "measure", "runs (C / NC)", "curriculum: mean", "non-curriculum: mean", "C − NC", "95% CI low", "95% CI high", "Mann–Whitney p", "Holm p", "verdict"],
+        &["sub-task", "variant", "measure", "runs (C / NC)", "curriculum: mean", "non-curriculum: mean", "C − NC", "95% CI low", "95% CI high", "Welch p (Holm)", "equivalence margin ±", "TOST p (Holm)", "Mann–Whitney p (descriptive)", "verdict for the curriculum"],
     )
-    .with_note(&format!("Each run is one value (no pooling of scenarios). p: two-sided Mann–Whitney U over runs (on episodes to threshold, with every censored run tied at the horizon, Gehan's censored rank test); Holm–Bonferroni over the family of the {family} tests in this table. Interval: Welch's 95 % for the difference of means (censored runs at the horizon, so a lower bound on their time). A direction only when the Holm p < 0.05 and the interval excludes 0; fewer than 5 runs in a condition: no test."));
+    .with_note(&format!("Each run is one value (no pooling of scenarios). Welch's test over runs with its 95 % t interval and its equivalence test (TOST) within the margin beside it, both Holm-adjusted in the report's one family of {} tests; a direction only when the adjusted p < 0.05 and the interval excludes 0. Episodes to threshold: censored runs count at the horizon (so their mean is a lower bound); the Mann–Whitney p beside it treats every censored run as tied at the horizon (Gehan's censored rank test), descriptive only.", b.family.size()));
     for (subtask, c) in &findings.contrasts {
+        let r = &c.run_level;
+        let verdict = b.family.verdict(r, c.tested, c.measure.better());
         t.push(vec![
             Value::text(*subtask),
-            Value::text(if c.variant.is_empty() {
-                "–".to_string()
-            } else {
-                c.variant.label()
-            }),
-            Value::text(c.measure),
-            Value::text(format!(
-                "{} / {}",
-                c.curriculum.len(),
-                c.non_curriculum.len()
-            )),
-            Value::Num(c.curriculum.iter().mean()),
-            Value::Num(c.non_curriculum.iter().mean()),
-            Value::Num(c.difference),
-            Value::Num(c.ci.0),
-            Value::Num(c.ci.1),
-            Value::P(c.p),
-            Value::P(c.p_holm),
-            Value::text(verdict(c, c.measure == TO_THRESHOLD)),
+            Value::text(if c.variant.is_empty() { "–".to_string() } else { c.variant.label() }),
+            Value::text(c.measure.label()),
+            Value::text(format!("{} / {}", c.curriculum.len(), c.non_curriculum.len())),
+            Value::Num(r.mean_a),
+            Value::Num(r.mean_b),
+            Value::Num(r.test.mean_difference),
+            Value::Num(r.test.ci.0),
+            Value::Num(r.test.ci.1),
+            Value::P(b.family.p(c.tested)),
+            Value::Num(r.margin),
+            Value::P(b.family.tost_p(c.tested)),
+            Value::P(c.rank_p),
+            Value::text(verdict.word()),
         ]);
     }
     b.heading(3, "Does the curriculum speed learning?");
@@ -614,18 +579,6 @@ mod tests {
     }
 
     #[test]
-    fn the_family_is_holm_adjusted_and_undefined_p_values_stay_out() {
-        // Worked by hand: sorted 0.005·4, 0.01·3, 0.03·2, 0.04·1 → running maximum.
-        let adjusted = family_adjust(&[0.01, 0.04, 0.03, 0.005]);
-        for (a, b) in adjusted.iter().zip([0.03, 0.06, 0.06, 0.02]) {
-            assert!((a - b).abs() < 1e-12, "{adjusted:?}");
-        }
-        let with_gap = family_adjust(&[0.02, f64::NAN, 0.5]);
-        assert_eq!((with_gap[0], with_gap[2]), (0.04, 0.5));
-        assert!(with_gap[1].is_nan());
-    }
-
-    #[test]
     fn the_area_is_the_trapezoidal_mean_up_to_the_horizon() {
         let episode = [0.0, 100.0, 200.0];
         assert_eq!(mean_over(&episode, &[0.0, 100.0, 100.0], 200.0), 75.0);
@@ -637,51 +590,4 @@ mod tests {
         );
     }
 
-    #[test]
-    fn verdicts_need_the_adjusted_p_and_an_interval_that_excludes_zero() {
-        let c = |difference: f64, ci: (f64, f64), p_holm: f64| Contrast {
-            variant: Variant::NONE,
-            measure: TO_THRESHOLD,
-            curriculum: Vec::new(),
-            non_curriculum: Vec::new(),
-            difference,
-            ci,
-            p: p_holm,
-            p_holm,
-        };
-        assert_eq!(
-            verdict(&c(-300.0, (-500.0, -100.0), 0.01), true),
-            "curriculum faster"
-        );
-        assert_eq!(
-            verdict(&c(300.0, (100.0, 500.0), 0.01), true),
-            "non-curriculum faster"
-        );
-        assert_eq!(
-            verdict(&c(5.0, (1.0, 9.0), 0.01), false),
-            "curriculum faster"
-        );
-        assert_eq!(
-            verdict(&c(-300.0, (-500.0, 10.0), 0.01), true),
-            "no detectable difference"
-        );
-        assert_eq!(
-            verdict(&c(-300.0, (-500.0, -100.0), 0.2), true),
-            "no detectable difference"
-        );
-        assert!(verdict(&c(-3.0, (-5.0, -1.0), f64::NAN), true).starts_with("no test"));
-    }
-
-    #[test]
-    fn welch_interval_bounds_are_where_welch_s_test_reaches_p_0_05() {
-        let a = [1.0, 2.0, 3.0, 4.0, 5.0];
-        let b = [2.0, 4.0, 6.0, 8.0, 10.0, 12.0];
-        let (lo, hi) = welch_interval(&a, &b);
-        for bound in [lo, hi] {
-            let shifted: Vec<f64> = b.iter().map(|x| x + bound).collect();
-            let p = crate::stats::welch_t_test(&a, &shifted).p;
-            assert!((p - 0.05).abs() < 1e-9, "{lo} {hi} {p}");
-        }
-        assert!(lo < -4.0 && -4.0 < hi);
-    }
 }
