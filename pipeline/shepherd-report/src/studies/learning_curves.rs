@@ -40,6 +40,9 @@ pub struct CurveRun {
     pub mean_steps: Vec<f64>,
     /// Algorithm 1's bound D⁰_aβ + D⁰_ab in force (push only).
     pub bound: Option<Vec<f64>>,
+    /// The checkpoints' simulated steps over the training's own (the curve's cost, free of
+    /// machine load); NaN when the eval set's size is not in the cell's config.
+    pub cost: f64,
 }
 
 /// A group's curve and its runs' speed over the variant's common horizon.
@@ -55,6 +58,8 @@ pub struct GroupCurve {
     pub auc: Vec<f64>,
     /// The horizon: the last checkpoint every run of the variant (both conditions) has.
     pub horizon: f64,
+    /// Mean over runs of [`CurveRun::cost`].
+    pub cost: f64,
 }
 
 /// Curriculum against non-curriculum of one variant, on one per-run measure: the
@@ -191,13 +196,33 @@ fn read_cell(
         t.texts("env")?;
         None
     };
+    let mean_steps = pick(t.numbers("mean_steps")?);
     Ok(Some(CurveRun {
         group,
         success: pick(t.numbers("success")?.iter().map(|s| 100.0 * s).collect()),
-        mean_steps: pick(t.numbers("mean_steps")?),
+        cost: checkpoint_cost(cell, &mean_steps, if push { "length" } else { "steps" })?,
+        mean_steps,
         episode: pick(episode),
         bound,
     }))
+}
+
+/// Steps the checkpoints simulated (mean steps × the eval set's scenarios, summed) over the
+/// steps of the training episodes (`column` of the `episodes` table).
+fn checkpoint_cost(cell: &CellInput, mean_steps: &[f64], column: &str) -> Result<f64, ReportError> {
+    let scenarios = cell
+        .config_summary
+        .get("curve_eval_set")
+        .and_then(|set| cell.config_summary.get(&format!("eval_sets.{}.scenarios", set.trim_matches('"'))))
+        .and_then(|n| n.parse::<f64>().ok());
+    let Some(frame) = cell.tables.get("episodes") else {
+        return Ok(f64::NAN);
+    };
+    let training: f64 = TableReader::new(&cell.cell_id, "episodes", frame)
+        .numbers(column)?
+        .iter()
+        .sum();
+    Ok(scenarios.map_or(f64::NAN, |n| n * mean_steps.iter().sum::<f64>() / training))
 }
 
 /// The groups in report order, each with its runs.
@@ -302,6 +327,7 @@ fn group_curve(
             .map(|r| mean_over(&r.episode, &r.success, horizon))
             .collect(),
         horizon,
+        cost: runs.iter().map(|r| r.cost).mean(),
     }
 }
 
@@ -454,9 +480,9 @@ fn speed_table(subtask: &str, title: &str, groups: &[GroupCurve]) -> Table {
     let mut t = Table::new(
         &format!("learning_speed_{subtask}"),
         &format!("{title}: episodes to {THRESHOLD} % evaluation success and the area under the curve, per group"),
-        &["group", "runs", "horizon", "reached", "episodes to 90 %: median", "mean (censored at horizon)", "AUC: mean success (%)", "AUC 95% CI low", "AUC 95% CI high", "success at horizon (%)"],
+        &["group", "runs", "horizon", "reached", "episodes to 90 %: median", "mean (censored at horizon)", "AUC: mean success (%)", "AUC 95% CI low", "AUC 95% CI high", "success at horizon (%)", "checkpoint steps / training steps"],
     )
-    .with_note("A run that never reaches the threshold counts at the horizon (censored); 'reached' counts those that did. The AUC interval is Welch's over runs.");
+    .with_note("A run that never reaches the threshold counts at the horizon (censored); 'reached' counts those that did. The AUC interval is the t interval over runs. The last column is the curve's cost: the steps its checkpoints simulated over the training's own (free of machine load).");
     for g in groups {
         let firsts: Vec<f64> = g.to_threshold.iter().map(|x| x.0).collect();
         let reached = g.to_threshold.iter().filter(|x| x.1).count();
@@ -473,6 +499,7 @@ fn speed_table(subtask: &str, title: &str, groups: &[GroupCurve]) -> Table {
             Value::Num(ci.0),
             Value::Num(ci.1),
             Value::Num(last.map_or(f64::NAN, |i| g.curve.mean[i])),
+            Value::Num(g.cost),
         ]);
     }
     t
