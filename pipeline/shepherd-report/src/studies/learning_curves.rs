@@ -383,10 +383,14 @@ fn contrasts(groups: &[GroupCurve], inputs: &Inputs<'_>) -> Vec<Contrast> {
             continue;
         };
         let firsts = |g: &GroupCurve| g.to_threshold.iter().map(|t| t.0).collect::<Vec<_>>();
-        for (measure, a, b) in [
-            (Measure::ToThreshold, firsts(c), firsts(n)),
-            (Measure::Auc, c.auc.clone(), n.auc.clone()),
-        ] {
+        // Runs that all never reach the threshold leave nothing to compare (not an
+        // equivalence): that contrast is left out and said so.
+        let reached = |g: &GroupCurve| g.to_threshold.iter().any(|t| t.1);
+        let mut measures = vec![(Measure::Auc, c.auc.clone(), n.auc.clone())];
+        if reached(c) || reached(n) {
+            measures.insert(0, (Measure::ToThreshold, firsts(c), firsts(n)));
+        }
+        for (measure, a, b) in measures {
             let run_level = run_level(measure, &a, &b, c.curve.episode.len());
             out.push(Contrast {
                 variant: variant.clone(),
@@ -559,7 +563,7 @@ fn write_contrasts(b: &mut Builder<'_>, findings: &Findings) {
         "Curriculum against non-curriculum, runs as the unit",
         &["sub-task", "variant", "measure", "runs (C / NC)", "curriculum: mean", "non-curriculum: mean", "C − NC", "95% CI low", "95% CI high", "Welch p (Holm)", "equivalence margin ±", "TOST p (Holm)", "Mann–Whitney p (descriptive)", "verdict for the curriculum"],
     )
-    .with_note(&format!("Each run is one value (no pooling of scenarios). Welch's test over runs with its 95 % t interval and its equivalence test (TOST) within the margin beside it, both Holm-adjusted in the report's one family of {} tests; a direction only when the adjusted p < 0.05 and the interval excludes 0. Episodes to threshold: censored runs count at the horizon (so their mean is a lower bound); the Mann–Whitney p beside it treats every censored run as tied at the horizon (Gehan's censored rank test), descriptive only.", b.family.size()));
+    .with_note(&format!("Each run is one value (no pooling of scenarios). Welch's test over runs with its 95 % t interval and its equivalence test (TOST) within the margin beside it, both Holm-adjusted in the report's one family of {} tests; a direction only when the adjusted p < 0.05 and the interval excludes 0. Episodes to threshold: censored runs count at the horizon (so their mean is a lower bound), and a variant where no run of either condition reaches the threshold has no such row; the Mann–Whitney p beside it treats every censored run as tied at the horizon (Gehan's censored rank test), descriptive only.", b.family.size()));
     for (subtask, c) in &findings.contrasts {
         let r = &c.run_level;
         let verdict = b.family.verdict(r, c.tested, c.measure.better());
