@@ -106,6 +106,7 @@ registry! {
     readings::Readings,
     push::Push,
     mode::Mode,
+    learning_curves::LearningCurves,
     selectors::Selectors,
     strombom::Strombom,
     split_starts::SplitStarts,
