@@ -14,10 +14,11 @@ use shepherd_sim::push::push_reached;
 use shepherd_sim::Vec2;
 
 /// What a chosen option whose goal (Eq. 4) already holds does (`options.held`).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Held {
-    /// It runs (for its one step), as in SPEC §3.
+    /// It runs (for its one step), as in docs/model.md §3.
     #[default]
     Run,
     /// Not in the paper: it is replaced by the other mode for that decision (logged as
@@ -53,7 +54,7 @@ impl Held {
 /// The flock at a decision.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DecisionGeometry {
-    /// Clusters (SPEC §3: connected components of distance < R_Λ).
+    /// Clusters (docs/model.md §3: connected components of distance < R_Λ).
     pub clusters: u32,
     /// ‖LCCM − P_G‖: the largest cluster's distance to the goal centre.
     pub lccm_goal: f64,

@@ -100,11 +100,14 @@ pub struct HerdingEnvInput {
 }
 
 /// The start layouts by name (see [`HerdingEnvInput::start`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum StartKind {
+    /// The paper's square (the default).
     Square,
+    /// `groups` separated squares.
     Groups,
+    /// Uniform over the field.
     Scattered,
 }
 

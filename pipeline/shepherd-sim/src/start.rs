@@ -1,4 +1,4 @@
-//! Where a shepherding episode's flock starts. The paper's start (§5.2.2, SPEC §3) is one
+//! Where a shepherding episode's flock starts. The paper's start (§5.2.2, docs/model.md §3) is one
 //! square of side L/2; under reading B (R_Λ = 55) it is one cluster, so mode selection
 //! cannot matter there. Two further layouts make collecting matter or test it: `k`
 //! separated groups, each one cluster and no two within R_Λ of each other (the flock
@@ -10,6 +10,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 /// The initial layout of the flock.
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub enum StartLayout {
@@ -23,8 +24,11 @@ pub enum StartLayout {
     /// `group_gap / 2` from every inner cell border. With `group_side·√2 < R_Λ ≤
     /// group_gap` the flock starts as exactly `k` clusters ([`Self::check_clusters`]).
     Groups {
+        /// The number of groups k (at least 1; 1 is the paper's square).
         groups: u32,
+        /// A group's side.
         group_side: f64,
+        /// The least distance between two groups, in x or in y.
         group_gap: f64,
     },
     /// Every sheep uniform over the field.
@@ -91,7 +95,7 @@ impl StartLayout {
     }
 
     /// Rejects a groups layout that would not start as exactly `groups` clusters under the
-    /// attraction range R_Λ = `r_cohesion` (clusters: distance < R_Λ, SPEC §3): a group's
+    /// attraction range R_Λ = `r_cohesion` (clusters: distance < R_Λ, docs/model.md §3): a group's
     /// diagonal must be shorter than R_Λ and the gap at least R_Λ.
     pub fn check_clusters(&self, r_cohesion: f64) -> Result<(), ParamError> {
         let StartLayout::Groups {

@@ -1,4 +1,4 @@
-//! `mode-train`: one mode-selection training run (SPEC §3) on top of a trained push
+//! `mode-train`: one mode-selection training run (docs/model.md §3) on top of a trained push
 //! policy: run k uses the (k mod 3)-th of its `push_policy` inputs (the three best
 //! curriculum push policies by evaluation success). Curriculum cells train 500 episodes in
 //! the simplified env, then 10,000 in the main env; non-curriculum cells only the main
@@ -12,9 +12,9 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::learning_curve;
 use crate::stages::param_errors::config_error;
 use crate::stages::policies::{push_training_cell, read_push_policy};
-use crate::stages::learning_curve;
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use schemars::JsonSchema;
@@ -127,7 +127,7 @@ impl StageKind for ModeTrain {
             "cell {} has no push_policy input",
             cell.id
         );
-        // Run k uses the (k mod 3)-th best push policy (SPEC §3); replicates count from 0.
+        // Run k uses the (k mod 3)-th best push policy (docs/model.md §3); replicates count from 0.
         let k = cell.replicate.unwrap_or(0) as usize % candidates.len();
         let path = push_training_cell(&candidates[k])?.file("policy.bin");
         let mut push = read_push_policy(&path)?;

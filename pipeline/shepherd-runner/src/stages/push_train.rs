@@ -1,4 +1,4 @@
-//! `push-train`: one pushing training run (SPEC §2) — 10,000 episodes of the linear
+//! `push-train`: one pushing training run (docs/model.md §2) — 10,000 episodes of the linear
 //! actor-critic of `shepherd-learn`, with Algorithm 1's curriculum or without, by the
 //! cell's condition. Outputs `policy.bin` (lossless, versioned) and `episodes.parquet`, one
 //! row per episode: `episode, reward, normalized_reward` (Eq. 6), `success, length, d_ab,
@@ -10,8 +10,8 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
-use crate::stages::param_errors::config_error;
 use crate::stages::learning_curve;
+use crate::stages::param_errors::config_error;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
 use schemars::JsonSchema;
