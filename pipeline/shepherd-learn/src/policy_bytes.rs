@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 pub const MAGIC: &[u8; 8] = b"SHPOLICY";
 /// 2: push features from the crate's own `atan2` and `ln_1p`; 3: `ln_1p` from a table,
 /// the mean squashed by the crate's own `tanh`; 4: trained after the sheep presets were
-/// renamed (SPEC §1, decided 2026-12-14). An older policy's features and actions would be
+/// renamed (docs/model.md §1.5). An older policy's features and actions would be
 /// recomputed slightly differently, or it was trained in a world whose preset name now
 /// means another, so it is refused, not reread.
 pub const FORMAT_VERSION: u32 = 4;

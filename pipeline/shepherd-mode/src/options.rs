@@ -1,4 +1,4 @@
-//! The two options of the semi-MDP (SPEC §3). `collect` pushes π* (the sheep furthest from
+//! The two options of the semi-MDP (docs/model.md §3). `collect` pushes π* (the sheep furthest from
 //! the GCM) towards the LCCM; `drive` pushes the LCCM to the goal. A trained pushing
 //! policy produces every low-level step. An option ends when Eq. 4 holds
 //! (`‖P_a − P_b‖ < R_G`), after τ_max steps, or when the episode ends (success or the step
@@ -84,8 +84,8 @@ impl OptionTargets {
     }
 
     /// [`Self::at_start`] with the members in the buffer `members` (its contents
-    /// replaced), so an option's start allocates nothing (allocating and freeing took 2.8 %
-    /// of a mode-training step in the profile, 0.4 % after).
+    /// replaced), so an option's start allocates nothing (allocating and freeing showed in mode
+    /// training's profile).
     fn at_start_in(mode: Mode, flock: &Flock, mut members: Vec<usize>) -> Self {
         flock.largest_members_into(&mut members);
         OptionTargets {
@@ -128,7 +128,7 @@ pub struct OptionConfig {
     /// behind the flock rather than inside it, as the Strömbom dog drives from `r_a·√N`
     /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: the paper's option (docs/model.md, Options).
     pub drive_offset: f64,
-    /// `"run"` (default: SPEC §3) or `"refuse"`: what a chosen option whose Eq. 4 already
+    /// `"run"` (default: docs/model.md §3) or `"refuse"`: what a chosen option whose Eq. 4 already
     /// holds does ([`Held`]). A rule of the decision, not of the world a policy learns in:
     /// an evaluation may set it differently from its training.
     #[serde(skip_serializing_if = "Held::is_run")]

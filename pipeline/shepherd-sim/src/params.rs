@@ -11,14 +11,14 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum SheepPreset {
-    /// Reading B, `0.4 4 55` (the default, decided 2026-12-14): the dog is felt within
+    /// Reading B, `0.4 4 55` (the default): the dog is felt within
     /// R_πβ = 4 and sheep attract within R_Λ = 55. Algorithm 1 then starts the dog just
     /// outside R_πβ (`D⁰_aβ = R_πβ + d₀` = 5) and the main env is solvable in the paper's
     /// order of task time.
     #[default]
     Paper,
-    /// Reading A, `0.4 45 5`: R_πβ = 45, R_Λ = 5 (this project's default before
-    /// 2026-12-14, then called `paper`).
+    /// Reading A, `0.4 45 5`: R_πβ = 45, R_Λ = 5 (this project's earlier default,
+    /// then called `paper`).
     #[serde(rename = "paper-45-5")]
     Paper45_5,
     /// Reading C, `0.44 5 5`: R_ππ = 0.44, R_πβ = 5, R_Λ = 5.
@@ -47,7 +47,7 @@ impl SheepPreset {
             .expect("every preset is listed")
     }
 
-    /// The preset called `name`; a name retired on 2026-12-14 is refused with the preset
+    /// The preset called `name`; a retired name is refused with the preset
     /// that now holds its values.
     pub fn from_name(name: &str) -> Result<SheepPreset, String> {
         if let Some((p, _)) = SheepPreset::ALL.iter().find(|(_, n)| *n == name) {

@@ -153,7 +153,7 @@ impl SheepKernel {
         xs.resize(n + LANES, f64::NAN);
         ys.resize(n + LANES, f64::NAN);
         // Every sweep writes the masks it is read back through, so the buffer only grows
-        // (clearing it every step cost 1.6 % of a mode-training step).
+        // (clearing it every step showed in mode training's profile).
         let masks = (ROWS * GROUP * GROUP_MASKS).max(n.div_ceil(LANES));
         if close_masks.len() < masks {
             close_masks.resize(masks, 0);

@@ -7,7 +7,7 @@ use std::arch::x86_64::*;
 /// four points or fewer in masked lanes) into running minima and maxima, two of each so
 /// that their chains of dependent operations are half as long, and a flag of any
 /// coordinate not finite; the lanes then halve down to one x and one y. The portable code
-/// compiles to SSE2, two lanes at a time, and was 4.6 % of a mode-training step (perf).
+/// compiles to SSE2, two lanes at a time, and showed in mode training's profile.
 ///
 /// # Safety
 /// The CPU must support AVX-512F.

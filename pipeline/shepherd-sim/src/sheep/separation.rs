@@ -7,7 +7,7 @@
 //! Each pair adds to memory directly. A slot has one or two pairs in a gathered flock of 50,
 //! so its additions seldom wait on each other's stores, and holding `away[s]` in a register
 //! over its run of pairs cost a branch per pair that the processor could not predict (the
-//! register version was 2.6 % slower in mode training, best of eight alternating runs).
+//! register version was measured slower: docs/performance.md).
 
 use super::pairs::PairForces;
 use super::sweeps::{unpair, AwayUnits, LANES};

@@ -25,9 +25,8 @@
 //! nearest, no flush to zero), as Rust does.
 //!
 //! In a gathered flock of the paper's preset (R_ππ = 0.4, a span of a few units) the
-//! uncertain band is a few millionths of R_ππ wide: 1,351 of 50.3 million groups fell back
-//! to f64 in `shepherd-bench mode --simplified 100 --main 6000 --seed 1` (one step in
-//! three thousand).
+//! uncertain band is a few millionths of R_ππ wide, so the f64 fallback is rare (its
+//! measured rate is in docs/performance.md).
 
 /// f32 lanes per chunk of the prefilter.
 pub(super) const WIDE: usize = 16;
