@@ -8,17 +8,19 @@ test:
 bench:
     cargo run --release --locked -p shepherd-bench -- sim
 
-# experiments/paper.toml is the paper's protocol under Table 1's reading B (SPEC §1), with
+# experiments/paper.toml is the paper's protocol under Table 1's reading B (docs/model.md §1), with
 # the drive offset as a paired grid axis; readings.toml sets the three readings side by
 # side; push-ablations.toml the learning core's ablations (raw Eq. 3, frame, tabular).
-# The full reproduction: the three experiments, each with its report.
+# The full reproduction: the three experiments, each with its report, then README's results
+# block and reports/CLAIMS.md from every committed report.
 reproduce-all:
     just experiment experiments/paper.toml
     just experiment experiments/readings.toml
     just experiment experiments/push-ablations.toml
+    just summary
 
-# Resumable (complete cells are skipped); the report is kept if the spec's `report` stage
-# already wrote it from the same cells.
+# Resumable (complete cells are skipped); the report is kept only if it was written from the
+# same cells by the same report code.
 # One experiment: run its cells, re-check every artifact's checksums, write reports/<experiment>/.
 experiment spec:
     cargo run --release --locked -p shepherd-runner -- run {{spec}}
