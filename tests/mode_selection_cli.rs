@@ -1,4 +1,4 @@
-//! Integration tests of the mode-selection protocol of SPEC §3 over the real binary:
+//! Integration tests of the mode-selection protocol of docs/model.md §3 over the real binary:
 //! sampled and greedy evaluation as a grid axis, the drive offset inherited (matched, not
 //! crossed) from the training cell, the reference selectors on the same push policies, and
 //! the refusals of bad values (exit 2, file:line:col, the accepted values) before anything

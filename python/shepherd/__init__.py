@@ -7,8 +7,8 @@ experiment runner ``shepherd`` runs.
 
 | what | class | Gymnasium id |
 |---|---|---|
-| sub-task 1, pushing one sheep (SPEC §2) | ``PushEnv`` | ``shepherd/Push-v0`` |
-| sub-task 2, collect/drive options (SPEC §3) | ``HerdingEnv`` | ``shepherd/Herding-v0`` |
+| sub-task 1, pushing one sheep (docs/model.md §2) | ``PushEnv`` | ``shepherd/Push-v0`` |
+| sub-task 2, collect/drive options (docs/model.md §3) | ``HerdingEnv`` | ``shepherd/Herding-v0`` |
 | sub-task 2, the dog's velocity every step | ``LowLevelHerdingEnv`` | ``shepherd/LowLevelHerding-v0`` |
 | B of those stepped in Rust | ``LowLevelHerdingVectorEnv`` | ``make_vec("shepherd/LowLevelHerding-v0", …)`` |
 

@@ -1,4 +1,4 @@
-"""``shepherd.HerdingEnv``: sub-task 2 of Hussein et al. (SPEC §3) as a semi-MDP.
+"""``shepherd.HerdingEnv``: sub-task 2 of Hussein et al. (docs/model.md §3) as a semi-MDP.
 
 Every step is one decision, ``0`` = collect (push the sheep furthest from the flock's centre
 towards the largest cluster's centre) or ``1`` = drive (push that centre to the goal), and
@@ -42,7 +42,7 @@ def read_push_policy(path: str | os.PathLike[str]) -> bytes:
 
 
 class HerdingEnv(gym.Env):
-    """Sub-task 2: choose collect or drive; each step runs one option (SPEC §3).
+    """Sub-task 2: choose collect or drive; each step runs one option (docs/model.md §3).
 
     Args:
         preset: Table 3's row, ``"main"`` (L = 200, N = 50) or ``"simplified"`` (50, 15).
@@ -50,9 +50,9 @@ class HerdingEnv(gym.Env):
         sheep: a Table 1 preset name or a dict of overrides. It should be the world the push
             policy was trained in.
         push_policy: the path of a trained ``policy.bin``; ``None`` for the scripted pusher.
-        retarget: ``"option-start"`` (default) or ``"every-step"`` (SPEC §3).
+        retarget: ``"option-start"`` (default) or ``"every-step"`` (docs/model.md §3).
         push_normalisation: ``"trained-l"`` (default) or ``"env-l"``.
-        drive_offset: the drive option's offset k (not in the paper; 0 = SPEC §3).
+        drive_offset: the drive option's offset k (not in the paper; 0 = docs/model.md §3).
         gamma: the discount per low-level step (``info["discount"]`` = γ^τ).
     """
 

@@ -4,7 +4,7 @@ Observation: every position divided by L, ``[x_β, y_β, x_G, y_G, x_1, y_1, …
 a ``Box(0, 1, (4 + 2N,), float64)`` (the goal radius is fixed per env: ``goal_radius``).
 Action: the dog's velocity ``(a_x, a_y) ∈ [−1, 1]²`` (times V_β). Reward −0.005 a step and
 +30 on the step that meets Eq. 1 (every sheep inside the goal disc), which terminates;
-T_max·τ_max steps (3,500 in the main env, the budget every dog gets in SPEC §3) truncate.
+T_max·τ_max steps (3,500 in the main env, the budget every dog gets in docs/model.md §3) truncate.
 ``strombom_action()`` is the Strömbom dog's action for the current state (the baseline).
 """
 
@@ -29,7 +29,7 @@ ACTION_SPACE = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
 
 
 class LowLevelHerdingEnv(gym.Env):
-    """Herd N sheep into the goal, one dog step at a time (SPEC §1, §3).
+    """Herd N sheep into the goal, one dog step at a time (docs/model.md §1, §3).
 
     Args:
         preset: Table 3's row, ``"main"`` (L = 200, N = 50) or ``"simplified"`` (50, 15).
@@ -83,7 +83,7 @@ class LowLevelHerdingEnv(gym.Env):
         return obs, reward, terminated, truncated, {}
 
     def strombom_action(self) -> np.ndarray:
-        """The Strömbom dog's action for the current state (SPEC §5, default distances)."""
+        """The Strömbom dog's action for the current state (docs/model.md §5, default distances)."""
         return np.array(self._core.strombom_action())
 
     @property

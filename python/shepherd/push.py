@@ -1,4 +1,4 @@
-"""``shepherd.PushEnv``: sub-task 1 of Hussein et al. (SPEC §2), one sheep pushed to a target.
+"""``shepherd.PushEnv``: sub-task 1 of Hussein et al. (docs/model.md §2), one sheep pushed to a target.
 
 Observation: Eq. 3, ``((x_β − x_b), (y_β − y_b), (x_a − x_b), (y_a − y_b)) / L``, a
 ``Box(−1, 1, (4,), float64)``. Action: the dog's velocity ``(a_x, a_y) ∈ [−1, 1]²`` (times
@@ -41,13 +41,13 @@ def _curriculum_arg(curriculum: bool | Mapping[str, float]) -> tuple | None:
 
 
 class PushEnv(gym.Env):
-    """Sub-task 1: push one sheep to a target (SPEC §2, Table 2 defaults).
+    """Sub-task 1: push one sheep to a target (docs/model.md §2, Table 2 defaults).
 
     Args:
         side: L, the field's side.
         goal_radius: R_G of Eq. 4.
         t_max: T_max, steps per episode.
-        step_reward, success_reward: the rewards of SPEC §2.
+        step_reward, success_reward: the rewards of docs/model.md §2.
         sheep: a Table 1 preset name or a dict of overrides (see ``shepherd.SheepSpec``).
         curriculum: ``True`` for Algorithm 1 with Table 2's d₀, θ, ω, δ, or a dict of them.
     """

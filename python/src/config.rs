@@ -1,5 +1,5 @@
 //! Parameters from Python keyword arguments: Table 1's sheep presets with overrides, Table 3's
-//! environments with overrides, the options of SPEC §3. Every unknown name, preset or bad
+//! environments with overrides, the options of docs/model.md §3. Every unknown name, preset or bad
 //! value is a `ValueError` naming the parameter and, for names, listing the accepted ones.
 
 use crate::errors::{count, finite, param_error, value_error};
@@ -147,7 +147,7 @@ pub fn u32_count(parameter: &str, value: i64) -> PyResult<u32> {
     u32::try_from(n).map_err(|_| value_error(parameter, format!("{n} is too large")))
 }
 
-/// The options of SPEC §3 from their names.
+/// The options of docs/model.md §3 from their names.
 pub fn option_config(
     retarget: &str,
     push_normalisation: &str,
@@ -183,7 +183,7 @@ pub fn option_config(
     Ok(config)
 }
 
-/// The names of Table 1's presets (SPEC §1), the default first.
+/// The names of Table 1's presets (docs/model.md §1), the default first.
 #[pyfunction]
 pub fn sheep_presets() -> Vec<&'static str> {
     SheepPreset::ALL.iter().map(|(_, name)| *name).collect()

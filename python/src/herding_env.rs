@@ -1,4 +1,4 @@
-//! Sub-task 2 (SPEC §3) as a semi-MDP: every step is one decision, collect (0) or drive (1),
+//! Sub-task 2 (docs/model.md §3) as a semi-MDP: every step is one decision, collect (0) or drive (1),
 //! and runs that option to its end with a push policy, exactly as
 //! `shepherd_mode::episode::run_mode_episode` does. The observation is Eq. 5; the reward is
 //! the option's (+30 on success, else −0.005·τ), and the option's discount γ^τ is returned
@@ -71,7 +71,7 @@ impl HerdingCore {
 #[pymethods]
 impl HerdingCore {
     /// Table 3's row `preset` with `overrides`, Table 1's `sheep`, the push policy's bytes
-    /// (`None`: the scripted pusher), the options of SPEC §3 and the discount per step.
+    /// (`None`: the scripted pusher), the options of docs/model.md §3 and the discount per step.
     #[new]
     #[pyo3(signature = (preset, overrides, sheep, push_policy, retarget, push_normalisation, drive_offset, gamma))]
     #[allow(clippy::too_many_arguments)]
@@ -211,7 +211,7 @@ impl HerdingCore {
         self.env.steps
     }
 
-    /// Clusters (SPEC §3) of the current state.
+    /// Clusters (docs/model.md §3) of the current state.
     #[getter]
     pub fn clusters(&self) -> usize {
         self.runner.flock().cluster_sizes.len()

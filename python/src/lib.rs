@@ -4,8 +4,8 @@
 //!
 //! | Python | core | what it steps |
 //! |---|---|---|
-//! | `shepherd.PushEnv` | [`push_env::PushCore`] | sub-task 1, one sheep (SPEC §2) |
-//! | `shepherd.HerdingEnv` | [`herding_env::HerdingCore`] | sub-task 2, one option per step (SPEC §3) |
+//! | `shepherd.PushEnv` | [`push_env::PushCore`] | sub-task 1, one sheep (docs/model.md §2) |
+//! | `shepherd.HerdingEnv` | [`herding_env::HerdingCore`] | sub-task 2, one option per step (docs/model.md §3) |
 //! | `shepherd.LowLevelHerdingEnv` | [`low_level::LowLevelCore`] | sub-task 2, one dog step per step |
 //! | `shepherd.LowLevelHerdingVectorEnv` | [`low_level::LowLevelBatch`] | B of those in one call |
 //!

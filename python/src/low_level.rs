@@ -40,7 +40,7 @@ fn new_env(
     HerdingEnv::new(params, sheep, &scenario_for_seed(&params, 0)).map_err(param_error)
 }
 
-/// The Strömbom dog's action for the current state (SPEC §5, default distances): the
+/// The Strömbom dog's action for the current state (docs/model.md §5, default distances): the
 /// baseline of every comparison, and a teacher for imitation.
 fn strombom_action(env: &HerdingEnv) -> (f64, f64) {
     let a = StrombomDog::default().act(env);

@@ -1,4 +1,4 @@
-//! Sub-task 1 (SPEC §2): one sheep at P_a, a target P_b, the dog. The observation is Eq. 3,
+//! Sub-task 1 (docs/model.md §2): one sheep at P_a, a target P_b, the dog. The observation is Eq. 3,
 //! the reward −0.06 a step and +15 on the step that meets Eq. 4, which ends the episode
 //! (terminated); T_max steps truncate it. With Algorithm 1's curriculum, every reset draws
 //! the scenario within the curriculum's current bounds, and every finished episode's

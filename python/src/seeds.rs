@@ -1,4 +1,4 @@
-//! How `reset(seed=...)` maps onto the simulator's streams (SPEC §8).
+//! How `reset(seed=...)` maps onto the simulator's streams (docs/model.md §8).
 //!
 //! A reset with seed `s` starts the episode whose scenario is drawn from
 //! `shepherd_sim::streams::stream(s)`: the runner draws evaluation scenario `i` from

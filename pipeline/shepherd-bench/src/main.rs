@@ -42,7 +42,7 @@ enum Benchmark {
     PushProtocol(push::ProtocolArgs),
 }
 
-/// Parses `--sheep PRESET`, a sheep preset (SPEC §1) by its configuration name, with
+/// Parses `--sheep PRESET`, a sheep preset (docs/model.md §1) by its configuration name, with
 /// [`SheepPreset::from_name`]; `--help` lists the names.
 #[derive(Clone)]
 struct SheepPresetParser;

@@ -1,4 +1,4 @@
-//! The pushing sub-task (SPEC §2): `push` measures training throughput (agent steps per
+//! The pushing sub-task (docs/model.md §2): `push` measures training throughput (agent steps per
 //! CPU-second of the thread, learning updates included); `push-protocol` runs the full
 //! 15-seed × 2-condition protocol (10,000 training episodes per run, then greedy
 //! evaluation on 100 unrestricted scenarios) on 2 threads and prints the per-seed table,

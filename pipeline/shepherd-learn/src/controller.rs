@@ -12,7 +12,7 @@ pub trait PushController {
     fn act(&mut self, view: &PushView) -> Vec2;
 }
 
-/// The Strömbom dog's pushing behaviour (SPEC §5): walk at full speed to the point `offset`
+/// The Strömbom dog's pushing behaviour (docs/model.md §5): walk at full speed to the point `offset`
 /// behind P_a on the far side from P_b.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StrombomPush {

@@ -1,4 +1,4 @@
-//! Linear actor-critic learning for the shepherding reproduction (SPEC §2, §4): feature
+//! Linear actor-critic learning for the shepherding reproduction (docs/model.md §2, §4): feature
 //! maps over a clipped state, a TD(λ) critic, Gaussian and softmax actors with eligibility
 //! traces, push training with Algorithm 1's curriculum, push evaluation, and policies as
 //! bytes. Pure and deterministic: no I/O, no threads, every draw from a seeded stream.

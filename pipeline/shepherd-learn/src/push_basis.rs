@@ -1,4 +1,4 @@
-//! What the pushing actor and critic see (SPEC §4). Three bases over one [`PushView`]:
+//! What the pushing actor and critic see (docs/model.md §4). Three bases over one [`PushView`]:
 //!
 //! - `raw-eq3`: tile coding of the paper's state, Eq. 3, with actions in field axes;
 //! - `frame`: the same positions expressed in the frame of the sheep→target axis, mirrored
@@ -45,7 +45,7 @@ pub struct PushView {
 pub enum PushBasisKind {
     /// Tile coding of Eq. 3; actions in field axes (the paper-faithful ablation).
     RawEq3,
-    /// The rotation- and mirror-invariant frame of the sheep→target axis (SPEC §4).
+    /// The rotation- and mirror-invariant frame of the sheep→target axis (docs/model.md §4).
     Frame,
     /// `frame` plus the `walls` and `dog_walls` coders.
     FrameWalls,

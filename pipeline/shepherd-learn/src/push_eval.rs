@@ -1,4 +1,4 @@
-//! Push evaluation (SPEC §2, §6.1.2): a controller on a fixed list of scenarios drawn
+//! Push evaluation (docs/model.md §2, §6.1.2): a controller on a fixed list of scenarios drawn
 //! unrestricted (D = D_max), one per seed, so every policy and the Strömbom reference are
 //! scored on the same set. Greedy: the learned policy acts with its mean.
 

@@ -1,4 +1,4 @@
-//! Push training (SPEC §2, §5.2.1): linear actor-critic with eligibility traces on the
+//! Push training (docs/model.md §2, §5.2.1): linear actor-critic with eligibility traces on the
 //! pushing sub-task, with Algorithm 1's curriculum or without it. A pure function of the
 //! configuration and the seed: episode k draws its scenario and every action from the
 //! stream `derive_indexed(derive_seed(seed, "push-train"), k)`. With [`Checkpoints`], the
@@ -234,7 +234,7 @@ pub struct PushTrainOutput {
     pub curve: Vec<PushCurveRow>,
 }
 
-/// Trains a pushing policy (SPEC §2) with the linear actor-critic of SPEC §4.
+/// Trains a pushing policy (docs/model.md §2) with the linear actor-critic of docs/model.md §4.
 pub fn train_push(config: &PushTrainConfig, seed: u64) -> Result<PushTrainOutput, ConfigError> {
     train_push_checkpointed(config, seed, &Checkpoints::off())
 }

@@ -50,7 +50,7 @@ impl Chooser<'_> {
     }
 }
 
-/// Which limit ended an episode (SPEC §3, budgets).
+/// Which limit ended an episode (docs/model.md §3, budgets).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EndedBy {
     /// Eq. 1 held: every sheep in the goal.
@@ -85,7 +85,7 @@ pub struct ModeEpisode {
     pub geometry: Vec<DecisionGeometry>,
     /// Which limit ended it.
     pub ended_by: EndedBy,
-    /// Clusters (SPEC §3) of the scenario's start.
+    /// Clusters (docs/model.md §3) of the scenario's start.
     pub initial_clusters: u32,
 }
 

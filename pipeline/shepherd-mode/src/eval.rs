@@ -1,4 +1,4 @@
-//! Mode-selection evaluation (SPEC §3): a selector — a frozen learned policy, its modes
+//! Mode-selection evaluation (docs/model.md §3): a selector — a frozen learned policy, its modes
 //! sampled from its softmax or taken greedily, or a fixed reference selector (drive-only,
 //! collect-only, uniform) — on the shared seeded scenarios of an env (the same ones the
 //! Strömbom dog is scored on); one row per scenario and one per decision, for the
@@ -18,7 +18,7 @@ use shepherd_sim::params::SheepParams;
 use shepherd_sim::streams::{derive_seed, stream};
 use shepherd_sim::{ParamError, Vec2};
 
-/// How a frozen learned policy picks its modes in evaluation (SPEC §3).
+/// How a frozen learned policy picks its modes in evaluation (docs/model.md §3).
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -31,7 +31,7 @@ pub enum Actions {
     Greedy,
 }
 
-/// A fixed selector a learned one is compared with (SPEC §3, reference selectors).
+/// A fixed selector a learned one is compared with (docs/model.md §3, reference selectors).
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

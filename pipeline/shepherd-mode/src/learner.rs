@@ -1,4 +1,4 @@
-//! The semi-MDP actor-critic of mode selection (SPEC §3–4): a softmax actor over two
+//! The semi-MDP actor-critic of mode selection (docs/model.md §3–4): a softmax actor over two
 //! linear preferences and a linear critic, updated once per option. For an option of τ
 //! steps with reward R from S to S′ (Sutton & Barto §13.5 with the SMDP discount γ^τ):
 //!

@@ -1,4 +1,4 @@
-//! Sub-task 2 of Hussein et al. (AAMAS 2022), mode selection (§5.2.2, SPEC §3): a
+//! Sub-task 2 of Hussein et al. (AAMAS 2022), mode selection (§5.2.2, docs/model.md §3): a
 //! semi-MDP whose two options, *collect* (push π* towards the LCCM) and *drive* (push the
 //! LCCM to the goal), are executed step by step by a trained pushing policy; a linear
 //! softmax actor-critic over features of Eq. 5 chooses between them. Pure and

@@ -88,7 +88,7 @@ impl ModePolicy {
         [e[0] / total, e[1] / total]
     }
 
-    /// A mode drawn from the frozen softmax (SPEC §3: `actions = "sample"`).
+    /// A mode drawn from the frozen softmax (docs/model.md §3: `actions = "sample"`).
     pub fn sample<R: Rng>(&self, active: &[usize], rng: &mut R) -> Mode {
         Mode::from_index(SoftmaxActor::sample(&self.probabilities(active), rng))
     }

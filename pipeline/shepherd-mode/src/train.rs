@@ -1,4 +1,4 @@
-//! Mode-selection training (SPEC §3): curriculum = 500 episodes in the simplified env, then
+//! Mode-selection training (docs/model.md §3): curriculum = 500 episodes in the simplified env, then
 //! 10,000 in the main env, the policy and value carried over; non-curriculum = 10,000 in
 //! the main env. One row per training episode. With [`Checkpoints`], the policy as it
 //! stands every K episodes is scored on main-env scenarios, its modes sampled from the
@@ -33,9 +33,9 @@ pub enum ModeCondition {
 pub struct ModeTrainConfig {
     /// `"curriculum"` or `"non-curriculum"`.
     pub condition: ModeCondition,
-    /// Episodes in the simplified env (curriculum only; SPEC §3: 500).
+    /// Episodes in the simplified env (curriculum only; docs/model.md §3: 500).
     pub simplified_episodes: usize,
-    /// Episodes in the main env (SPEC §3: 10,000).
+    /// Episodes in the main env (docs/model.md §3: 10,000).
     pub main_episodes: usize,
     /// Table 3, simplified row (all fields, if given).
     pub simplified: HerdingEnvParams,

@@ -1,4 +1,4 @@
-//! Recording an episode of the Strömbom dog (SPEC §5): its behaviour at each step is shown as
+//! Recording an episode of the Strömbom dog (docs/model.md §5): its behaviour at each step is shown as
 //! an option — collect pushes the furthest sheep towards the GCM, drive pushes the GCM towards
 //! the goal — with τ counting the consecutive steps spent in that behaviour.
 //!
@@ -45,7 +45,7 @@ impl DogPolicy for ObservedStrombom<'_> {
 }
 
 /// Runs `dog` on `scenario` (as `run_episode` does) and records it (every
-/// `meta.record_every`-th step and the last). The reward of a step is the mode task's (SPEC §3) with every Strömbom step counted as a decision of τ = 1:
+/// `meta.record_every`-th step and the last). The reward of a step is the mode task's (docs/model.md §3) with every Strömbom step counted as a decision of τ = 1:
 /// −0.005, or +30 on the step that reaches Eq. 1.
 pub fn record_strombom_episode(
     env: &mut HerdingEnv,

@@ -75,7 +75,7 @@ pub struct Frame {
     pub sheep_in_goal: u32,
 }
 
-/// What the dog is doing: push `P_a` towards `P_b` (SPEC §3), for `tau` steps so far.
+/// What the dog is doing: push `P_a` towards `P_b` (docs/model.md §3), for `tau` steps so far.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ActiveOption {
     pub mode: OptionMode,
@@ -87,7 +87,7 @@ pub struct ActiveOption {
     pub tau: u32,
 }
 
-/// The option kinds of SPEC §3, plus the single push of sub-task 1.
+/// The option kinds of docs/model.md §3, plus the single push of sub-task 1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OptionMode {

@@ -203,7 +203,7 @@ pub fn known_kind(kind: &str) -> Option<&'static str> {
     of_kind(kind).map(|k| k.kind)
 }
 
-/// `push-train` → `episodes`: one row per training episode (SPEC §2, Eq. 6).
+/// `push-train` → `episodes`: one row per training episode (docs/model.md §2, Eq. 6).
 pub const PUSH_EPISODES: TableSpec = TableSpec {
     table: "episodes",
     columns: &[

@@ -1,5 +1,5 @@
 //! Evaluation results as statistics: per-run metrics, their summaries over runs per group,
-//! and the comparisons of SPEC §6 — curriculum vs non-curriculum over runs, learned vs
+//! and the comparisons of docs/model.md §6 — curriculum vs non-curriculum over runs, learned vs
 //! Strömbom over the shared scenarios.
 
 use std::collections::BTreeMap;

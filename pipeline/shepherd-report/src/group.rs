@@ -28,9 +28,9 @@ pub enum Who {
     /// A condition value the report does not know, kept under its own name.
     Other(String),
     /// A fixed reference selector of `selector-eval` (`drive-only`, `collect-only`,
-    /// `uniform`), SPEC §3.
+    /// `uniform`), docs/model.md §3.
     Selector(String),
-    /// The rule-based dog of Strömbom et al. (2014), SPEC §5.
+    /// The rule-based dog of Strömbom et al. (2014), docs/model.md §5.
     Strombom,
 }
 
@@ -57,7 +57,7 @@ impl Who {
 
 /// The parameter axes (and, where needed, the stage) that set a group's runs apart.
 /// Variants sort by stage, then axis by axis: numbers by value, `actions` with `sample`
-/// (the paper's) before `greedy`, `sheep.preset` in SPEC §1's order of readings (A, B, C),
+/// (the paper's) before `greedy`, `sheep.preset` in docs/model.md §1's order of readings (A, B, C),
 /// other text alphabetically.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
 pub struct Variant {
@@ -121,7 +121,7 @@ impl Variant {
     }
 }
 
-/// What the simulator and the mode crate take for an axis a cell does not set (SPEC §1
+/// What the simulator and the mode crate take for an axis a cell does not set (docs/model.md §1
 /// and §3): the `paper` reading of Table 1, sheep that always respond, no drive offset,
 /// sampled modes.
 pub const AXIS_DEFAULTS: [(&str, &str); 4] = [

@@ -20,7 +20,7 @@
 //! experiment's description and Table 1 reading; missing cells; the claims ledger (every
 //! claim of the paper the studies bear on, with its verdict); the paper's numbers beside
 //! ours (faithful variant, greedy beside it, the improved variant as not in the paper);
-//! SPEC §1's readings table when the cells hold several Table 1 readings; pushing; mode
+//! docs/model.md §1's readings table when the cells hold several Table 1 readings; pushing; mode
 //! selection (with Fig 4 for every selector and why greedy fails); the learned selector
 //! against the reference selectors and the Strömbom dog, run by run; the Strömbom
 //! dog; swarm size; the summarised kinds; configuration, provenance, methods. Each study

@@ -1,4 +1,4 @@
-//! The paper's numbers (SPEC §7; Hussein et al. 2022, §6.1.2 and §6.2.2), the figures every
+//! The paper's numbers (docs/model.md §7; Hussein et al. 2022, §6.1.2 and §6.2.2), the figures every
 //! result of ours is held against. Constants, cited; nothing here is computed.
 
 /// One number the paper reports.
@@ -64,6 +64,6 @@ pub const MODE_MAIN_FIRST_INTERVAL_COLLECT: PaperNumber = PaperNumber {
     source: "§6.2.2 (\"about 60%\")",
 };
 
-/// The conclusion's overall figures, which differ from §6.2.2 (SPEC §7 notes it).
+/// The conclusion's overall figures, which differ from §6.2.2 (docs/model.md §7 notes it).
 pub const CONCLUSION_NOTE: &str = "The paper's conclusion quotes 95.6% success and 1017 steps \
 overall; §6.2.2, used here, quotes the per-condition figures.";

@@ -23,7 +23,7 @@ use crate::inventory::Inventory;
 pub struct Settings {
     /// The stage's name.
     pub stage: String,
-    /// Table 1's reading, `sheep.preset` (SPEC §1).
+    /// Table 1's reading, `sheep.preset` (docs/model.md §1).
     pub sheep_preset: Option<String>,
     /// When sheep respond, `sheep.respond` (`always` unless stated).
     pub sheep_respond: Option<String>,
@@ -268,7 +268,7 @@ pub fn logs_by_env_and_group(logs: &[DecisionLog]) -> Vec<(String, Group, Vec<&D
         .collect()
 }
 
-/// Report order of the mode-selection envs (SPEC §3, Table 3).
+/// Report order of the mode-selection envs (docs/model.md §3, Table 3).
 pub fn env_rank(env: &str) -> u8 {
     match env {
         "simplified" => 0,

@@ -1,6 +1,6 @@
 //! Variants, reference selectors, the optional columns and Table 1's readings: the report
 //! keeps parameter axes and stages apart, pairs the learned selector with the references
-//! per scenario (numbers checked by hand), and regenerates SPEC §1's evidence table.
+//! per scenario (numbers checked by hand), and regenerates docs/model.md §1's evidence table.
 
 mod synthetic;
 
@@ -180,7 +180,7 @@ fn variants_selectors_and_greedy_are_reported_apart() {
     let (dir, md) = report(&variants::paper_like());
     assert!(md.contains(
         "Mode selection faithful and improved, sampled and greedy, beside the reference selectors. \
-         Table 1 (SPEC §1) is read as `paper` (reading B"
+         Table 1 (docs/model.md §1) is read as `paper` (reading B"
     ));
     let faithful = "curriculum · actions=sample · options.drive_offset=0.0";
     let paper = table(dir.path(), "paper_comparison");

@@ -2,7 +2,7 @@
 //! condition, rank by the mean of a table column (e.g. `evaluation.success`, ties by a
 //! second one, `then_by`), keep the upstream cells that agree with the cell on every
 //! parameter axis both have, then the top k — "the three best curriculum push policies by
-//! evaluation success, ties broken by fewer mean steps" (SPEC §3). Remaining ties keep
+//! evaluation success, ties broken by fewer mean steps" (docs/model.md §3). Remaining ties keep
 //! plan order, so the choice is deterministic.
 
 use crate::manifest::{InputRef, ManifestInput};

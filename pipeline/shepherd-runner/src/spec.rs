@@ -53,7 +53,7 @@ pub struct ExperimentSpec {
     /// not depend on where a value was written.
     #[serde(default)]
     pub defaults: toml::Table,
-    /// Named evaluation sets, shared by every cell that names them (SPEC §8: paired
+    /// Named evaluation sets, shared by every cell that names them (docs/model.md §8: paired
     /// comparisons on one fixed set of scenarios).
     #[serde(default)]
     pub eval_sets: BTreeMap<String, EvalSetSpec>,
@@ -189,7 +189,7 @@ impl<'de> Deserialize<'de> for Seeds {
     }
 }
 
-/// The training condition of SPEC §2–3.
+/// The training condition of docs/model.md §2–3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Condition {

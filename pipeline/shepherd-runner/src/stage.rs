@@ -88,7 +88,7 @@ impl PlanContext<'_> {
     }
 }
 
-/// A shared, seeded set of evaluation scenarios (SPEC §8).
+/// A shared, seeded set of evaluation scenarios (docs/model.md §8).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EvalSet {

@@ -1,4 +1,4 @@
-//! The square field `[0, L]²` and the clamp applied after every move (SPEC §1).
+//! The square field `[0, L]²` and the clamp applied after every move (docs/model.md §1).
 
 use crate::error::{positive, ParamError};
 use crate::geometry::Vec2;

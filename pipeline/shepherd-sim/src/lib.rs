@@ -1,5 +1,5 @@
 //! The shepherding world of Hussein et al., "Autonomous Swarm Shepherding Using
-//! Curriculum-Based Reinforcement Learning" (AAMAS 2022), as `../shared/SPEC.md` defines it.
+//! Curriculum-Based Reinforcement Learning" (AAMAS 2022), as `docs/model.md` describes it.
 //!
 //! Pure and deterministic: no I/O, no threads, every random draw from a caller-supplied
 //! `rand_chacha` stream. The one thing read from outside is the environment variable

@@ -2,7 +2,7 @@
 //! brute-force kernel for small ones (faster below [`BRUTE_FORCE_MAX`] points, measured by
 //! `cargo run --release -p shepherd-bench -- sim`).
 //!
-//! Every consumer (the sheep forces of Eq. 2, the clusters of SPEC §3, the neighbour counts
+//! Every consumer (the sheep forces of Eq. 2, the clusters of docs/model.md §3, the neighbour counts
 //! of Eq. 5) is written over unordered pairs, so each pair is visited once. No crate offers
 //! a reusable, allocation-free fixed-radius pair iterator over a bounding-box grid, hence
 //! this small hand-written one; it is checked against brute force in the tests below.

@@ -1,4 +1,4 @@
-//! Seeded random streams (SPEC §8): every draw comes from a `rand_chacha` stream whose seed
+//! Seeded random streams (docs/model.md §8): every draw comes from a `rand_chacha` stream whose seed
 //! is derived from names, e.g. (experiment, stage, cell, episode), so a result depends on
 //! the configuration and seed only — never on thread count or scheduling.
 

@@ -1,4 +1,4 @@
-//! The Strömbom et al. (2014) dog (SPEC §5), the rule-based baseline: collect when the
+//! The Strömbom et al. (2014) dog (docs/model.md §5), the rule-based baseline: collect when the
 //! furthest sheep is farther than `f(N) = r_a·N^(2/3)` from the GCM (stand behind it, away
 //! from the GCM), otherwise drive (stand behind the GCM, away from the goal).
 

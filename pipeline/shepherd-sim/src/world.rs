@@ -1,5 +1,5 @@
 //! The world: field, sheep, dog, and one step — the dog moves first, then every sheep
-//! updates synchronously from the positions at `t` and the dog's new position (SPEC §1).
+//! updates synchronously from the positions at `t` and the dog's new position (docs/model.md §1).
 
 use crate::error::ParamError;
 use crate::field::Field;

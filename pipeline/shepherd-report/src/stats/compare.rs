@@ -1,4 +1,4 @@
-//! Two-sample comparisons (SPEC §6): Welch's t-test, Mann–Whitney U, Hedges' g and the
+//! Two-sample comparisons (docs/model.md §6): Welch's t-test, Mann–Whitney U, Hedges' g and the
 //! probability of improvement, each matching the scipy.stats definition named on it.
 
 use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
@@ -35,7 +35,7 @@ pub enum Better {
     Lower,
 }
 
-/// Every comparison of SPEC §6 of sample `a` against sample `b`.
+/// Every comparison of docs/model.md §6 of sample `a` against sample `b`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Comparison {
     pub n_a: usize,

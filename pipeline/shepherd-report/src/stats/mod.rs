@@ -1,5 +1,5 @@
 //! Statistics over runs: descriptive summaries with a bootstrap interval, and the
-//! two-sample comparisons of SPEC §6 (Welch's t-test, Mann–Whitney U, Hedges' g,
+//! two-sample comparisons of docs/model.md §6 (Welch's t-test, Mann–Whitney U, Hedges' g,
 //! probability of improvement), and the paired comparison of two policies on the same
 //! scenarios (Wilcoxon signed-rank test, mean difference with a bootstrap interval); the
 //! run-level t-tests and equivalence tests (`ttest`), the Holm adjustment of a family

@@ -1,4 +1,4 @@
-//! Sub-task 2, mode selection (SPEC §3): training in the main env (Fig 2), the evaluation
+//! Sub-task 2, mode selection (docs/model.md §3): training in the main env (Fig 2), the evaluation
 //! per env with the Strömbom dog beside the learned policies (Fig 3), and the collect /
 //! drive decisions over scenario time (Fig 4).
 
@@ -117,7 +117,7 @@ fn write(
     runs: &Runs,
     analysis: &ModeAnalysis,
 ) -> Result<(), ReportError> {
-    b.heading(2, "Sub-task 2: mode selection (SPEC §3)");
+    b.heading(2, "Sub-task 2: mode selection (docs/model.md §3)");
     b.heading(3, "Training");
     match absent(inventory, MODE_TRAIN) {
         Some(sentence) => b.paragraph(sentence),
@@ -224,7 +224,7 @@ fn write_evaluation(
     }
     b.paragraph(
         "Every trained mode policy on the same scenarios, its modes sampled from the frozen \
-         softmax unless its variant says actions=greedy (SPEC §3); the reference selectors \
+         softmax unless its variant says actions=greedy (docs/model.md §3); the reference selectors \
          (one run per push policy) and the Strömbom dog on the same scenarios of each env \
          beside them. Task time is in low-level steps; a failed scenario counts at the \
          steps it ran. The simplified env holds the curriculum policies as they stood after \

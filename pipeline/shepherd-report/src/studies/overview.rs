@@ -39,7 +39,7 @@ pub fn duration(seconds: f64) -> String {
     }
 }
 
-/// What a Table 1 preset reads the garbled row as (SPEC §1).
+/// What a Table 1 preset reads the garbled row as (docs/model.md §1).
 fn reading(preset: &str) -> Option<&'static str> {
     match preset {
         "paper" => Some("reading B, R_ππ R_πβ R_Λ = 0.4 4 55, the default"),
@@ -77,7 +77,7 @@ pub fn header(input: &ExperimentInput) -> String {
                 None => format!("`{p}`"),
             })
             .collect();
-        out += &format!(" Table 1 (SPEC §1) is read as {}.", named.join(", "));
+        out += &format!(" Table 1 (docs/model.md §1) is read as {}.", named.join(", "));
     }
     let respond: Vec<String> = distinct("sheep.respond")
         .into_iter()

@@ -1,4 +1,4 @@
-//! The paper's numbers beside ours (SPEC §7), with the difference.
+//! The paper's numbers beside ours (docs/model.md §7), with the difference.
 
 use super::mode::ModeAnalysis;
 use super::push::PushAnalysis;
@@ -19,7 +19,7 @@ pub enum Role {
     Faithful,
     /// Greedy modes, no drive offset.
     Greedy,
-    /// A drive offset > 0 (SPEC §3's named improvement).
+    /// A drive offset > 0 (docs/model.md §3's named improvement).
     Improved,
 }
 
@@ -71,7 +71,7 @@ fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
     b.heading(2, "The paper's numbers beside ours");
     let mut t = Table::new(
         "paper_comparison",
-        "Ours against Hussein et al. (2022), SPEC §7",
+        "Ours against Hussein et al. (2022), docs/model.md §7",
         &[
             "sub-task",
             "group",
@@ -209,7 +209,7 @@ fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
             ),
         };
         let theirs = |n: PaperNumber| (role != Role::Improved).then_some(n);
-        let note = "not in the paper: options.drive_offset > 0 (SPEC §3)";
+        let note = "not in the paper: options.drive_offset > 0 (docs/model.md §3)";
         for (what, metric, number) in [
             ("success (%)", "success", success),
             ("task time, all scenarios (steps)", "length", time),

@@ -1,4 +1,4 @@
-//! The ledger rows of the push and mode-selection studies: the paper's numbers (SPEC §7,
+//! The ledger rows of the push and mode-selection studies: the paper's numbers (docs/model.md §7,
 //! [`crate::paper`]) and its comparisons of curriculum with non-curriculum, each tested
 //! run by run and registered in the report's family while the studies analyse.
 

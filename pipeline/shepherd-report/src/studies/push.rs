@@ -1,4 +1,4 @@
-//! Sub-task 1, pushing (SPEC §2): training curves (Fig 1), the end of training, the
+//! Sub-task 1, pushing (docs/model.md §2): training curves (Fig 1), the end of training, the
 //! evaluation over runs, and the comparisons.
 
 use super::common::{
@@ -82,7 +82,7 @@ fn write(
     runs: &Runs,
     analysis: &PushAnalysis,
 ) -> Result<(), ReportError> {
-    b.heading(2, "Sub-task 1: pushing (SPEC §2)");
+    b.heading(2, "Sub-task 1: pushing (docs/model.md §2)");
     b.heading(3, "Training");
     match absent(inventory, PUSH_TRAIN) {
         Some(sentence) => b.paragraph(sentence),

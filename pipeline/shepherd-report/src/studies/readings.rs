@@ -1,4 +1,4 @@
-//! SPEC §1's evidence for the reading of Table 1, regenerated from this experiment's own
+//! docs/model.md §1's evidence for the reading of Table 1, regenerated from this experiment's own
 //! cells when they hold more than one `sheep.preset` (experiments/readings.toml): per
 //! reading (and per `sheep.respond`), Algorithm 1's start, the Strömbom dog in both envs,
 //! raw Eq. 3 push training, the default push evaluation, the learned mode selector, and how
@@ -16,7 +16,7 @@ use crate::table::{Table, Value};
 use crate::training::percent;
 
 /// (preset, respond) of a cell: `(not stated)` without a preset, `always` without a
-/// respond rule (Eq. 2 as written, SPEC §1's default).
+/// respond rule (Eq. 2 as written, docs/model.md §1's default).
 type Reading = (String, String);
 
 fn reading_of(settings: &Settings) -> Reading {
@@ -32,7 +32,7 @@ fn reading_of(settings: &Settings) -> Reading {
     )
 }
 
-/// SPEC §1's order: A, B, C, then any other.
+/// docs/model.md §1's order: A, B, C, then any other.
 pub fn rank(preset: &str) -> u8 {
     match preset {
         "paper-45-5" => 0,
@@ -76,7 +76,7 @@ fn pooled(runs: &[&EvalRun]) -> (f64, f64) {
     (mean(&percent(&success)), mean(&solved))
 }
 
-/// SPEC §1's readings of Table 1 side by side.
+/// docs/model.md §1's readings of Table 1 side by side.
 pub struct Readings;
 
 impl Study for Readings {
@@ -115,7 +115,7 @@ fn write(b: &mut Builder<'_>, input: &ExperimentInput, runs: &Runs) {
 
     let mut t = Table::new(
         "readings",
-        "SPEC §1's evidence table, per reading of Table 1 (and per sheep.respond)",
+        "docs/model.md §1's evidence table, per reading of Table 1 (and per sheep.respond)",
         &[
             "sheep.preset",
             "sheep.respond",

@@ -1,5 +1,5 @@
 //! The learned mode selector against the reference selectors (`drive-only`,
-//! `collect-only`, `uniform`, SPEC §3) and the Strömbom dog in the main env: every policy
+//! `collect-only`, `uniform`, docs/model.md §3) and the Strömbom dog in the main env: every policy
 //! met the same scenarios, so each learned run's mean is set against the reference's mean
 //! (over its runs, the three push policies of a selector) on the same scenarios, a
 //! run-level paired test ([`crate::run_level`]); task time with a failure at the full step
@@ -147,7 +147,7 @@ fn write(b: &mut Builder<'_>, f: &SelectorFindings<'_>) {
     }
     b.heading(
         2,
-        "Learned selectors against the reference selectors and the Strömbom dog (SPEC §3)",
+        "Learned selectors against the reference selectors and the Strömbom dog (docs/model.md §3)",
     );
     if let Some(sentence) = absent(inventory, SELECTOR_EVAL) {
         b.paragraph(format!(

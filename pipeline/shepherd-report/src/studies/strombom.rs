@@ -1,4 +1,4 @@
-//! The Strömbom dog (SPEC §5) on its own, and the learned policies against it: run by run
+//! The Strömbom dog (docs/model.md §5) on its own, and the learned policies against it: run by run
 //! (each learned run's mean against the dog's on the same scenarios, the verdicts by the
 //! report's rule), and scenario by scenario as a description (the figure, which is faster).
 
@@ -161,7 +161,7 @@ fn write(
 ) -> Result<(), ReportError> {
     b.heading(
         2,
-        "The Strömbom dog and the learned policies against it (SPEC §5)",
+        "The Strömbom dog and the learned policies against it (docs/model.md §5)",
     );
     let push_reference: Vec<&EvalRun> = runs
         .push_eval

@@ -1,5 +1,5 @@
 //! `push-eval` and `push-strombom`: pushing controllers on a shared set of unrestricted
-//! scenarios (SPEC §2, §6.1.2), greedy. `push-eval` reads each trained `policy.bin` of its
+//! scenarios (docs/model.md §2, §6.1.2), greedy. `push-eval` reads each trained `policy.bin` of its
 //! `policy` input; `push-strombom` scores the Strömbom dog's pushing behaviour on the same
 //! scenarios, the reference row. Both write `evaluation.parquet`: `scenario, scenario_seed,
 //! success` (Eq. 4 within T_max), `length`.

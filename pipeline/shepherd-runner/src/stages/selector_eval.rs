@@ -1,4 +1,4 @@
-//! `selector-eval`: a fixed reference selector (SPEC §3) — `drive-only`, `collect-only` or
+//! `selector-eval`: a fixed reference selector (docs/model.md §3) — `drive-only`, `collect-only` or
 //! `uniform` — driving each of its `push_policy` inputs (the same three push policies
 //! mode training uses, by the same rule) on the shared main-env scenarios, under the same
 //! budgets as the learned selector. A learned selector is compared with it scenario by

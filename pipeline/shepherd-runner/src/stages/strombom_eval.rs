@@ -1,9 +1,9 @@
-//! `strombom-eval`: the Strömbom et al. (2014) dog (SPEC §5) on a shared, seeded set of
+//! `strombom-eval`: the Strömbom et al. (2014) dog (docs/model.md §5) on a shared, seeded set of
 //! shepherding scenarios — the baseline every learned policy is compared with, paired
 //! scenario by scenario. One row per scenario in `evaluation.parquet`:
 //! `scenario` (index), `scenario_seed`, `success` (Eq. 1 within the step budget), `steps`,
 //! `ended_by` (`success` or `steps`: the budget ran out), `initial_clusters` (clusters of
-//! the start, SPEC §3);
+//! the start, docs/model.md §3);
 //! and the trajectories of the first `record` scenarios as they are evaluated
 //! ([`super::recording`]).
 
