@@ -36,8 +36,9 @@ pub struct ModeShares {
     pub intervals: Vec<IntervalShare>,
 }
 
-/// Shares for every (env, group) among `logs`.
-pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
+/// Per env, the horizon T of its intervals: the longest task time of any learned episode
+/// among `logs` (of any episode, where no group of the env is learned).
+fn horizons(logs: &[DecisionLog]) -> BTreeMap<&str, f64> {
     let mut horizon: BTreeMap<&str, f64> = BTreeMap::new();
     let any_learned = |env: &str| logs.iter().any(|l| l.env == env && l.group.is_learned());
     for log in logs {
@@ -48,6 +49,12 @@ pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
         let h = horizon.entry(log.env.as_str()).or_insert(0.0);
         *h = h.max(longest);
     }
+    horizon
+}
+
+/// Shares for every (env, group) among `logs`.
+pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
+    let horizon = horizons(logs);
     logs_by_env_and_group(logs)
         .into_iter()
         .map(|(env, group, members)| {
@@ -60,6 +67,36 @@ pub fn mode_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
             )
         })
         .collect()
+}
+
+/// Shares of each log (one run) on its own, over the same intervals as [`mode_shares`]
+/// of all `logs`, in the order of `logs`.
+pub fn run_shares(logs: &[DecisionLog], intervals: usize) -> Vec<ModeShares> {
+    let horizon = horizons(logs);
+    logs.iter()
+        .map(|l| {
+            shares_of(
+                l.group.clone(),
+                l.env.clone(),
+                &[l],
+                horizon[l.env.as_str()],
+                intervals,
+            )
+        })
+        .collect()
+}
+
+impl IntervalShare {
+    /// Collect / (collect + drive) in percent: the collect share of the decisions in force
+    /// among the episodes still running; NaN when none runs.
+    pub fn collect_share(&self) -> f64 {
+        let total = self.collect + self.drive;
+        if total > 0.0 {
+            100.0 * self.collect / total
+        } else {
+            f64::NAN
+        }
+    }
 }
 
 fn shares_of(

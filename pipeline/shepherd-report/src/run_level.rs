@@ -13,11 +13,14 @@ use crate::evaluation::{Metric, SUCCESS};
 use crate::runs::EvalRun;
 use crate::stats::{paired_t_test, tost_paired, tost_welch, welch_difference, TTest, Tost};
 
-/// The equivalence margin of a metric: ±2 points of success, ±5% of the reference's (or
-/// `b`'s) mean steps.
+/// The equivalence margin of a percentage (success, a share of decisions): ±2 points.
+pub const POINTS_MARGIN: f64 = 2.0;
+
+/// The equivalence margin of a metric: ±[`POINTS_MARGIN`] of success, ±5% of the
+/// reference's (or `b`'s) mean steps.
 pub fn margin(metric: &Metric, mean_b: f64) -> f64 {
     if metric.key == SUCCESS.key {
-        2.0
+        POINTS_MARGIN
     } else {
         0.05 * mean_b.abs()
     }
@@ -121,8 +124,13 @@ pub fn against_reference(
 /// A learned group's per-run values against a published number (the paper's): the paired
 /// t-test of the differences over runs, and the TOST within the metric's margin around it.
 pub fn against_number(values: &[f64], number: f64, metric: &Metric) -> RunLevel {
+    against_number_within(values, number, margin(metric, number))
+}
+
+/// Per-run values against a number, the equivalence margin ±`m` given (for a quantity that
+/// is no [`Metric`], e.g. a share of decisions in points).
+pub fn against_number_within(values: &[f64], number: f64, m: f64) -> RunLevel {
     let d: Vec<f64> = values.iter().map(|v| v - number).collect();
-    let m = margin(metric, number);
     RunLevel {
         units: values.len(),
         scenarios: 0,

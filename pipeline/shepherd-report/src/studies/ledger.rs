@@ -7,9 +7,8 @@
 
 use super::family::{Adjusted, Tested};
 use super::Builder;
-use crate::evaluation::Metric;
 use crate::run_level::RunLevel;
-use crate::stats::Verdict;
+use crate::stats::{Better, Verdict};
 use crate::table::{Table, Value};
 
 /// How a claim fares here.
@@ -58,7 +57,9 @@ pub struct Claim {
 pub struct TestedClaim {
     pub claim: &'static str,
     pub section: &'static str,
-    pub metric: Metric,
+    /// What is measured (a metric's label), and which direction is better.
+    pub label: &'static str,
+    pub better: Better,
     pub result: RunLevel,
     pub tested: Tested,
     /// "A" and "B" of the comparison, for the measurement.
@@ -71,7 +72,7 @@ impl TestedClaim {
     /// The ledger row, the verdict by the report's rule.
     pub fn row(&self, family: &Adjusted) -> Claim {
         let r = &self.result;
-        let v = family.verdict(r, self.tested, self.metric.better);
+        let v = family.verdict(r, self.tested, self.better);
         let num = |x: f64| Value::Num(x).display();
         let p = |x: f64| Value::P(x).display();
         Claim {
@@ -79,7 +80,7 @@ impl TestedClaim {
             section: self.section,
             measurement: format!(
                 "{} {}: {} against {} {}; difference {} (95% CI {} to {}), {} runs",
-                self.metric.label,
+                self.label,
                 self.sides.0,
                 num(r.mean_a),
                 self.sides.1,

@@ -13,6 +13,7 @@
 //! `registry!` list below where its section belongs in the report (the line declares the
 //! module too).
 
+mod behaviour_claims;
 mod builder;
 mod common;
 mod family;

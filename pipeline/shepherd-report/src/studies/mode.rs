@@ -6,6 +6,7 @@ use super::common::{
     absent, comparison_table, left_out, per_run_table, summary_table, training_row, TRAINING_HEADER,
 };
 use super::push::evaluation_bars;
+use super::behaviour_claims::{self, Fig4Claims};
 use super::ledger::{Claim, TestedClaim};
 use super::{paper_claims, Adjusted, Builder, Inputs, Study};
 use crate::choices::{choice_stats, ChoiceStats};
@@ -54,20 +55,34 @@ pub struct Mode;
 
 impl Study for Mode {
     const NAME: &'static str = "mode";
-    /// The inputs (with the shared evaluation) and the claims' tests.
-    type Findings<'a> = (&'a Inputs<'a>, Vec<TestedClaim>);
+    /// The inputs (with the shared evaluation), the claims' tests and Fig. 4's claims.
+    type Findings<'a> = (&'a Inputs<'a>, Vec<TestedClaim>, Fig4Claims);
 
     fn analyse<'a>(inputs: &'a Inputs<'a>) -> Result<Self::Findings<'a>, ReportError> {
         inputs.mode();
-        Ok((inputs, paper_claims::mode(inputs)))
+        Ok((
+            inputs,
+            paper_claims::mode(inputs),
+            behaviour_claims::fig4(inputs),
+        ))
     }
 
-    fn write(b: &mut Builder<'_>, (inputs, _): &Self::Findings<'_>) -> Result<(), ReportError> {
-        write(b, inputs.inventory, inputs.runs, inputs.mode())
+    fn write(
+        b: &mut Builder<'_>,
+        (inputs, _, fig4): &Self::Findings<'_>,
+    ) -> Result<(), ReportError> {
+        write(b, inputs.inventory, inputs.runs, inputs.mode())?;
+        behaviour_claims::write_runs(b, fig4);
+        Ok(())
     }
 
-    fn claims((_, claims): &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
-        claims.iter().map(|c| c.row(family)).collect()
+    fn claims((_, claims, fig4): &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        claims
+            .iter()
+            .chain(&fig4.tested)
+            .map(|c| c.row(family))
+            .chain(fig4.untested.iter().cloned())
+            .collect()
     }
 }
 
@@ -331,7 +346,6 @@ fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), Rep
     );
     for s in shares {
         for (k, i) in s.intervals.iter().enumerate() {
-            let total = i.collect + i.drive;
             t.push(vec![
                 Value::text(s.env.clone()),
                 Value::text(s.group.label()),
@@ -341,11 +355,7 @@ fn write_decisions(b: &mut Builder<'_>, shares: &[ModeShares]) -> Result<(), Rep
                 Value::Num(i.collect),
                 Value::Num(i.drive),
                 Value::Num(i.running),
-                Value::Num(if total > 0.0 {
-                    100.0 * i.collect / total
-                } else {
-                    f64::NAN
-                }),
+                Value::Num(i.collect_share()),
             ]);
         }
     }

@@ -6,6 +6,7 @@ use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::evaluation::GroupSummary;
 use crate::group::{same_value, Group, Who};
+use crate::mode_shares::IntervalShare;
 use crate::paper::{self, PaperNumber};
 use crate::table::{Table, Value};
 use crate::world::World;
@@ -249,14 +250,10 @@ fn write(b: &mut Builder<'_>, push: &PushAnalysis, mode: &ModeAnalysis) {
         .iter()
         .filter(|s| s.env == "main" && s.group.is_learned() && World::is_table3_main(s.group.world))
     {
-        let ours = s.intervals.first().map_or(f64::NAN, |i| {
-            let total = i.collect + i.drive;
-            if total > 0.0 {
-                100.0 * i.collect / total
-            } else {
-                f64::NAN
-            }
-        });
+        let ours = s
+            .intervals
+            .first()
+            .map_or(f64::NAN, IntervalShare::collect_share);
         f.push(vec![
             Value::text(s.group.label()),
             Value::Num(ours),

@@ -25,7 +25,7 @@ fn at_least(v: Verdict) -> ClaimVerdict {
 }
 
 /// A published number met: equivalent within the margin.
-fn matches(v: Verdict) -> ClaimVerdict {
+pub fn matches(v: Verdict) -> ClaimVerdict {
     match v {
         Verdict::Equivalent => ClaimVerdict::Reproduced,
         Verdict::Better | Verdict::Worse => ClaimVerdict::NotReproduced,
@@ -76,7 +76,8 @@ fn number_claim(
     Some(TestedClaim {
         claim,
         section: number.source,
-        metric,
+        label: metric.label,
+        better: metric.better,
         tested: inputs.family.register(&result),
         result,
         sides: (group.label(), "the paper's".to_string()),
@@ -99,7 +100,8 @@ fn learned_claim(
     Some(TestedClaim {
         claim,
         section,
-        metric,
+        label: metric.label,
+        better: metric.better,
         tested: inputs.family.register(&result),
         result,
         sides: (ga, gb),

@@ -8,8 +8,13 @@
 //! from each other", §6.2.2). Decision-level shares are descriptive (decisions of one
 //! episode are not independent). Written only where [`super::split_starts`] is.
 
+use super::behaviour_claims::{SUB_CLUSTERS_FAR_APART, SUB_CLUSTERS_NEAR_GOAL, SUB_CLUSTERS_SECTION};
+use super::ledger::{Claim, ClaimVerdict, TestedClaim};
+use super::paper::Role;
 use super::split_starts::{held, split_runs, world_groups};
-use super::{Builder, Inputs, Study};
+use super::{Adjusted, Builder, Inputs, Study};
+use crate::run_level::{against_number_within, POINTS_MARGIN};
+use crate::stats::{Better, Verdict};
 use crate::error::ReportError;
 use crate::mode_shares::{mode_shares, ModeShares};
 use crate::runs::DecisionLog;
@@ -43,6 +48,7 @@ struct SplitDrive {
 pub struct SplitFindings {
     shares: Vec<(u64, ModeShares)>,
     split: Vec<SplitDrive>,
+    claims: Vec<TestedClaim>,
 }
 
 pub struct SplitBehaviour;
@@ -138,7 +144,20 @@ impl Study for SplitBehaviour {
                 split.push(split_drive(k, label, &members));
             }
         }
-        Ok(Some(SplitFindings { shares, split }))
+        let claims = sub_cluster_claims(inputs, &logs);
+        Ok(Some(SplitFindings {
+            shares,
+            split,
+            claims,
+        }))
+    }
+
+    fn claims(findings: &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        findings
+            .iter()
+            .flat_map(|f| &f.claims)
+            .map(|c| c.row(family))
+            .collect()
     }
 
     fn write(b: &mut Builder<'_>, findings: &Self::Findings<'_>) -> Result<(), ReportError> {
@@ -147,6 +166,98 @@ impl Study for SplitBehaviour {
         }
         Ok(())
     }
+}
+
+/// The drive share (%) of the decisions in `bins[pick]` minus that of the other bins; NaN
+/// where either side has no decision.
+fn drive_contrast(bins: &[Bin], pick: usize) -> f64 {
+    let share = |drive: usize, decisions: usize| {
+        if decisions == 0 {
+            f64::NAN
+        } else {
+            100.0 * drive as f64 / decisions as f64
+        }
+    };
+    let (mut drive, mut decisions) = (0, 0);
+    for (_, b) in bins.iter().enumerate().filter(|(k, _)| *k != pick) {
+        drive += b.drive;
+        decisions += b.decisions;
+    }
+    share(bins[pick].drive, bins[pick].decisions) - share(drive, decisions)
+}
+
+/// More driving where the claim says: reproduced; less: opposite.
+fn drives_more(v: Verdict) -> ClaimVerdict {
+    match v {
+        Verdict::Better => ClaimVerdict::Reproduced,
+        Verdict::Worse => ClaimVerdict::Opposite,
+        Verdict::Equivalent => ClaimVerdict::NotReproduced,
+        _ => ClaimVerdict::Inconclusive,
+    }
+}
+
+/// Per split world (k ≥ 2) and learned group of the paper's protocol (sampled, no drive
+/// offset, held = run), main env: each run's drive share of its split decisions in the
+/// nearest goal bin (and the farthest gap bin) minus its share elsewhere, against 0 by a
+/// one-sample run-level t-test with its TOST within ±2 points, registered in the family.
+/// The extreme bins, because the paper says "very" close and "very" distant.
+fn sub_cluster_claims(inputs: &Inputs<'_>, logs: &[&DecisionLog]) -> Vec<TestedClaim> {
+    let mut keys: Vec<(u64, crate::group::Group)> = logs
+        .iter()
+        .filter(|l| {
+            l.env == "main"
+                && world_groups(&l.group) > 1
+                && l.group.is_learned()
+                && held(&l.group) == "run"
+                && Role::of(&l.group) == Some(Role::Faithful)
+        })
+        .map(|l| (world_groups(&l.group), l.group.clone()))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    let mut out = Vec::new();
+    for (k, group) in keys {
+        let per_run: Vec<SplitDrive> = logs
+            .iter()
+            .filter(|l| l.env == "main" && l.group == group)
+            .map(|l| split_drive(k, group.label(), &[l]))
+            .collect();
+        for (claim, label, source, values) in [
+            (
+                SUB_CLUSTERS_NEAR_GOAL,
+                "drive share of split decisions with ‖LCCM − P_G‖ < 25, minus elsewhere (points)",
+                "split_drive_by_goal",
+                per_run.iter().map(|s| drive_contrast(&s.by_goal, 0)).collect::<Vec<_>>(),
+            ),
+            (
+                SUB_CLUSTERS_FAR_APART,
+                "drive share of split decisions with a cluster gap ≥ 150, minus elsewhere (points)",
+                "split_drive_by_gap",
+                per_run
+                    .iter()
+                    .map(|s| drive_contrast(&s.by_gap, GAP_BINS.len() - 1))
+                    .collect(),
+            ),
+        ] {
+            let values: Vec<f64> = values.into_iter().filter(|v| !v.is_nan()).collect();
+            if values.is_empty() {
+                continue;
+            }
+            let result = against_number_within(&values, 0.0, POINTS_MARGIN);
+            out.push(TestedClaim {
+                claim,
+                section: SUB_CLUSTERS_SECTION,
+                label,
+                better: Better::Higher,
+                tested: inputs.family.register(&result),
+                result,
+                sides: (format!("{} at k = {k}", group.label()), "no difference".to_string()),
+                source,
+                reading: drives_more,
+            });
+        }
+    }
+    out
 }
 
 fn percent(part: usize, whole: usize) -> Value {
@@ -179,13 +290,7 @@ fn write(b: &mut Builder<'_>, f: &SplitFindings) {
             Value::text(s.group.label()),
             Value::Count(s.episodes),
         ];
-        row.extend(s.intervals.iter().map(|i| {
-            Value::Num(if i.collect + i.drive > 0.0 {
-                100.0 * i.collect / (i.collect + i.drive)
-            } else {
-                f64::NAN
-            })
-        }));
+        row.extend(s.intervals.iter().map(|i| Value::Num(i.collect_share())));
         t.push(row);
     }
     b.table(t);

@@ -10,14 +10,16 @@
 use std::collections::BTreeMap;
 
 use super::family::Tested;
-use super::{Builder, Inputs, Study};
+use super::ledger::{Claim, ClaimVerdict, TestedClaim};
+use super::paper::Role;
+use super::{Adjusted, Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::evaluation::{groups, Metric, SUCCESS};
 use crate::group::{Group, Who};
 use crate::imputation::{capped_runs, TIME_CAPPED};
 use crate::run_level::{against_reference, margin, RunLevel};
 use crate::runs::EvalRun;
-use crate::stats::{paired_t_test, tost_paired};
+use crate::stats::{paired_t_test, tost_paired, Verdict};
 use crate::table::{Table, Value};
 
 /// k of a run's world (1: the paper's square, or no world stated).
@@ -177,6 +179,39 @@ impl Study for SplitStarts {
             write(b, f);
         }
         Ok(())
+    }
+
+    /// The greedy explanation, per world: greedy success with refusals against without, on
+    /// the same training runs (no drive offset).
+    fn claims(findings: &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        let stands = |v: Verdict| match v {
+            Verdict::Better => ClaimVerdict::Reproduced,
+            Verdict::Worse | Verdict::Equivalent => ClaimVerdict::NotReproduced,
+            _ => ClaimVerdict::Inconclusive,
+        };
+        findings
+            .iter()
+            .flat_map(|f| &f.held)
+            .filter(|c| c.metric.key == SUCCESS.key && Role::of(&c.learned) == Some(Role::Greedy))
+            .map(|c| {
+                TestedClaim {
+                    claim: "greedy evaluation fails because the argmax keeps choosing an option \
+                            whose Eq. 4 already holds (so refusing such options closes the gap)",
+                    section: "this reproduction's explanation (mode selection, why greedy fails)",
+                    label: c.metric.label,
+                    better: c.metric.better,
+                    result: c.result,
+                    tested: c.tested,
+                    sides: (
+                        format!("{} at k = {}", c.learned.label(), world_groups(&c.learned)),
+                        "held = run".to_string(),
+                    ),
+                    source: "split_held",
+                    reading: stands,
+                }
+                .row(family)
+            })
+            .collect()
     }
 }
 

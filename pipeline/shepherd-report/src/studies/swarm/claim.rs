@@ -27,7 +27,8 @@ pub fn large_swarms(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
             TestedClaim {
                 claim: "a single agent can handle large swarms by driving smaller sub-clusters",
                 section: "discussion (beyond the evaluated N = 50)",
-                metric: p.metric,
+                label: p.metric.label,
+                better: p.metric.better,
                 result: p.result,
                 tested: p.tested,
                 sides: (
