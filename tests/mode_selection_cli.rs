@@ -297,7 +297,7 @@ top = 1
 [[stage]]
 name = "mode-eval"
 kind = "mode-eval"
-grid = {{ params = {{ "main.groups" = [1, 3], actions = ["greedy"], "options.held" = ["run", "refuse"] }} }}
+grid = {{ params = {{ "main.groups" = [1, 3], actions = ["sample", "greedy"], "options.held" = ["run", "refuse"] }} }}
 params = {{ eval_set = "herding", record = 0, geometry = true, main = {world} }}
 [[stage.inputs]]
 name = "policy"
@@ -386,6 +386,29 @@ fn group_worlds_start_as_k_clusters_with_a_budget_per_group_and_refusals_logged(
     let refusals = fs::read_to_string(tables.join("split_refusals.csv")).unwrap();
     assert!(refusals.contains("options.held=refuse"), "{refusals}");
     assert!(!refusals.contains("options.held=run"), "{refusals}");
+    // The ledger: the sub-cluster claim not testable in the paper's world (k = 1) and
+    // tested run by run at k = 3 (one run: below the rule's five, so no verdict); the greedy
+    // explanation per world from the held = refuse / run pairs.
+    let claims = fs::read_to_string(tables.join("claims.csv")).unwrap();
+    let rows =
+        |needle: &str| -> Vec<&str> { claims.lines().filter(|l| l.contains(needle)).collect() };
+    let untestable = rows("or when they are very distant from each other");
+    assert_eq!(untestable.len(), 1, "{claims}");
+    assert!(untestable[0].contains("not testable here: in the paper's world (k = 1)"));
+    for needle in [
+        "when at least one is very close to the goal\"",
+        "when they are very distant from each other\"",
+    ] {
+        let split = rows(needle);
+        assert_eq!(split.len(), 1, "{needle}: {claims}");
+        assert!(split[0].contains("at k = 3") && split[0].contains("fewer than 5 runs"));
+    }
+    let greedy = rows("greedy evaluation fails because the argmax");
+    assert_eq!(greedy.len(), 2, "k = 1 and k = 3: {claims}");
+    assert!(
+        greedy.iter().all(|l| l.contains("tables/split_held.csv")),
+        "{claims}"
+    );
 }
 
 #[test]

@@ -284,6 +284,9 @@ fn the_claims_ledger_opens_the_report_with_a_verdict_per_claim() {
         "mode selection with the curriculum succeeds in 94.7% (SD 4.04)",
         "task time of 1,710 steps (SD 581) with the curriculum",
         "the curriculum does not help mode selection (non-curriculum slightly faster)",
+        "about 60% of the decisions collect in the first fifth of scenario time (main env)",
+        "in the simplified env the policies rarely collect",
+        "sub-clusters are driven without collecting them when at least one is very close",
     ] {
         let line = text
             .lines()
@@ -302,6 +305,30 @@ fn the_claims_ledger_opens_the_report_with_a_verdict_per_claim() {
         );
         assert!(line.contains("tables/"), "names its source table: {line}");
     }
+    // Fig. 4's rows rest on one value per run, in their own table; the paper's world cannot
+    // show the sub-cluster claim, and the row says where it is tested.
+    let sub = text
+        .lines()
+        .find(|l| l.contains("very distant from each other"))
+        .unwrap();
+    assert!(
+        sub.contains("not testable here: in the paper's world (k = 1)")
+            && sub.contains("split-starts"),
+        "{sub}"
+    );
+    let first = text
+        .lines()
+        .find(|l| l.contains("first fifth of scenario time"))
+        .unwrap();
+    assert!(
+        first.contains("one-sample") || first.contains("run-level"),
+        "{first}"
+    );
+    let runs = csv_rows(&dir.path().join("tables/mode_collect_runs.csv"));
+    assert!(runs.len() > 1, "one row per run: {runs:?}");
+    assert!(
+        runs[1..].iter().any(|r| r[0] == "main") && runs[1..].iter().any(|r| r[0] == "simplified")
+    );
 }
 
 /// Push training cells of `condition` with a `learning_curve` table: checkpoints every 50

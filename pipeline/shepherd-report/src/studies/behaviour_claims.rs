@@ -130,7 +130,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
                 .filter(|v| !v.is_nan())
                 .collect()
         };
-        let (claim, section, label, better, number, values, reading): (
+        let (claim, section, label, better, number, values, reading, against): (
             _,
             _,
             _,
@@ -138,6 +138,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
             _,
             _,
             fn(Verdict) -> ClaimVerdict,
+            _,
         ) = match env {
             "main" => (
                 "about 60% of the decisions collect in the first fifth of scenario time (main env)",
@@ -147,6 +148,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
                 paper::MODE_MAIN_FIRST_INTERVAL_COLLECT.mean,
                 of(|r| r.first_fifth),
                 matches,
+                "the paper's",
             ),
             "simplified" => (
                 "in the simplified env the policies rarely collect",
@@ -156,6 +158,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
                 RARELY,
                 of(|r| r.overall),
                 rarely,
+                "\"rarely\" (10%)",
             ),
             _ => continue,
         };
@@ -170,7 +173,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
             better,
             tested: inputs.family.register(&result),
             result,
-            sides: (group.label(), "the paper's".to_string()),
+            sides: (group.label(), against.to_string()),
             source: SOURCE,
             reading,
         });
@@ -260,4 +263,40 @@ pub fn write_runs(b: &mut Builder<'_>, f: &Fig4Claims) {
         ]);
     }
     b.table(t);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runs::EpisodeDecisions;
+
+    #[test]
+    fn rarely_is_below_ten_percent_and_the_overall_share_counts_decisions() {
+        assert_eq!(rarely(Verdict::Better), ClaimVerdict::Reproduced);
+        assert_eq!(rarely(Verdict::Equivalent), ClaimVerdict::NotReproduced);
+        assert_eq!(rarely(Verdict::Worse), ClaimVerdict::NotReproduced);
+        assert_eq!(
+            rarely(Verdict::NoDetectableDifference),
+            ClaimVerdict::Inconclusive
+        );
+        let episode = |decisions: Vec<(f64, bool)>| EpisodeDecisions {
+            steps: 100.0,
+            success: true,
+            ended_by: None,
+            decisions,
+            held_at_start: None,
+            refused: None,
+            geometry: None,
+        };
+        let log = DecisionLog {
+            cell_id: "m".into(),
+            group: Group::CURRICULUM,
+            env: "simplified".into(),
+            episodes: vec![
+                episode(vec![(0.0, true), (10.0, false), (20.0, false)]),
+                episode(vec![(0.0, false)]),
+            ],
+        };
+        assert_eq!(overall_collect(&log), 25.0);
+    }
 }

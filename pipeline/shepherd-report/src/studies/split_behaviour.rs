@@ -362,3 +362,29 @@ fn write(b: &mut Builder<'_>, f: &SplitFindings) {
     }
     b.table(t);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_contrast_is_the_bin_s_drive_share_minus_the_rest_s() {
+        let mut b = bins(&GOAL_BINS);
+        // Near the goal: 3 of 4 drive; elsewhere 1 of 4 (75 − 25 = 50 points).
+        for (value, drive) in [
+            (10.0, true),
+            (10.0, true),
+            (20.0, true),
+            (20.0, false),
+            (60.0, true),
+            (60.0, false),
+            (120.0, false),
+            (300.0, false),
+        ] {
+            add(&mut b, value, drive);
+        }
+        assert_eq!(drive_contrast(&b, 0), 50.0);
+        assert!(drive_contrast(&bins(&GOAL_BINS), 0).is_nan());
+        assert_eq!(drives_more(Verdict::Worse), ClaimVerdict::Opposite);
+    }
+}
