@@ -386,23 +386,22 @@ fn group_worlds_start_as_k_clusters_with_a_budget_per_group_and_refusals_logged(
     let refusals = fs::read_to_string(tables.join("split_refusals.csv")).unwrap();
     assert!(refusals.contains("options.held=refuse"), "{refusals}");
     assert!(!refusals.contains("options.held=run"), "{refusals}");
-    // The ledger: the sub-cluster claim not testable in the paper's world (k = 1) and
-    // tested run by run at k = 3 (one run: below the rule's five, so no verdict); the greedy
-    // explanation per world from the held = refuse / run pairs.
+    // The ledger: the sub-cluster claim tested run by run at k = 3 where the split
+    // decisions reach the bin (one run: below the rule's five, so no verdict); no paper-world
+    // row, 15 sheep not being Table 3's world; the greedy explanation per world from the
+    // held = refuse / run pairs.
     let claims = fs::read_to_string(tables.join("claims.csv")).unwrap();
     let rows =
         |needle: &str| -> Vec<&str> { claims.lines().filter(|l| l.contains(needle)).collect() };
-    let untestable = rows("or when they are very distant from each other");
-    assert_eq!(untestable.len(), 1, "{claims}");
-    assert!(untestable[0].contains("not testable here: in the paper's world (k = 1)"));
-    for needle in [
-        "when at least one is very close to the goal\"",
-        "when they are very distant from each other\"",
-    ] {
-        let split = rows(needle);
-        assert_eq!(split.len(), 1, "{needle}: {claims}");
-        assert!(split[0].contains("at k = 3") && split[0].contains("fewer than 5 runs"));
-    }
+    assert!(
+        rows("or when they are very distant from each other").is_empty(),
+        "{claims}"
+    );
+    assert!(rows("first fifth of scenario time").is_empty(), "{claims}");
+    let far = rows("when they are very distant from each other\"");
+    assert_eq!(far.len(), 1, "{claims}");
+    assert!(far[0].contains("at k = 3") && far[0].contains("fewer than 5 runs"));
+    assert!(rows("very close to the goal\"").len() <= 1, "{claims}");
     let greedy = rows("greedy evaluation fails because the argmax");
     assert_eq!(greedy.len(), 2, "k = 1 and k = 3: {claims}");
     assert!(
