@@ -65,7 +65,8 @@ fn write(b: &mut Builder<'_>) {
              {ALPHA} and the interval excludes 0; \"equivalent\" (a transfer that \"holds\") \
              only from the two one-sided tests of equivalence (TOST, as `statsmodels` \
              `ttost_paired` / `ttost_ind(usevar=\"unequal\")`, adjusted in the same family) \
-             within a margin of ±2 points of a percentage (success, a share of decisions) or ±5% of the reference's steps; \
+             within a margin of ±2 points of a percentage (success, a share of decisions) \
+             or ±5% of the reference's steps; \
              otherwise \"no detectable difference\". A comparison of fewer than {MIN_UNITS} \
              runs gets no test. A failed scenario's task time counts at the full step budget \
              T_max·τ_max in every verdict; time over the solved scenarios only is a labelled \
