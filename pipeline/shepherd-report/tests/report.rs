@@ -379,6 +379,19 @@ fn learning_curves_give_censored_episodes_to_threshold_and_run_level_contrasts()
     for r in &contrasts[1..] {
         assert_eq!(r.last().unwrap(), "better", "{r:?}");
     }
+    // The ledger: the push claim of §7 per contrast, reproduced where the curriculum is
+    // faster by the rule.
+    let claims = fs::read_to_string(dir.path().join("tables/claims.csv")).unwrap();
+    let push: Vec<&str> = claims
+        .lines()
+        .filter(|l| l.contains("necessary to enable the efficient learning"))
+        .collect();
+    assert_eq!(push.len(), 2, "{claims}");
+    assert!(
+        push.iter()
+            .all(|l| l.ends_with(",reproduced,tables/learning_speed_contrasts.csv")),
+        "{claims}"
+    );
     let curve = csv_rows(&dir.path().join("tables/learning_curve_push.csv"));
     assert_eq!(curve.len(), 1 + 2 * 11);
     assert!(dir.path().join("figures/learning_curve_push.svg").exists());

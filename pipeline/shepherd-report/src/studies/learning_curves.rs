@@ -11,7 +11,8 @@
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use statrs::statistics::Statistics;
 
-use super::{Builder, Inputs, Study, Tested};
+use super::ledger::Claim;
+use super::{Adjusted, Builder, Inputs, Study, Tested};
 use crate::contract::{
     TableReader, MODE_LEARNING_CURVE, MODE_TRAIN, PUSH_LEARNING_CURVE, PUSH_TRAIN,
 };
@@ -88,14 +89,14 @@ pub enum Measure {
 }
 
 impl Measure {
-    fn label(self) -> &'static str {
+    pub fn label(self) -> &'static str {
         match self {
             Measure::ToThreshold => "episodes to 90 % success",
             Measure::Auc => "mean success over training (AUC, %)",
         }
     }
 
-    fn better(self) -> Better {
+    pub fn better(self) -> Better {
         match self {
             Measure::ToThreshold => Better::Lower,
             Measure::Auc => Better::Higher,
@@ -133,6 +134,10 @@ impl Study for LearningCurves {
 
     fn write(b: &mut Builder<'_>, findings: &Findings) -> Result<(), ReportError> {
         write(b, findings)
+    }
+
+    fn claims(findings: &Findings, family: &Adjusted) -> Vec<Claim> {
+        super::learning_claims::rows(findings, family)
     }
 }
 

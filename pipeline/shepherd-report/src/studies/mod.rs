@@ -18,6 +18,7 @@ mod builder;
 mod common;
 mod family;
 mod inputs;
+mod learning_claims;
 pub mod ledger;
 mod paper_claims;
 

@@ -12,9 +12,9 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
+use crate::stages::learning_curve;
 use crate::stages::param_errors::config_error;
 use crate::stages::policies::{push_training_cell, read_push_policy};
-use crate::stages::learning_curve;
 use crate::world_config::{HerdingEnvConfig, SheepConfig};
 use polars::prelude::*;
 use schemars::JsonSchema;

@@ -10,8 +10,8 @@
 
 use crate::spec::Condition;
 use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
-use crate::stages::param_errors::config_error;
 use crate::stages::learning_curve;
+use crate::stages::param_errors::config_error;
 use crate::world_config::SheepConfig;
 use polars::prelude::*;
 use schemars::JsonSchema;
