@@ -14,6 +14,7 @@ use shepherd_sim::push::push_reached;
 use shepherd_sim::Vec2;
 
 /// What a chosen option whose goal (Eq. 4) already holds does (`options.held`).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Held {

@@ -100,7 +100,7 @@ pub struct HerdingEnvInput {
 }
 
 /// The start layouts by name (see [`HerdingEnvInput::start`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum StartKind {
     Square,
