@@ -128,8 +128,8 @@ pub struct OptionConfig {
     /// behind the flock rather than inside it, as the Strömbom dog drives from `r_a·√N`
     /// behind the GCM. Termination (Eq. 4) still uses the LCCM. Default 0: the paper's option (docs/model.md, Options).
     pub drive_offset: f64,
-    /// `"run"` (default: SPEC §3) or `"refuse"`: what a chosen option whose Eq. 4 already
-    /// holds does ([`Held`]). A rule of the decision, not of the world a policy learns in:
+    /// `"run"` (default: the paper's rule, docs/model.md) or `"refuse"`: what a chosen
+    /// option whose Eq. 4 already holds does ([`Held`]). A rule of the decision, not of the world a policy learns in:
     /// an evaluation may set it differently from its training.
     #[serde(skip_serializing_if = "Held::is_run")]
     pub held: Held,
