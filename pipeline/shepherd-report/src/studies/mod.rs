@@ -13,10 +13,12 @@
 //! `registry!` list below where its section belongs in the report (the line declares the
 //! module too).
 
+mod behaviour_claims;
 mod builder;
 mod common;
 mod family;
 mod inputs;
+mod learning_claims;
 pub mod ledger;
 mod paper_claims;
 
