@@ -4,6 +4,10 @@
 //! read here, so a table that breaks the contract fails before anything is drawn; the
 //! optional columns are read when present. A `selector-eval` cell becomes one run per push
 //! policy.
+//!
+//! Longer than most files here (about 560 lines) for one reason: each stage kind's reader is
+//! a short function, and keeping them beside the run types they fill keeps the contract's
+//! every column read in one place.
 
 use std::collections::BTreeMap;
 

@@ -6,7 +6,9 @@
 //! censored at the horizon and counted) and the area under its success curve; curriculum
 //! against non-curriculum of the same variant compared with runs as the unit.
 //!
-//! `analyse` reads and computes, `write` renders: one study, one file.
+//! `analyse` reads and computes, `write` renders: one study, one file (about 600 lines, the
+//! longest study: the push and mode curves share its censoring, AUC and band code, so they
+//! are not split into two files).
 
 use statrs::distribution::{ContinuousCDF, StudentsT};
 use statrs::statistics::Statistics;
