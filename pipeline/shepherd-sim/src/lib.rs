@@ -29,6 +29,7 @@ pub mod field;
 pub mod geometry;
 pub mod herding;
 pub mod mode_state;
+pub mod nearest;
 pub mod neighbours;
 pub mod params;
 pub mod push;
