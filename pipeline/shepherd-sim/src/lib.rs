@@ -20,6 +20,7 @@
 //! | start layouts (square, groups, scattered) | [`start::StartLayout`] |
 //! | clusters, LCCM, GCM, π* | [`clusters::FlockKernel::analyse`] |
 //! | Strömbom baseline | [`strombom::StrombomDog`] |
+//! | Strömbom et al. (2014)'s own agents and shepherd | [`strombom2014`] |
 
 pub mod clusters;
 pub mod curriculum;
@@ -38,6 +39,7 @@ pub mod simd;
 pub mod start;
 pub mod streams;
 pub mod strombom;
+pub mod strombom2014;
 pub mod world;
 
 pub use error::ParamError;
