@@ -8,6 +8,7 @@ mod mode;
 mod push;
 mod sim;
 mod strombom;
+mod strombom2014;
 
 use clap::builder::{PossibleValue, RangedI64ValueParser, TypedValueParser};
 use clap::{Parser, Subcommand};
@@ -33,6 +34,10 @@ enum Benchmark {
     Sim(sim::Args),
     /// The Strömbom dog on 100 evaluation scenarios.
     Strombom(strombom::Args),
+    /// Strömbom et al. (2014)'s own model: steps per second and the n-nearest-neighbour
+    /// search against a full sort, N in {50, 150, 1000}, n in {N - 1, 10}.
+    #[command(name = "strombom-2014")]
+    Strombom2014(strombom2014::Args),
     /// Mode-selection training + evaluation on one seed.
     Mode(mode::Args),
     /// Push training steps per CPU-second (learning included).
@@ -85,6 +90,7 @@ fn main() -> ExitCode {
     match cli.benchmark {
         Benchmark::Sim(args) => sim::run(&args),
         Benchmark::Strombom(args) => strombom::run(&args),
+        Benchmark::Strombom2014(args) => strombom2014::run(&args),
         Benchmark::Mode(args) => mode::run(&args),
         Benchmark::Push(args) => push::run_throughput(&args),
         Benchmark::PushProtocol(args) => push::run_protocol(&args),
@@ -110,6 +116,7 @@ mod tests {
         for (args, flag) in [
             (&["sim", "0"][..], "[N]"),
             (&["strombom", "--sheep", "nope"], "--sheep"),
+            (&["strombom-2014", "1"], "[N]"),
             (&["mode", "--main", "x"], "--main"),
             (&["push", "--condition", "x"], "--condition"),
             (&["push-protocol", "--threads", "0"], "--threads"),
