@@ -20,11 +20,12 @@ use crate::geometry::Vec2;
 use std::cmp::Ordering;
 
 /// The grid is used while `n · GRID_SHARE < N`; above it the selection over all distances
-/// is cheaper (measured with `shepherd-bench strombom-2014`).
-pub const GRID_SHARE: usize = 8;
+/// is as fast or faster (measured with `shepherd-bench strombom-2014`, N = 20 to 1,000:
+/// the two cross near n = N/3 to N/2; docs/performance.md).
+pub const GRID_SHARE: usize = 3;
 
-/// Below this many agents the grid never pays for its build.
-pub const GRID_MIN_AGENTS: usize = 64;
+/// Below this many agents the selection is used (the smallest N measured is 20).
+pub const GRID_MIN_AGENTS: usize = 20;
 
 /// Average number of agents per grid cell the build aims at.
 const AGENTS_PER_CELL: f64 = 2.0;
