@@ -20,6 +20,7 @@
 //! | start layouts (square, groups, scattered) | [`start::StartLayout`] |
 //! | clusters, LCCM, GCM, π* | [`clusters::FlockKernel::analyse`] |
 //! | Strömbom baseline | [`strombom::StrombomDog`] |
+//! | Strömbom et al. (2014)'s own agents and shepherd | [`strombom2014`] |
 
 pub mod clusters;
 pub mod curriculum;
@@ -29,6 +30,7 @@ pub mod field;
 pub mod geometry;
 pub mod herding;
 pub mod mode_state;
+pub mod nearest;
 pub mod neighbours;
 pub mod params;
 pub mod push;
@@ -37,6 +39,7 @@ pub mod simd;
 pub mod start;
 pub mod streams;
 pub mod strombom;
+pub mod strombom2014;
 pub mod world;
 
 pub use error::ParamError;
