@@ -1,7 +1,7 @@
 //! The documentation a reader of the clone meets — README.md, docs/, python/README.md,
 //! CITATION.cff — must stand on its own: no commit hashes to look up (a figure names the
-//! command and machine it came from, not a revision), and every relative link and anchor
-//! leads somewhere.
+//! command and machine it came from, not a revision), every relative link and anchor
+//! leads somewhere, and every repository path written in backticks exists.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -228,4 +228,84 @@ fn anchors_follow_github() {
     assert_eq!(anchor(" 7. The paper's numbers"), "7-the-papers-numbers");
     assert_eq!(anchor(" 5. The Strömbom dog"), "5-the-strömbom-dog");
     assert_eq!(anchor(" When to bump a version"), "when-to-bump-a-version");
+}
+
+/// The repository's top-level directories a path written in backticks may start from.
+const ROOTS: &[&str] = &[
+    "pipeline/",
+    "tests/",
+    "docs/",
+    "experiments/",
+    "python/",
+    "tools/",
+    "reports/",
+    ".ci/",
+];
+
+/// Paths the documentation names that a checkout does not hold, each with its reason.
+const GENERATED_OR_EXAMPLE_PATHS: &[(&str, &str)] = &[
+    ("reports/quick/", "written by `just quick`, git-ignored"),
+    (
+        "pipeline/shepherd-runner/src/stages/push_noise_eval.rs",
+        "docs/extending.md: the new file of its worked example",
+    ),
+];
+
+/// The repository paths a Markdown file writes in backticks (relative to the root, or to
+/// the file's own directory as python/README.md writes them: `pipeline/…`, `docs/…`, …),
+/// outside code blocks: whole code spans that start with one of [`ROOTS`] and hold no
+/// placeholder (`<experiment>`, `*`, `{…}`, `…`) or space.
+fn code_paths(text: &str) -> Vec<String> {
+    let mut in_code = false;
+    let mut paths = Vec::new();
+    for line in text.lines() {
+        if line.starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            continue;
+        }
+        for (i, span) in line.split('`').enumerate() {
+            let placeholder = span.contains(['<', '*', '{', ' ', '…', '$']);
+            if i % 2 == 1 && !placeholder && ROOTS.iter().any(|r| span.starts_with(r)) {
+                let path = span.split([':', '#']).next().unwrap_or(span);
+                paths.push(path.to_string());
+            }
+        }
+    }
+    paths
+}
+
+#[test]
+fn every_repository_path_written_in_the_documentation_exists() {
+    let mut missing = Vec::new();
+    for file in documentation()
+        .into_iter()
+        .filter(|f| f.extension().is_some_and(|e| e == "md"))
+    {
+        let text = std::fs::read_to_string(&file).expect("documentation is UTF-8");
+        let here = file.parent().expect("a file has a directory");
+        for path in code_paths(&text) {
+            let generated = GENERATED_OR_EXAMPLE_PATHS.iter().any(|(p, _)| *p == path);
+            if !generated && !root().join(&path).exists() && !here.join(&path).exists() {
+                missing.push(format!("{}: `{path}`", shown(&file)));
+            }
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "paths in backticks that the repository does not hold:\n{}",
+        missing.join("\n")
+    );
+}
+
+#[test]
+fn code_paths_are_whole_spans_from_the_root_without_placeholders() {
+    let line = "see `pipeline/shepherd-sim/src/sheep.rs:234`, `reports/<experiment>/`, \
+                `sheep/motion.rs`, `docs/model.md#3-mode` and `tests/*.rs`";
+    assert_eq!(
+        code_paths(line),
+        ["pipeline/shepherd-sim/src/sheep.rs", "docs/model.md"]
+    );
 }

@@ -132,6 +132,7 @@ pub struct OptionConfig {
     /// holds does ([`Held`]). A rule of the decision, not of the world a policy learns in:
     /// an evaluation may set it differently from its training.
     #[serde(skip_serializing_if = "Held::is_run")]
+    #[cfg_attr(feature = "schema", schemars(extend("default" = "run")))]
     pub held: Held,
 }
 

@@ -52,7 +52,7 @@ impl HerdingEnvConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct HerdingEnvInput {
-    /// `"simplified"` or `"main"` (Table 3); default `"main"`.
+    /// `"simplified"` or `"main"` (Table 3): the env's values, each overridable below.
     #[serde(default = "main_preset")]
     pub preset: HerdingPreset,
     /// L: side of the field.

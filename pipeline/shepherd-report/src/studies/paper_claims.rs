@@ -8,7 +8,7 @@ use super::paper::Role;
 use super::push::DEFAULT_PUSH_EVAL_STAGE;
 use super::Inputs;
 use crate::evaluation::{run_values, Metric, SUCCESS};
-use crate::group::Who;
+use crate::group::{Group, Who};
 use crate::imputation::{capped_runs, TIME_CAPPED};
 use crate::paper;
 use crate::run_level::{against_number, between_learned};
@@ -58,6 +58,16 @@ fn of<'r>(runs: &[&'r EvalRun], who: Who) -> Vec<&'r EvalRun> {
         .collect()
 }
 
+/// The distinct groups of `runs`, in their order.
+fn groups_of<'r>(runs: &[&'r EvalRun]) -> Vec<&'r Group> {
+    let mut groups: Vec<&Group> = runs.iter().map(|r| &r.group).collect();
+    groups.sort();
+    groups.dedup();
+    groups
+}
+
+/// One row per group of `runs` (a variant of the experiment is a claim of its own: runs of
+/// different variants are never pooled).
 fn number_claim(
     inputs: &Inputs<'_>,
     claim: &'static str,
@@ -66,26 +76,31 @@ fn number_claim(
     metric: Metric,
     source: &'static str,
     reading: fn(Verdict) -> ClaimVerdict,
-) -> Option<TestedClaim> {
-    let group = &runs.first()?.group;
-    let values = run_values(runs, group, &metric);
-    if values.is_empty() {
-        return None;
+) -> Vec<TestedClaim> {
+    let mut out = Vec::new();
+    for group in groups_of(runs) {
+        let values = run_values(runs, group, &metric);
+        if values.is_empty() {
+            continue;
+        }
+        let result = against_number(&values, number.mean, &metric);
+        out.push(TestedClaim {
+            claim,
+            section: number.source,
+            label: metric.label,
+            better: metric.better,
+            tested: inputs.family.register(&result),
+            result,
+            sides: (group.label(), "the paper's".to_string()),
+            source,
+            reading,
+        });
     }
-    let result = against_number(&values, number.mean, &metric);
-    Some(TestedClaim {
-        claim,
-        section: number.source,
-        label: metric.label,
-        better: metric.better,
-        tested: inputs.family.register(&result),
-        result,
-        sides: (group.label(), "the paper's".to_string()),
-        source,
-        reading,
-    })
+    out
 }
 
+/// One row per group of `a`, against the runs of `b` of the same variant and world (the
+/// variants of an experiment are compared within themselves, never pooled).
 fn learned_claim(
     inputs: &Inputs<'_>,
     claim: &'static str,
@@ -94,20 +109,31 @@ fn learned_claim(
     metric: Metric,
     source: &'static str,
     reading: fn(Verdict) -> ClaimVerdict,
-) -> Option<TestedClaim> {
-    let (ga, gb) = (a.first()?.group.label(), b.first()?.group.label());
-    let result = between_learned(a, b, &metric)?;
-    Some(TestedClaim {
-        claim,
-        section,
-        label: metric.label,
-        better: metric.better,
-        tested: inputs.family.register(&result),
-        result,
-        sides: (ga, gb),
-        source,
-        reading,
-    })
+) -> Vec<TestedClaim> {
+    let mut out = Vec::new();
+    for group in groups_of(a) {
+        let same = |r: &&&EvalRun| r.group.variant == group.variant && r.group.world == group.world;
+        let a_v: Vec<&EvalRun> = a.iter().filter(|r| r.group == *group).copied().collect();
+        let b_v: Vec<&EvalRun> = b.iter().filter(same).copied().collect();
+        let Some(gb) = b_v.first().map(|r| r.group.label()) else {
+            continue;
+        };
+        let Some(result) = between_learned(&a_v, &b_v, &metric) else {
+            continue;
+        };
+        out.push(TestedClaim {
+            claim,
+            section,
+            label: metric.label,
+            better: metric.better,
+            tested: inputs.family.register(&result),
+            result,
+            sides: (group.label(), gb),
+            source,
+            reading,
+        });
+    }
+    out
 }
 
 /// The push study's claims: the curriculum's success level, and the non-curriculum agent

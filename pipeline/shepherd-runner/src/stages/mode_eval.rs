@@ -53,6 +53,7 @@ pub struct ModeEvalParams {
     /// Log the flock's geometry at every decision (`clusters, lccm_goal, cluster_gap` in
     /// `decisions`); default false, the tables as before.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    #[schemars(extend("default" = false))]
     pub geometry: bool,
 }
 

@@ -51,6 +51,7 @@ pub struct ModeTrainParams {
     /// Learning-curve checkpoints every K episodes, simplified ones counted (0 = off, the
     /// default).
     #[serde(skip_serializing_if = "learning_curve::is_off")]
+    #[schemars(extend("default" = 0))]
     pub eval_every: usize,
     /// The eval set the checkpoints score the policy on, in the main env (with
     /// `eval_every` only).

@@ -47,6 +47,7 @@ pub struct PushTrainParams {
     pub learner: PushLearnerConfig,
     /// Learning-curve checkpoints every K episodes (0 = off, the default).
     #[serde(skip_serializing_if = "learning_curve::is_off")]
+    #[schemars(extend("default" = 0))]
     pub eval_every: usize,
     /// The eval set the checkpoints score the policy on (with `eval_every` only).
     #[serde(skip_serializing_if = "Option::is_none")]
