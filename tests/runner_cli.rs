@@ -78,6 +78,55 @@ fn malformed_toml_names_line_and_column() {
 }
 
 #[test]
+fn slurm_values_that_could_leave_their_sbatch_line_are_refused() {
+    // In the spec: a spec error naming the file, line and key, nothing written.
+    for (key, value, why) in [
+        ("partition", r#""gpu\nrm -rf ~""#, "'\\n'"),
+        ("account", r#""lab; echo hi""#, "';'"),
+        ("time", r#""$(date)""#, "'$'"),
+        ("extra", r#"["--mem=4G", "--comment=$(id)"]"#, "'$'"),
+        ("extra", r#"["--mem=4G\necho hi"]"#, "'\\n'"),
+        ("extra", r#"["rm -rf ~"]"#, "starting with '-'"),
+    ] {
+        let case = Case::new(&format!(
+            "{HEADER}[slurm]\n{key} = {value}\n[[stage]]\nname = \"s\"\nkind = \"strombom-eval\"\nparams = {{ eval_set = \"herding\" }}\n"
+        ));
+        case.refused(&["spec.toml:5:", &format!("slurm.{key}"), why]);
+    }
+    // As flags: refused before any script is written or printed, exit 2.
+    let case = Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"s\"\nkind = \"strombom-eval\"\nparams = {{ eval_set = \"herding\" }}\n"
+    ));
+    for (flag, value) in [
+        ("--partition", "gpu\nrm -rf ~"),
+        ("--account", "a;b"),
+        ("--time", "`date`"),
+        ("--sbatch-line", "--comment=$(id)"),
+    ] {
+        let out = case.shepherd(&["slurm", "--dry-run", &format!("{flag}={value}")]);
+        assert_eq!(out.status.code(), Some(2), "{flag}: {}", text(&out));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(flag.trim_start_matches('-')), "{flag}: {err}");
+        assert!(
+            out.stdout.is_empty(),
+            "{flag} printed a script: {}",
+            text(&out)
+        );
+        assert!(!case.artifacts().exists(), "{flag} wrote artifacts");
+    }
+    // A legitimate setting passes.
+    let out = case.shepherd(&[
+        "slurm",
+        "--dry-run",
+        "--partition",
+        "gpu-a100",
+        "--sbatch-line=--constraint=\"intel&avx512\"",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("#SBATCH --partition=gpu-a100"));
+}
+
+#[test]
 fn unknown_keys_are_refused_at_any_depth() {
     let top = Case::new(&format!("{HEADER}experimnt = \"typo\"\n"));
     top.refused(&["spec.toml:4:1", "`experimnt`", "unknown field `experimnt`"]);

@@ -356,6 +356,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                 max_parallel: max_parallel.or(base.max_parallel),
                 extra,
             };
+            settings.check()?;
             let absolute =
                 |p: &Path| std::path::absolute(p).map_err(|e| RunnerError::io("resolve", p, e));
             let binary = std::env::current_exe()

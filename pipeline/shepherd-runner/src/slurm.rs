@@ -200,6 +200,67 @@ fn ranges(indices: &[usize]) -> String {
     parts.join(",")
 }
 
+/// Why `value` cannot be an `#SBATCH` option's value (`--partition`, `--account`,
+/// `--time`), if it cannot: one word of letters, digits and `._,:@+=%/-`. A newline would
+/// end the `#SBATCH` line and put the rest of the value into the script as a command;
+/// `;`, `$(…)`, quotes and spaces have no business in a partition or account name.
+pub fn sbatch_word_error(value: &str) -> Option<String> {
+    let allowed = |c: char| c.is_ascii_alphanumeric() || "._,:@+=%/-".contains(c);
+    if value.is_empty() {
+        return Some("an empty value: leave the key out instead".to_string());
+    }
+    value.chars().find(|&c| !allowed(c)).map(|c| {
+        format!(
+            "{value:?} holds {c:?}: an #SBATCH value is one word of letters, digits and ._,:@+=%/-"
+        )
+    })
+}
+
+/// Why `line` cannot be a further `#SBATCH` line (`[slurm] extra`, `--sbatch-line`), if it
+/// cannot: it must be one sbatch option (`--mem=4G`, `-C "a&b"`), with no control
+/// character (a newline would start a script line of its own) and none of `;`, `` ` ``
+/// or `$`, which a reader of the script would take for shell.
+pub fn sbatch_option_error(line: &str) -> Option<String> {
+    if !line.starts_with('-') {
+        return Some(format!(
+            "{line:?}: a further #SBATCH line is an sbatch option, starting with '-'"
+        ));
+    }
+    line.chars()
+        .find(|&c| c.is_control() || ";`$".contains(c))
+        .map(|c| {
+            format!(
+                "{line:?} holds {c:?}: no control character, ';', '`' or '$' in an #SBATCH line"
+            )
+        })
+}
+
+impl SlurmSpec {
+    /// The settings after the flags are laid over the spec: every value that goes into a
+    /// script checked, the first bad one named by its flag.
+    pub fn check(&self) -> Result<(), RunnerError> {
+        let words = [
+            ("--partition", &self.partition),
+            ("--time", &self.time),
+            ("--account", &self.account),
+        ];
+        let word = words.iter().find_map(|(flag, v)| {
+            let why = v.as_deref().and_then(sbatch_word_error)?;
+            Some(format!("{flag}: {why}"))
+        });
+        let option = || {
+            self.extra
+                .iter()
+                .find_map(|l| sbatch_option_error(l))
+                .map(|why| format!("--sbatch-line (or [slurm] extra): {why}"))
+        };
+        match word.or_else(option) {
+            Some(why) => Err(RunnerError::BadInput(why)),
+            None => Ok(()),
+        }
+    }
+}
+
 /// A path in single quotes for the shell.
 fn quoted(path: &Path) -> String {
     format!("'{}'", path.display().to_string().replace('\'', "'\\''"))
@@ -468,6 +529,31 @@ pub fn submitted(store: &Store) -> BTreeMap<String, String> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn sbatch_values_are_one_word_and_options_stay_on_their_line() {
+        for ok in ["gpu", "gpu-a100,cpu", "1-00:00:00", "lab_01", "a.b@c"] {
+            assert_eq!(super::sbatch_word_error(ok), None, "{ok}");
+        }
+        for bad in [
+            "", "gpu\nrm", "a;b", "$(id)", "`id`", "a b", "a'b", "a\"b", "a\rb",
+        ] {
+            assert!(super::sbatch_word_error(bad).is_some(), "{bad:?}");
+        }
+        for ok in ["--mem=4G", "-C \"intel&avx512\"", "--constraint=a|b"] {
+            assert_eq!(super::sbatch_option_error(ok), None, "{ok}");
+        }
+        for bad in [
+            "mem=4G",
+            "--mem=4G\nrm -rf ~",
+            "--x=a;b",
+            "--x=$(id)",
+            "--x=`id`",
+            "--x=\0",
+        ] {
+            assert!(super::sbatch_option_error(bad).is_some(), "{bad:?}");
+        }
+    }
+
     use super::*;
 
     #[test]

@@ -70,19 +70,44 @@ pub struct ExperimentSpec {
 #[serde(deny_unknown_fields)]
 pub struct SlurmSpec {
     /// `--partition`.
+    #[serde(default, deserialize_with = "sbatch_word")]
     pub partition: Option<String>,
     /// `--time` (Slurm's formats: `M`, `M:S`, `H:M:S`, `D-H`, `D-H:M`, `D-H:M:S`); also the
     /// claims' lease, so a task killed on a node that died is taken over after it.
+    #[serde(default, deserialize_with = "sbatch_word")]
     pub time: Option<String>,
     /// `--cpus-per-task`, and each task's `--jobs`.
     pub cpus_per_task: Option<u32>,
     /// `--account`.
+    #[serde(default, deserialize_with = "sbatch_word")]
     pub account: Option<String>,
     /// At most this many tasks of one array at once (`--array=…%K`).
     pub max_parallel: Option<u32>,
     /// Further `#SBATCH` lines, e.g. `"--mem=4G"`.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "sbatch_options")]
     pub extra: Vec<String>,
+}
+
+/// A `[slurm]` value that goes into an `#SBATCH` line as one word: refused, with the
+/// reason, when it is not one ([`crate::slurm::sbatch_word_error`]).
+fn sbatch_word<'de, D: Deserializer<'de>>(d: D) -> Result<Option<String>, D::Error> {
+    let value = Option::<String>::deserialize(d)?;
+    match value.as_deref().and_then(crate::slurm::sbatch_word_error) {
+        Some(why) => Err(de::Error::custom(why)),
+        None => Ok(value),
+    }
+}
+
+/// `[slurm] extra`: each a whole `#SBATCH` option ([`crate::slurm::sbatch_option_error`]).
+fn sbatch_options<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    let lines = Vec::<String>::deserialize(d)?;
+    match lines
+        .iter()
+        .find_map(|l| crate::slurm::sbatch_option_error(l))
+    {
+        Some(why) => Err(de::Error::custom(why)),
+        None => Ok(lines),
+    }
 }
 
 /// A shared set of evaluation scenarios: scenario `i` has the seed
