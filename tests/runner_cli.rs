@@ -499,6 +499,63 @@ each = true
 // ---- the artifact store ----
 
 #[test]
+fn nothing_outside_a_cell_is_read_as_part_of_it() {
+    let case = Case::new(&small_spec("escape", "grid.seeds = 2"));
+    case.run(&[]);
+    let before = outputs(&case.artifacts());
+    let store = case.artifacts().join("escape/strombom");
+    let outside = case.dir.path().join("outside");
+    fs::create_dir_all(&outside).unwrap();
+    let recomputed = |cell: &str, why: &str| {
+        let verify = case.shepherd(&["verify"]);
+        assert_eq!(verify.status.code(), Some(1), "{}", text(&verify));
+        let said = String::from_utf8_lossy(&verify.stderr).into_owned();
+        assert!(
+            said.contains(&format!("MISMATCH strombom/{cell}")) && said.contains(why),
+            "{said}"
+        );
+        let out = String::from_utf8_lossy(&case.run(&[]).stdout).into_owned();
+        assert!(out.contains(&format!("recompute strombom/{cell}")), "{out}");
+        assert!(outputs(&case.artifacts()) == before, "outputs changed");
+        assert!(case.shepherd(&["verify"]).status.success());
+    };
+
+    // A file replaced by a symbolic link to an identical copy outside the store.
+    let table = store.join("seed-00/evaluation.parquet");
+    fs::copy(&table, outside.join("evaluation.parquet")).unwrap();
+    fs::remove_file(&table).unwrap();
+    std::os::unix::fs::symlink(outside.join("evaluation.parquet"), &table).unwrap();
+    recomputed("seed-00", "unexpected entry");
+
+    // The manifest, and then the whole cell directory, as links to identical copies.
+    let manifest = store.join("seed-01/manifest.json");
+    fs::copy(&manifest, outside.join("manifest.json")).unwrap();
+    fs::remove_file(&manifest).unwrap();
+    std::os::unix::fs::symlink(outside.join("manifest.json"), &manifest).unwrap();
+    recomputed("seed-01", "symbolic link");
+    let cell = store.join("seed-01");
+    let copy = outside.join("seed-01");
+    fs::create_dir_all(&copy).unwrap();
+    for f in fs::read_dir(&cell).unwrap() {
+        let f = f.unwrap();
+        fs::copy(f.path(), copy.join(f.file_name())).unwrap();
+    }
+    fs::remove_dir_all(&cell).unwrap();
+    std::os::unix::fs::symlink(&copy, &cell).unwrap();
+    recomputed("seed-01", "symbolic link");
+
+    // A manifest that names a file outside its cell: the name is not in the directory.
+    let manifest = store.join("seed-00/manifest.json");
+    let named = fs::read_to_string(&manifest).unwrap().replacen(
+        "\"evaluation.parquet\"",
+        "\"../../../outside/evaluation.parquet\"",
+        1,
+    );
+    fs::write(&manifest, named).unwrap();
+    recomputed("seed-00", "../../../outside/evaluation.parquet is missing");
+}
+
+#[test]
 fn resume_recomputes_corrupted_truncated_and_changed_cells() {
     let case = Case::new(&small_spec("resume", "grid.seeds = 3"));
     case.run(&["--jobs", "2"]);

@@ -167,6 +167,16 @@ pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
 
 /// Verifies a cell directory against the config hash it should have.
 pub fn check_dir(dir: &Path, config_hash: &str) -> CellState {
+    // A cell's directory and files are the store's own: a symbolic link (to anywhere,
+    // inside the store or out of it) is never read as a cell. Its files are listed from
+    // the directory, never taken from the manifest's names, so a manifest naming
+    // `../x` or `/etc/x` only makes its cell corrupt (the name is "missing").
+    let linked = |p: &Path| std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_symlink());
+    if linked(dir) || linked(&dir.join(manifest::FILE)) {
+        return CellState::Corrupt(
+            "a symbolic link where the store keeps its own directory or manifest".into(),
+        );
+    }
     if !dir.exists() {
         return CellState::Missing;
     }
