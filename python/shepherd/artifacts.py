@@ -90,6 +90,12 @@ def check_cell(path: Path) -> tuple[dict[str, Any], list[str]]:
     """The manifest of the cell at ``path`` and every problem with its files."""
     where = lambda name: path / name  # noqa: E731
     manifest_path = where(MANIFEST)
+    # A cell's directory and files are the store's own, as the runner reads them: a
+    # symbolic link is never read as part of a cell (its files are listed from the
+    # directory, never taken from the manifest's names).
+    for linked in (path, manifest_path):
+        if linked.is_symlink():
+            return {}, [f"{linked}: a symbolic link where the store keeps its own files"]
     if not manifest_path.is_file():
         return {}, [f"{manifest_path}: missing, the cell is incomplete"]
     try:
@@ -106,7 +112,7 @@ def check_cell(path: Path) -> tuple[dict[str, Any], list[str]]:
     for entry in sorted(path.iterdir()):
         if entry.name == MANIFEST:
             continue
-        if not entry.is_file() or entry.name.endswith(".tmp"):
+        if entry.is_symlink() or not entry.is_file() or entry.name.endswith(".tmp"):
             problems.append(f"{entry}: unexpected entry in the cell")
             continue
         present[entry.name] = entry

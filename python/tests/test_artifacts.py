@@ -48,6 +48,24 @@ def test_a_changed_byte_names_the_file(store_copy: Path) -> None:
     assert str(target) in str(e.value)
 
 
+def test_nothing_outside_a_cell_is_read_as_part_of_it(store_copy: Path, tmp_path: Path) -> None:
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    table = damaged(store_copy) / "evaluation.parquet"
+    (outside / "evaluation.parquet").write_bytes(table.read_bytes())
+    table.unlink()
+    table.symlink_to(outside / "evaluation.parquet")
+    manifest = store_copy / "push-eval" / "curriculum" / "seed-00" / "manifest.json"
+    (outside / "manifest.json").write_bytes(manifest.read_bytes())
+    manifest.unlink()
+    manifest.symlink_to(outside / "manifest.json")
+    with pytest.raises(ArtifactError) as e:
+        shepherd.verify_experiment(store_copy)
+    problems = "\n".join(e.value.problems)
+    assert f"{table}: unexpected entry in the cell" in problems
+    assert f"{manifest}: a symbolic link where the store keeps its own files" in problems
+
+
 def test_missing_extra_and_incomplete_cells_are_named(store_copy: Path) -> None:
     (damaged(store_copy) / "top_view.json").unlink()
     (store_copy / "push-eval" / "curriculum" / "seed-00" / "notes.txt").write_text("x")
