@@ -76,3 +76,8 @@ check-mcap PATH="artifacts":
 # e.g. `just view artifacts/paper/mode-eval/curriculum/seed-00`.
 view TARGET:
     cargo run --release --locked -p shepherd-runner -- view {{TARGET}}
+
+# The readers of the project's own files fed damaged copies of real ones (tests/readers_fuzz.rs)
+# with CASES cases per property: never a panic, always an error or a corrupt cell.
+fuzz cases="50000":
+    PROPTEST_CASES={{cases}} cargo test --locked -p shepherd-runner --test readers_fuzz -- --nocapture

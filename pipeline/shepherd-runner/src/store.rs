@@ -210,10 +210,12 @@ pub fn check_dir(dir: &Path, config_hash: &str) -> CellState {
         return CellState::Corrupt("config.toml does not match the manifest's config hash".into());
     }
     if m.config_hash != config_hash {
+        // The first 12 characters, or the whole when shorter (or not cut at a character).
+        let short = |h: &str| h.get(..12).unwrap_or(h).to_string();
         return CellState::Stale(format!(
             "config changed (hash {} → {})",
-            &m.config_hash[..12.min(m.config_hash.len())],
-            &config_hash[..12]
+            short(&m.config_hash),
+            short(config_hash)
         ));
     }
     CellState::Complete(Box::new(m))
