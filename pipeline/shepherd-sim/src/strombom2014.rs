@@ -10,7 +10,7 @@
 //! | agent update | [`agents::AgentKernel::step`] |
 //! | LCM of the n nearest neighbours | [`crate::nearest::NearestKernel`] |
 //! | shepherd (stand, collect, drive) | [`shepherd::shepherd_step`] |
-//! | initial conditions | [`draw_start`] |
+//! | initial conditions | [`draw_start`], [`draw_start_at_distance`] |
 //! | success, time limit, episode | [`Strombom2014World::herded`], [`run_episode`] |
 //!
 //! An episode is a deterministic function of (params, seed): the start comes from the
@@ -59,6 +59,32 @@ pub fn draw_start(p: &Strombom2014Params, rng: &mut Stream) -> Strombom2014Start
         .collect();
     let headings = (0..p.n_agents).map(|_| random_unit(rng)).collect();
     let shepherd = Vec2::new(rng.random_range(0.0..=half), rng.random_range(0.0..=half));
+    Strombom2014Start {
+        agents,
+        headings,
+        shepherd,
+        target: Vec2::ZERO,
+    }
+}
+
+/// The distance study's start (the record says only that the flock starts at distance `l`
+/// from the target): the agents uniform in the disc of radius f(N) about a centre at
+/// distance `l` from the target along the field's diagonal, so the flock starts collected
+/// and `l` measures the drive; random headings; the shepherd at the driving distance
+/// f(N) + r_a·√N from that centre in a uniformly random direction. The target is the origin.
+pub fn draw_start_at_distance(
+    p: &Strombom2014Params,
+    distance: f64,
+    rng: &mut Stream,
+) -> Strombom2014Start {
+    let centre = Vec2::new(1.0, 1.0) * (distance / std::f64::consts::SQRT_2);
+    let radius = p.collected_radius();
+    let agents = (0..p.n_agents)
+        .map(|_| centre + random_unit(rng) * (radius * rng.random::<f64>().sqrt()))
+        .collect();
+    let headings = (0..p.n_agents).map(|_| random_unit(rng)).collect();
+    let behind = radius + p.r_a * (p.n_agents as f64).sqrt();
+    let shepherd = centre + random_unit(rng) * behind;
     Strombom2014Start {
         agents,
         headings,

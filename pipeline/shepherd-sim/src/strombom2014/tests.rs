@@ -154,3 +154,19 @@ fn most_episodes_succeed_at_n_50_and_n_49() {
     let steps: Vec<u32> = outcomes.iter().map(|o| o.steps).collect();
     assert!(wins > 10, "{wins} of 20 herded; steps {steps:?}");
 }
+
+#[test]
+fn the_distance_start_is_a_collected_flock_at_distance_l() {
+    let p = table1(46, 45);
+    for l in [10.0, 120.0, 500.0] {
+        let s = draw_start_at_distance(&p, l, &mut stream(7));
+        let centre = Vec2::new(1.0, 1.0) * (l / std::f64::consts::SQRT_2);
+        assert!((centre.norm() - l).abs() < 1e-9);
+        let f = p.collected_radius();
+        assert!(s.agents.iter().all(|a| a.distance(centre) <= f + 1e-9));
+        let behind = f + 2.0 * 46f64.sqrt();
+        assert!((s.shepherd.distance(centre) - behind).abs() < 1e-9);
+        assert!(s.headings.iter().all(|h| (h.norm() - 1.0).abs() < 1e-12));
+        assert_eq!((s.agents.len(), s.target), (46, Vec2::ZERO));
+    }
+}
