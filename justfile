@@ -32,6 +32,12 @@ experiment spec:
 swarm-size:
     just experiment experiments/swarm-size.toml
 
+# The baseline against its own paper: our Strömbom shepherd on Strömbom et al. (2014)'s
+# agents, their success map over (N, n), the open readings, the distance study, and the
+# same dog on our Eq. 2 sheep (experiments/strombom-2014.toml).
+strombom-2014:
+    just experiment experiments/strombom-2014.toml
+
 # Beyond the paper: the main env's flock starting as k = 1 (the paper's square), 2, 3, 4
 # separated groups (experiments/split-starts.toml). Not in reproduce-all: 320 mode-training
 # runs whose episodes grow with k; a 1,000-episode run of one seed per world took 8–130 s

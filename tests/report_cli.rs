@@ -238,3 +238,96 @@ fn nothing_run_is_refused_and_nothing_is_written() {
         "an artifacts directory was made"
     );
 }
+
+/// Strömbom et al. (2014)'s model, small: a two-N map with tracks, a two-point distance
+/// study, reported as the map, its boundary, the distance table and the figures; the map's
+/// counts are the cells' runs; a bad n or distance is refused before anything runs.
+#[test]
+fn the_strombom_2014_model_is_run_and_reported_as_a_success_map() {
+    use polars::prelude::SerReader;
+    let spec = r#"experiment = "s2014"
+
+[eval_sets.map]
+scenarios = 4
+
+[[stage]]
+name = "map-n10"
+kind = "strombom-2014"
+params = { eval_set = "map", n_agents = 10, max_steps = 1500, tracks = true }
+grid.params = { n_nearest = [1, 9] }
+
+[[stage]]
+name = "map-n12"
+kind = "strombom-2014"
+params = { eval_set = "map", n_agents = 12, max_steps = 1500 }
+grid.params = { n_nearest = [1, 11] }
+
+[[stage]]
+name = "distance"
+kind = "strombom-2014"
+params = { eval_set = "map", n_agents = 10, n_nearest = 9, start = "distance", max_steps = 1500 }
+grid.params = { distance = [20.0, 60.0] }
+"#;
+    let case = Case::new(spec);
+    case.ok(&["run"]);
+    case.ok(&["report"]);
+    let dir = case.path("reports/s2014");
+    let md = read(&dir.join("report.md"));
+    assert!(md.contains("Strömbom et al. (2014)'s own model"), "{md}");
+    for f in [
+        "fig_strombom_2014_map.svg",
+        "fig_strombom_2014_distance.png",
+    ] {
+        assert!(dir.join("figures").join(f).is_file(), "{f}");
+    }
+    let map = read(&dir.join("tables/strombom_2014_map.csv"));
+    let rows: Vec<&str> = map.lines().skip(1).collect();
+    assert_eq!(rows.len(), 4, "{map}");
+    assert!(
+        rows.iter()
+            .all(|r| r.starts_with("table1 · max_steps = 1500,")),
+        "{map}"
+    );
+    // The herded counts of N = 10 are the `success` counts of its cells' tables.
+    let column = |k: usize| -> Vec<String> {
+        rows.iter()
+            .filter(|r| r.split(',').nth(1) == Some("10"))
+            .map(|r| r.split(',').nth(k).unwrap().to_string())
+            .collect()
+    };
+    let herded: usize = column(4).iter().map(|v| v.parse::<usize>().unwrap()).sum();
+    let mut counted = 0;
+    let stage = case.path("artifacts/s2014/map-n10");
+    for cell in fs::read_dir(&stage).unwrap() {
+        let file = fs::File::open(cell.unwrap().path().join("runs.parquet")).unwrap();
+        let frame = polars::prelude::ParquetReader::new(file).finish().unwrap();
+        let success = frame.column("success").unwrap().bool().unwrap().clone();
+        counted += success.into_iter().filter(|s| *s == Some(true)).count();
+    }
+    assert_eq!(herded, counted, "{map}");
+    assert_eq!(column(3), ["4", "4"], "{map}");
+    let distance = read(&dir.join("tables/strombom_2014_distance.csv"));
+    assert_eq!(distance.lines().count(), 3, "{distance}");
+    assert!(
+        read(&dir.join("tables/strombom_2014_boundary.csv"))
+            .lines()
+            .count()
+            == 3
+    );
+
+    for (bad, needle) in [
+        ("n_nearest = [1, 10]", "n_nearest"),
+        ("n_nearest = [1], distance = [5.0]", "distance"),
+        ("n_nearest = [1], r_s = [0.0]", "r_s"),
+    ] {
+        let case = Case::new(&spec.replacen("n_nearest = [1, 9]", bad, 1));
+        let out = case.shepherd(&["run"]);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(needle),
+            "{}",
+            text(&out)
+        );
+        assert!(!case.path("artifacts").exists());
+    }
+}

@@ -14,6 +14,8 @@
 //! | `selector-eval` | `decisions` | the mode-eval decision columns and push_policy |
 //! | `push-strombom` | `evaluation` | the push-eval columns (the Strömbom dog pushing one sheep) |
 //! | `strombom-eval` | `evaluation` | scenario, success, steps, ended_by?, initial_clusters? |
+//! | `strombom-2014` | `runs` | run, scenario_seed, success, steps, final_distance, collect_share |
+//! | `strombom-2014` | `tracks`? | run, success, step, index, x, y (`tracks = true`) |
 //!
 //! A table marked `?` is written only by cells that ask for it (`eval_every > 0`): one row
 //! per checkpoint, the frozen policy scored on a fixed eval set (success a share in [0, 1],
@@ -123,6 +125,7 @@ pub const MODE_EVAL: &str = "mode-eval";
 pub const STROMBOM_EVAL: &str = "strombom-eval";
 pub const SELECTOR_EVAL: &str = "selector-eval";
 pub const PUSH_STROMBOM: &str = "push-strombom";
+pub const STROMBOM_2014: &str = "strombom-2014";
 
 /// How the report treats a kind of the contract.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -181,6 +184,11 @@ pub const CONTRACT: &[KindContract] = &[
     KindContract {
         kind: PUSH_STROMBOM,
         tables: &[PUSH_EVALUATION],
+        role: Role::Optional,
+    },
+    KindContract {
+        kind: STROMBOM_2014,
+        tables: &[STROMBOM_2014_RUNS],
         role: Role::Optional,
     },
 ];
@@ -346,6 +354,40 @@ pub const STROMBOM_EVALUATION: TableSpec = TableSpec {
     table: "evaluation",
     columns: &[("scenario", Integer), ("success", Bool), ("steps", Integer)],
     optional: &[("ended_by", Text), ("initial_clusters", Integer)],
+};
+
+/// `strombom-2014` → `runs`: Strömbom et al. (2014)'s shepherd on their own agents
+/// (docs/model.md §9), one row per run: `run` (index in the eval set), `scenario_seed`,
+/// `success` (herded within the time limit), `steps` (to success, or the limit),
+/// `final_distance` (of the agents' centre of mass from the target at the end) and
+/// `collect_share` (the share of the shepherd's moving steps spent collecting).
+pub const STROMBOM_2014_RUNS: TableSpec = TableSpec {
+    table: "runs",
+    columns: &[
+        ("run", Integer),
+        ("scenario_seed", Integer),
+        ("success", Bool),
+        ("steps", Integer),
+        ("final_distance", Float),
+        ("collect_share", Float),
+    ],
+    optional: &[],
+};
+
+/// `strombom-2014` → `tracks` (only with `tracks = true`): the paths of the cell's first
+/// successful and first failed run, every `track_every` steps and the last: `run`,
+/// `success`, `step`, `index` (0…N−1 an agent, N the shepherd), `x`, `y`.
+pub const STROMBOM_2014_TRACKS: TableSpec = TableSpec {
+    table: "tracks",
+    columns: &[
+        ("run", Integer),
+        ("success", Bool),
+        ("step", Integer),
+        ("index", Integer),
+        ("x", Float),
+        ("y", Float),
+    ],
+    optional: &[],
 };
 
 /// The tables a kind must provide for its cell to count (none for a kind the report

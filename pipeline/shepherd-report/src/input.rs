@@ -63,8 +63,11 @@ pub struct ExperimentInput {
 pub struct TrajectoryInput {
     /// Caption, e.g. `mode/curriculum/seed-00, main env, scenario 7`.
     pub title: String,
-    /// Side L of the square field `[0, L]²`.
+    /// Side L of the square drawn, `[origin, origin + L]²` (the field `[0, L]²`).
     pub field_size: f64,
+    /// The drawn square's lower corner (0 for a field; below 0 for Strömbom et al.
+    /// (2014)'s unenclosed plane, where agents may pass the target at the origin).
+    pub origin: f64,
     /// Goal centre `P_G` and radius `R_G`.
     pub goal: (f64, f64),
     pub goal_radius: f64,

@@ -144,7 +144,7 @@ fn cell_input(cell: &CellPlan, kind: &str) -> anyhow::Result<CellInput> {
     }
     if kind == STROMBOM_EVAL && !axes.contains_key("env") {
         if let Some(preset) = cell
-            .params
+            .params()
             .get("env")
             .and_then(|e| e.get("preset"))
             .and_then(toml::Value::as_str)
@@ -264,7 +264,7 @@ fn git_revisions<'a>(manifests: impl Iterator<Item = &'a Manifest>) -> String {
 fn recorded_sheep(cell: &CellPlan) -> i64 {
     ["main", "env"]
         .iter()
-        .find_map(|env| cell.params.get(*env)?.get("n_sheep")?.as_integer())
+        .find_map(|env| cell.params().get(*env)?.get("n_sheep")?.as_integer())
         .unwrap_or(0)
 }
 
@@ -307,6 +307,7 @@ fn top_view(
     Ok(Some(shepherd_report::TrajectoryInput {
         title: v["title"].as_str().unwrap_or_default().to_owned(),
         field_size: v["field_size"].as_f64().unwrap_or(0.0),
+        origin: 0.0,
         goal: pair(&v["goal"]),
         goal_radius: v["goal_radius"].as_f64().unwrap_or(0.0),
         steps: v["steps"]

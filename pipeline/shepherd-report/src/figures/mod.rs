@@ -8,6 +8,7 @@ mod curves;
 mod decisions;
 mod scaling;
 mod scatter;
+mod strombom_2014;
 mod trajectory;
 
 use std::sync::Once;
@@ -24,6 +25,7 @@ pub use curves::{CurvePanel, TrainingCurves};
 pub use decisions::DecisionBars;
 pub use scaling::{ScalingPanel, ScalingPlot, ScalingSeries};
 pub use scatter::{PairedPanel, PairedScatter};
+pub use strombom_2014::{DistancePlot, DistancePoint, MapPanel, SuccessMap};
 pub use trajectory::TrajectoryView;
 
 /// The font family every text element names (registered for PNG; browsers use their own

@@ -25,13 +25,13 @@ impl Plot for TrajectoryView {
         root: &DrawingArea<DB, Shift>,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         let t = &self.trajectory;
-        let l = t.field_size.max(1e-9);
+        let (lo, hi) = (t.origin, t.origin + t.field_size.max(1e-9));
         let root = root.titled(&t.title, title_font(20))?;
         let mut chart = ChartBuilder::on(&root)
             .margin(16)
             .x_label_area_size(50)
             .y_label_area_size(60)
-            .build_cartesian_2d(0.0..l, 0.0..l)?;
+            .build_cartesian_2d(lo..hi, lo..hi)?;
         chart
             .configure_mesh()
             .x_label_formatter(&tick)

@@ -3,7 +3,8 @@
 //! probability of improvement), and the paired comparison of two policies on the same
 //! scenarios (Wilcoxon signed-rank test, mean difference with a bootstrap interval); the
 //! run-level t-tests and equivalence tests (`ttest`), the Holm adjustment of a family
-//! (`holm`) and the one rule that turns them into verdicts (`rule`).
+//! (`holm`), the one rule that turns them into verdicts (`rule`), and the exact interval of
+//! a success rate (`binomial`).
 //!
 //! Distributions, order statistics and ranks come from `statrs`; only the thin formulas
 //! no crate offers (Welch–Satterthwaite degrees of freedom, the Mann–Whitney tie-corrected
@@ -12,6 +13,7 @@
 //! mirroring the scipy.stats (or statsmodels) function it is checked against in
 //! `tests/golden_stats.rs`.
 
+mod binomial;
 mod bootstrap;
 mod compare;
 mod describe;
@@ -20,6 +22,7 @@ mod paired;
 mod rule;
 mod ttest;
 
+pub use binomial::clopper_pearson;
 pub use bootstrap::{bootstrap_mean_ci, BootstrapSpec};
 pub use compare::{
     compare, hedges_g, mann_whitney_u, probability_of_improvement, welch_t_test, Better,

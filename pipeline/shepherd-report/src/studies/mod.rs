@@ -111,6 +111,7 @@ registry! {
     learning_curves::LearningCurves,
     selectors::Selectors,
     strombom::Strombom,
+    strombom_2014::Strombom2014,
     split_starts::SplitStarts,
     split_behaviour::SplitBehaviour,
     swarm::Swarm,

@@ -349,6 +349,7 @@ pub fn trajectory() -> TrajectoryInput {
     TrajectoryInput {
         title: "synthetic episode, simplified env".to_string(),
         field_size: 50.0,
+        origin: 0.0,
         goal,
         goal_radius: 8.7,
         steps,

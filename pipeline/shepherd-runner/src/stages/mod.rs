@@ -12,6 +12,7 @@ pub mod push_train;
 pub mod recording;
 pub mod report;
 pub mod selector_eval;
+pub mod strombom_2014;
 pub mod strombom_eval;
 pub mod trained_world;
 
@@ -27,6 +28,7 @@ pub fn registry() -> &'static [&'static dyn DynStageKind] {
         &Registered::<mode_train::ModeTrain>::new(),
         &Registered::<mode_eval::ModeEval>::new(),
         &Registered::<selector_eval::SelectorEval>::new(),
+        &Registered::<strombom_2014::Strombom2014>::new(),
         &Registered::<report::Report>::new(),
     ];
     KINDS
