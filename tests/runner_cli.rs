@@ -1166,3 +1166,70 @@ fn an_unknown_simd_path_is_refused_before_anything_runs() {
     );
     assert!(!dir.path().join("artifacts").exists(), "nothing written");
 }
+
+/// A `--cell-index` task looks at its own cell and the inputs it takes, not at the whole
+/// upstream stage: an `each` evaluation runs once its own policy is complete, whatever the
+/// state of the stage's other policies (here never computed, then corrupted), and refuses
+/// to run while its own policy is missing.
+#[test]
+fn a_cell_index_task_reads_only_the_inputs_it_takes() {
+    let case = Case::new(
+        r#"experiment = "task"
+[eval_sets.one]
+scenarios = 1
+
+[[stage]]
+name = "train"
+kind = "push-train"
+grid = { seeds = 3, conditions = ["curriculum"] }
+params = { episodes = 1 }
+
+[[stage]]
+name = "eval"
+kind = "push-eval"
+params = { eval_set = "one" }
+[[stage.inputs]]
+name = "policy"
+from = "train"
+each = true
+"#,
+    );
+    let complete = |stage: &str| -> Vec<String> {
+        let dir = case.artifacts().join("task").join(stage);
+        let mut found: Vec<String> = fs::read_dir(&dir)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .flat_map(|c| fs::read_dir(c.path()).into_iter().flatten().flatten())
+            .filter(|cell| cell.path().join("manifest.json").is_file())
+            .map(|cell| cell.file_name().to_string_lossy().into_owned())
+            .collect();
+        found.sort();
+        found
+    };
+    let task =
+        |stage: &str, index: &str| case.shepherd(&["run", "--stage", stage, "--cell-index", index]);
+    let out = task("eval", "2");
+    assert!(!out.status.success(), "{}", text(&out));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("did not run"),
+        "{}",
+        text(&out)
+    );
+    assert!(task("train", "2").status.success());
+    assert_eq!(complete("train"), ["seed-02"]);
+    let out = task("eval", "2");
+    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(complete("eval"), ["seed-02"]);
+    // Another policy of the stage, complete and then damaged: the task of seed 2 neither
+    // reads nor recomputes it.
+    assert!(task("train", "0").status.success());
+    let policy = case
+        .artifacts()
+        .join("task/train/curriculum/seed-00/policy.bin");
+    fs::write(&policy, b"damaged").unwrap();
+    let out = task("eval", "2");
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("skip"), "{}", text(&out));
+    assert_eq!(fs::read(&policy).unwrap(), b"damaged");
+}

@@ -163,6 +163,19 @@ enum Command {
     },
 }
 
+/// Writes a command's whole output to stdout; a reader that closed the pipe early
+/// (`shepherd expand … | head`) has what it wanted, so that is not an error (`print!` would
+/// panic).
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        if e.kind() != std::io::ErrorKind::BrokenPipe {
+            eprintln!("error: cannot write the output: {e}");
+        }
+    }
+}
+
 fn main() -> ExitCode {
     match execute(Cli::parse().command) {
         Ok(()) => ExitCode::SUCCESS,
@@ -237,11 +250,11 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                     }
                 },
             };
-            print!("{text}");
+            emit(&text);
             Ok(())
         }
         Command::Expand { spec, configs } => {
-            print!("{}", expand::render(&load_plan(&spec)?, configs));
+            emit(&expand::render(&load_plan(&spec)?, configs));
             Ok(())
         }
         Command::Run {
@@ -379,13 +392,13 @@ fn execute(command: Command) -> Result<(), RunnerError> {
         Command::Status { spec, artifacts } => {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
-            print!("{}", shepherd_runner::status::render(&plan, &store));
+            emit(&shepherd_runner::status::render(&plan, &store));
             Ok(())
         }
         Command::Verify { spec, artifacts } => {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
-            print!("{}", verify::verify(&plan, &store)?);
+            emit(&verify::verify(&plan, &store)?);
             Ok(())
         }
         Command::Report {

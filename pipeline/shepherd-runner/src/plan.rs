@@ -11,6 +11,7 @@ use crate::source::{KeyPath, SpecSource};
 use crate::spec::{Condition, ExperimentSpec, InputRule};
 use crate::stage::{CellWork, CodeVersions, DynStageKind, EvalSet};
 use shepherd_sim::streams::derive_seed;
+use std::collections::HashMap;
 
 /// An expanded experiment.
 pub struct Plan {
@@ -26,6 +27,8 @@ pub struct Plan {
     pub stages: Vec<StagePlan>,
     /// Its `[slurm]` settings.
     pub slurm: crate::spec::SlurmSpec,
+    /// Every cell's (stage, index) by id, for [`Plan::cell`].
+    by_id: HashMap<String, (usize, usize)>,
 }
 
 /// One stage of a plan.
@@ -64,8 +67,6 @@ pub struct CellPlan {
     pub axes: Vec<(String, String)>,
     /// For a stage with an `each` input: the upstream cell this cell is for.
     pub each_input: Option<String>,
-    /// Its params, resolved.
-    pub params: toml::Table,
     /// What it will do.
     pub work: CellWork,
     /// Its resolved `config.toml`.
@@ -74,10 +75,31 @@ pub struct CellPlan {
     pub config_hash: String,
 }
 
+impl CellPlan {
+    /// Its params, resolved: the `[params]` table of its `config.toml`, parsed when asked
+    /// for, so that a plan of many cells holds each cell's configuration once, as text
+    /// (a parsed table per cell took most of a large plan's memory).
+    pub fn params(&self) -> toml::Table {
+        let config: toml::Table = toml::from_str(&self.config_text).unwrap_or_default();
+        match config.get("params") {
+            Some(toml::Value::Table(params)) => params.clone(),
+            _ => toml::Table::new(),
+        }
+    }
+}
+
 impl Plan {
     /// The stage called `name`.
     pub fn stage(&self, name: &str) -> Option<&StagePlan> {
         self.stages.iter().find(|s| s.name == name)
+    }
+
+    /// The cell called `id`, found in constant time (a scan would make every lookup of
+    /// a sweep's inputs O(cells)).
+    pub fn cell(&self, id: &str) -> Option<&CellPlan> {
+        self.by_id
+            .get(id)
+            .map(|&(stage, index)| &self.stages[stage].cells[index])
     }
 
     /// Every cell, in plan order (stages in dependency order, cells in grid order).
@@ -148,6 +170,13 @@ pub fn plan_with_code(
             code,
         });
     }
+    let by_id = stages
+        .iter()
+        .enumerate()
+        .flat_map(|(s, stage)| {
+            (stage.cells.iter().enumerate()).map(move |(i, c)| (c.id.clone(), (s, i)))
+        })
+        .collect();
     Ok(Plan {
         experiment: spec.experiment.clone(),
         description: spec.description.clone(),
@@ -155,6 +184,7 @@ pub fn plan_with_code(
         eval_sets,
         stages,
         slurm: spec.slurm.clone(),
+        by_id,
     })
 }
 

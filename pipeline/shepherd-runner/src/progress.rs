@@ -123,3 +123,22 @@ impl CellProgress {
         self.started.elapsed()
     }
 }
+
+/// A bar over the cells a long check reads (`verify`, `status`), on stderr when it is a
+/// terminal and the check has at least 1,000 cells; hidden otherwise, so output stays as it
+/// was for scripts and small experiments.
+pub fn checking(what: &str, cells: usize) -> ProgressBar {
+    if cells < 1_000 || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::with_draw_target(Some(cells as u64), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} {msg} [{wide_bar}] {pos}/{len} cells, ETA {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}

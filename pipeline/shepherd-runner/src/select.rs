@@ -11,6 +11,7 @@ use crate::spec::{InputRule, RankOrder};
 use crate::stage::{GivenInputs, InputCell};
 use crate::store::Store;
 use crate::tables::column_mean;
+use std::collections::HashMap;
 
 /// The cells chosen for one rule of a stage, before per-cell `each` narrowing.
 pub struct RuleChoice<'p> {
@@ -19,6 +20,9 @@ pub struct RuleChoice<'p> {
     /// The candidate cells with their scores, best first when ranked (before the per-cell
     /// narrowing and `top`).
     pub cells: Vec<(&'p CellPlan, Option<f64>)>,
+    /// Each candidate's position in `cells` by id: an `each` input is found in constant
+    /// time, so a stage of C cells chooses its inputs in O(C), not O(C²).
+    by_id: HashMap<&'p str, usize>,
 }
 
 /// Applies every input rule of `stage` (its upstream stages must be complete).
@@ -77,7 +81,12 @@ pub fn choose<'p>(
                 });
                 cells = order.into_iter().map(|i| cells[i]).collect();
             }
-            Ok(RuleChoice { rule, cells })
+            let by_id = cells
+                .iter()
+                .enumerate()
+                .map(|(k, (c, _))| (c.id.as_str(), k))
+                .collect();
+            Ok(RuleChoice { rule, cells, by_id })
         })
         .collect()
 }
@@ -94,15 +103,20 @@ pub fn cell_inputs(
     let mut recorded = Vec::new();
     for choice in choices {
         let rule = choice.rule;
-        let chosen: Vec<&(&CellPlan, Option<f64>)> = choice
-            .cells
-            .iter()
-            .filter(|(c, _)| match rule.each {
-                true => cell.each_input.as_deref() == Some(&c.id),
-                false => axes_agree(cell, c),
-            })
-            .take(rule.top.unwrap_or(usize::MAX))
-            .collect();
+        let chosen: Vec<&(&CellPlan, Option<f64>)> = if rule.each {
+            let found = cell
+                .each_input
+                .as_deref()
+                .and_then(|id| choice.by_id.get(id));
+            found.map(|&k| &choice.cells[k]).into_iter().collect()
+        } else {
+            choice
+                .cells
+                .iter()
+                .filter(|(c, _)| axes_agree(cell, c))
+                .take(rule.top.unwrap_or(usize::MAX))
+                .collect()
+        };
         let mut cells = Vec::new();
         let mut refs = Vec::new();
         for (upstream, score) in chosen {
@@ -148,8 +162,7 @@ fn input_cell(
     for input in &m.inputs {
         for r in &input.cells {
             let upstream = plan
-                .cells()
-                .find(|c| c.id == r.cell)
+                .cell(&r.cell)
                 .ok_or_else(|| anyhow::anyhow!("{} names unknown input {}", cell.id, r.cell))?;
             inputs.push(input_cell(plan, store, upstream, r.score)?);
         }

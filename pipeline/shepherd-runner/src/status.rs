@@ -1,4 +1,5 @@
-//! `shepherd status SPEC`: per stage, how many cells are complete, claimed (by whom),
+//! `shepherd status SPEC`: per stage, how many cells are complete (by their manifests and
+//! file sizes; `verify` checks every checksum), claimed (by whom),
 //! failed (with the error the failing runner recorded), or not started; and, when the
 //! experiment was submitted to Slurm, the job ids of its stages.
 
@@ -24,7 +25,9 @@ pub struct StageStatus {
 
 /// The status of every stage of `plan` in `store`.
 pub fn stages(plan: &Plan, store: &Store) -> Vec<StageStatus> {
-    plan.stages
+    let bar = crate::progress::checking("status", plan.cells().count());
+    let stages = plan
+        .stages
         .iter()
         .map(|stage| {
             let mut s = StageStatus {
@@ -33,7 +36,8 @@ pub fn stages(plan: &Plan, store: &Store) -> Vec<StageStatus> {
                 ..StageStatus::default()
             };
             for cell in &stage.cells {
-                if matches!(store.check(cell), CellState::Complete(_)) {
+                bar.inc(1);
+                if matches!(store.check_sizes(cell), CellState::Complete(_)) {
                     s.complete += 1;
                 } else if let Some(by) = claims::holder(&store.root, cell) {
                     let state = by
@@ -48,7 +52,9 @@ pub fn stages(plan: &Plan, store: &Store) -> Vec<StageStatus> {
             }
             s
         })
-        .collect()
+        .collect();
+    bar.finish_and_clear();
+    stages
 }
 
 /// The text `status` prints.
@@ -79,5 +85,6 @@ pub fn render(plan: &Plan, store: &Store) -> String {
             let _ = writeln!(out, "  failed  {cell}: {error}");
         }
     }
+    out.push_str("(complete: manifest, config hash and file sizes; `shepherd verify` checks every checksum)\n");
     out
 }

@@ -65,6 +65,12 @@ impl Store {
         }
     }
 
+    /// [`Store::check`] without reading the outputs' bytes: the manifest, the config hash
+    /// and every file's presence and size ([`Depth::Sizes`], for `status`).
+    pub fn check_sizes(&self, cell: &CellPlan) -> CellState {
+        check_dir_to(&self.cell_dir(cell), &cell.config_hash, Depth::Sizes)
+    }
+
     /// Reads a complete cell's manifest.
     pub fn manifest(&self, cell: &CellPlan) -> anyhow::Result<Manifest> {
         read_manifest(&self.cell_dir(cell))
@@ -128,9 +134,24 @@ fn code_changes(old: &str, new: &str) -> Option<String> {
     (!changed.is_empty()).then(|| format!("made by other code (version {})", changed.join(", ")))
 }
 
+/// How closely a cell's files are checked against its manifest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Depth {
+    /// Every file's size and SHA-256 (`run`, `verify`, a task's inputs).
+    Checksums,
+    /// Every file's presence and size only (`status`: linear in the manifests and
+    /// directory entries it reads, never in the bytes of the outputs).
+    Sizes,
+}
+
 /// Size and SHA-256 of every file in `dir` except the manifest; a subdirectory or a
 /// leftover temporary file is an error.
 fn checksum_files(dir: &Path) -> anyhow::Result<BTreeMap<String, FileEntry>> {
+    list_files(dir, Depth::Checksums)
+}
+
+/// As [`checksum_files`] to `depth`: under [`Depth::Sizes`] the SHA-256 is left empty.
+fn list_files(dir: &Path, depth: Depth) -> anyhow::Result<BTreeMap<String, FileEntry>> {
     let mut files = BTreeMap::new();
     for entry in std::fs::read_dir(dir)? {
         let entry = entry?;
@@ -143,7 +164,10 @@ fn checksum_files(dir: &Path) -> anyhow::Result<BTreeMap<String, FileEntry>> {
             "unexpected entry {name:?} in {}",
             dir.display()
         );
-        let (sha256, bytes) = sha256_file(&entry.path())?;
+        let (sha256, bytes) = match depth {
+            Depth::Checksums => sha256_file(&entry.path())?,
+            Depth::Sizes => (String::new(), entry.metadata()?.len()),
+        };
         files.insert(name, FileEntry { bytes, sha256 });
     }
     Ok(files)
@@ -167,6 +191,11 @@ pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
 
 /// Verifies a cell directory against the config hash it should have.
 pub fn check_dir(dir: &Path, config_hash: &str) -> CellState {
+    check_dir_to(dir, config_hash, Depth::Checksums)
+}
+
+/// [`check_dir`] to `depth`.
+pub fn check_dir_to(dir: &Path, config_hash: &str, depth: Depth) -> CellState {
     // A cell's directory and files are the store's own: a symbolic link (to anywhere,
     // inside the store or out of it) is never read as a cell. Its files are listed from
     // the directory, never taken from the manifest's names, so a manifest naming
@@ -187,13 +216,20 @@ pub fn check_dir(dir: &Path, config_hash: &str) -> CellState {
         Ok(m) => m,
         Err(e) => return CellState::Corrupt(e.to_string()),
     };
-    let found = match checksum_files(dir) {
+    let found = match list_files(dir, depth) {
         Ok(f) => f,
         Err(e) => return CellState::Corrupt(e.to_string()),
     };
     for (name, want) in &m.files {
         match found.get(name) {
             None => return CellState::Corrupt(format!("{name} is missing")),
+            Some(got) if depth == Depth::Sizes && got.bytes != want.bytes => {
+                return CellState::Corrupt(format!(
+                    "{name} has {} bytes, the manifest says {}",
+                    got.bytes, want.bytes
+                ))
+            }
+            Some(_) if depth == Depth::Sizes => {}
             Some(got) if got != want => {
                 return CellState::Corrupt(format!(
                     "{name} fails its checksum: manifest says {} bytes, sha256 {}; found {} bytes, sha256 {}",

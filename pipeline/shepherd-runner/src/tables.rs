@@ -4,12 +4,16 @@
 use polars::prelude::*;
 use std::path::Path;
 
-/// Writes `df` as Parquet to `out`.
+/// Writes `df` as Parquet to `out`, through a buffer (the writer's many small writes were
+/// one system call each, the largest share of a cheap cell's time).
 pub fn write_parquet(out: &mut std::fs::File, df: &mut DataFrame) -> anyhow::Result<()> {
-    ParquetWriter::new(out)
+    use std::io::Write;
+    let mut buffered = std::io::BufWriter::new(out);
+    ParquetWriter::new(&mut buffered)
         .with_compression(ParquetCompression::Zstd(None))
         .set_parallel(false)
         .finish(df)?;
+    buffered.flush()?;
     Ok(())
 }
 

@@ -18,13 +18,14 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
     let mut report = String::new();
     let (mut ok, mut bad, mut missing) = (0, 0, 0);
     let (now, mut other_code) = (provenance::current(), 0);
+    let bar = crate::progress::checking("verify", plan.cells().count());
     for stage in &plan.stages {
         for cell in &stage.cells {
+            bar.inc(1);
             let line = match store.check(cell) {
                 CellState::Complete(m) => {
                     let stale_input = m.inputs.iter().flat_map(|i| &i.cells).find(|r| {
-                        plan.cells()
-                            .find(|c| c.id == r.cell)
+                        plan.cell(&r.cell)
                             .and_then(|c| store.manifest(c).ok())
                             .is_none_or(|u| u.outputs_digest != r.outputs_digest)
                     });
@@ -62,6 +63,7 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
             report.push('\n');
         }
     }
+    bar.finish_and_clear();
     report.push_str(&format!(
         "{ok} verified, {bad} mismatched, {missing} missing\n"
     ));

@@ -87,8 +87,12 @@ impl StageGrid<'_> {
             axes.push(values);
         }
         for values in &axes {
+            // A map of the values seen, not a scan of them: an axis of 25,000 seeds is
+            // checked in linear time.
+            let mut seen: std::collections::HashMap<&str, usize> =
+                std::collections::HashMap::with_capacity(values.len());
             for (k, v) in values.iter().enumerate() {
-                if let Some(first) = values[..k].iter().position(|w| w.component == v.component) {
+                if let Some(&first) = seen.get(v.component.as_str()) {
                     return Err(source.error_at(
                         &v.at,
                         format!(
@@ -97,6 +101,7 @@ impl StageGrid<'_> {
                         ),
                     ));
                 }
+                seen.insert(&v.component, k);
             }
         }
         Ok(axes)

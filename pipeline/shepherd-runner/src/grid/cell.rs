@@ -139,7 +139,7 @@ impl StageGrid<'_> {
             inputs: &self.stage.inputs,
             eval_sets: used_sets,
             code: self.code,
-            params: params.clone(),
+            params,
         };
         let body = toml::to_string(&config).map_err(|e| {
             self.source.error_at(
@@ -162,7 +162,6 @@ impl StageGrid<'_> {
             axes: cell_axes,
             replicate: combination.replicate(),
             each_input: base.each_input.clone(),
-            params,
             work,
         })
     }

@@ -129,7 +129,7 @@ fn compute(shared: &Shared<'_>, p: &Pending<'_>) -> anyhow::Result<()> {
         plan: shared.plan,
         store: shared.store,
     };
-    let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params, &run))) {
+    let outcome = match catch_unwind(AssertUnwindSafe(|| stage.kind.run(&cell.params(), &run))) {
         Ok(Ok(())) => Ok(()),
         Ok(Err(e)) => Err(e),
         Err(panic) => Err(anyhow::anyhow!(

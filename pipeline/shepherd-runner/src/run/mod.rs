@@ -93,8 +93,48 @@ enum Status {
     Failed,
 }
 
+/// What a `--cell-index` task looks at, so that its start-up work grows with its inputs,
+/// not with the experiment: its own cell, and of each stage it takes inputs from only the
+/// cells it may take (the one upstream cell of an `each` input; every cell of a stage it
+/// ranks, or needs whole); every other stage is taken as complete unseen (the task's
+/// stages must be complete, as Slurm's dependencies see to).
+struct TaskScope<'a> {
+    /// The task's stage and cell.
+    stage: &'a str,
+    cell: &'a CellPlan,
+    /// Per upstream stage it reads: `Some(id)` for the one cell of an `each` input, `None`
+    /// for the whole stage.
+    upstream: HashMap<&'a str, Option<&'a str>>,
+}
+
+impl<'a> TaskScope<'a> {
+    fn of(plan: &'a Plan, opts: &RunOptions) -> Option<Self> {
+        let (stage, index) = opts.only.as_ref()?;
+        let target = plan.stage(stage)?;
+        let cell = target.cells.get(*index)?;
+        let mut upstream: HashMap<&str, Option<&str>> = target
+            .depends_on
+            .iter()
+            .map(|d| (d.as_str(), None))
+            .collect();
+        for d in &target.depends_on {
+            let rules: Vec<_> = target.inputs.iter().filter(|r| &r.from == d).collect();
+            if !rules.is_empty() && rules.iter().all(|r| r.each) {
+                upstream.insert(d.as_str(), cell.each_input.as_deref());
+            }
+        }
+        Some(TaskScope {
+            stage: &target.name,
+            cell,
+            upstream,
+        })
+    }
+}
+
 struct Shared<'a> {
     plan: &'a Plan,
+    /// `Some` for a `--cell-index` task.
+    scope: Option<TaskScope<'a>>,
     store: &'a Store,
     opts: &'a RunOptions,
     provenance: &'a Provenance,
@@ -107,7 +147,7 @@ struct State<'a> {
     status: Vec<Status>,
     summary: RunSummary,
     /// Cells whose stage has started, waiting for a thread.
-    queue: Vec<Pending<'a>>,
+    queue: ReadyQueue<Pending<'a>>,
 }
 
 /// A cell to compute, with its inputs.
@@ -123,16 +163,65 @@ struct Pending<'a> {
     complete_before: Option<f64>,
 }
 
-/// Takes the queued item with the largest cost, the first planned among equals; `key`
-/// gives an item's cost and plan position.
-fn take_longest<T>(queue: &mut Vec<T>, key: impl Fn(&T) -> (f64, usize)) -> T {
-    let best = (0..queue.len())
-        .max_by(|&a, &b| {
-            let ((cost_a, pos_a), (cost_b, pos_b)) = (key(&queue[a]), key(&queue[b]));
-            cost_a.total_cmp(&cost_b).then_with(|| pos_b.cmp(&pos_a))
-        })
-        .expect("one spawned task per queued cell");
-    queue.swap_remove(best)
+/// The ready cells, longest first and the first planned among equals: a binary heap,
+/// so that taking one costs O(log n) (a scan of the queue for every cell made a stage of
+/// 50,000 cells quadratic).
+struct ReadyQueue<T> {
+    heap: std::collections::BinaryHeap<Ready<T>>,
+}
+
+/// A queued item with its cost and plan position.
+struct Ready<T> {
+    cost: f64,
+    position: usize,
+    item: T,
+}
+
+impl<T> Ord for Ready<T> {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        // The heap's greatest is taken first: the larger cost, then the smaller position.
+        self.cost
+            .total_cmp(&other.cost)
+            .then_with(|| other.position.cmp(&self.position))
+    }
+}
+
+impl<T> PartialOrd for Ready<T> {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl<T> PartialEq for Ready<T> {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other).is_eq()
+    }
+}
+
+impl<T> Eq for Ready<T> {}
+
+impl<T> ReadyQueue<T> {
+    fn new() -> Self {
+        ReadyQueue {
+            heap: std::collections::BinaryHeap::new(),
+        }
+    }
+
+    fn push(&mut self, cost: f64, position: usize, item: T) {
+        self.heap.push(Ready {
+            cost,
+            position,
+            item,
+        });
+    }
+
+    /// The item with the largest cost, the first planned among equals.
+    fn take_longest(&mut self) -> T {
+        self.heap
+            .pop()
+            .expect("one spawned task per queued cell")
+            .item
+    }
 }
 
 /// Runs `plan` into `store`.
@@ -163,6 +252,7 @@ pub fn run(
     let reporter = Reporter::new(total);
     let shared = Shared {
         plan,
+        scope: TaskScope::of(plan, opts),
         store,
         opts,
         provenance,
@@ -171,7 +261,7 @@ pub fn run(
         state: Mutex::new(State {
             status: vec![Status::Waiting; plan.stages.len()],
             summary: RunSummary::default(),
-            queue: Vec::new(),
+            queue: ReadyQueue::new(),
         }),
     };
     let started = std::time::Instant::now();
@@ -229,9 +319,43 @@ fn start_ready<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>) {
     }
 }
 
+/// In a `--cell-index` task, settles a stage other than the task's by what the task reads
+/// of it ([`TaskScope`]): complete when those cells are; `false` for the task's own stage.
+fn settle_for_task<'s, 'a: 's>(
+    scope: &rayon::Scope<'s>,
+    shared: &'s Shared<'a>,
+    index: usize,
+) -> bool {
+    let Some(task) = &shared.scope else {
+        return false;
+    };
+    let stage = &shared.plan.stages[index];
+    if stage.name == task.stage {
+        return false;
+    }
+    let complete = |cell: &CellPlan| matches!(shared.store.check(cell), CellState::Complete(_));
+    let done = match task.upstream.get(stage.name.as_str()) {
+        None => true,
+        Some(Some(id)) => shared.plan.cell(id).is_some_and(complete),
+        Some(None) => stage.cells.iter().all(complete),
+    };
+    shared.state.lock().unwrap().status[index] = if done {
+        Status::Complete
+    } else {
+        Status::OtherShards
+    };
+    if done {
+        start_ready(scope, shared);
+    }
+    true
+}
+
 /// Chooses a stage's inputs, sorts its cells into skipped, pending and other shards',
 /// and spawns the pending ones.
 fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, index: usize) {
+    if settle_for_task(scope, shared, index) {
+        return;
+    }
     let stage = &shared.plan.stages[index];
     let fail = |what: String, e: anyhow::Error| {
         let mut state = shared.state.lock().unwrap();
@@ -246,7 +370,11 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
     let mut pending = Vec::new();
     let mut others = 0;
     let mut skipped = 0;
-    for cell in &stage.cells {
+    let cells: Vec<&CellPlan> = match &shared.scope {
+        Some(task) => vec![task.cell],
+        None => stage.cells.iter().collect(),
+    };
+    for cell in cells {
         let mine = shared
             .opts
             .owns(shared.plan, cell, shared.positions[cell.id.as_str()]);
@@ -323,7 +451,10 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
     let queued = pending.len();
     let done = {
         let mut state = shared.state.lock().unwrap();
-        state.queue.extend(pending);
+        for p in pending {
+            let position = shared.positions[p.cell.id.as_str()];
+            state.queue.push(p.cost, position, p);
+        }
         state.summary.skipped += skipped;
         state.status[index] = match (queued, others) {
             (0, 0) => Status::Complete,
@@ -341,9 +472,7 @@ fn start_stage<'s, 'a: 's>(scope: &rayon::Scope<'s>, shared: &'s Shared<'a>, ind
     }
     for _ in 0..queued {
         scope.spawn(move |scope| {
-            let p = take_longest(&mut shared.state.lock().unwrap().queue, |p| {
-                (p.cost, shared.positions[p.cell.id.as_str()])
-            });
+            let p = shared.state.lock().unwrap().queue.take_longest();
             finish_cell(scope, shared, p);
         });
     }
@@ -423,8 +552,11 @@ mod tests {
 
     #[test]
     fn the_longest_queued_cell_goes_first_and_ties_keep_plan_order() {
-        let mut queue = vec![(1.0, 0), (5.0, 1), (5.0, 2), (0.5, 3), (9.0, 4)];
-        let order: Vec<usize> = (0..5).map(|_| take_longest(&mut queue, |&c| c).1).collect();
+        let mut queue = ReadyQueue::new();
+        for (cost, position) in [(1.0, 0), (5.0, 1), (5.0, 2), (0.5, 3), (9.0, 4)] {
+            queue.push(cost, position, position);
+        }
+        let order: Vec<usize> = (0..5).map(|_| queue.take_longest()).collect();
         assert_eq!(order, [4, 1, 2, 0, 3]);
     }
 

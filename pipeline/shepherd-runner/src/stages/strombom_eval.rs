@@ -128,7 +128,7 @@ mod tests {
         let (mut kernel, mut flock) = (FlockKernel::new(), Flock::default());
         let mut worlds = Vec::new();
         for cell in &plan.stage("strombom").unwrap().cells {
-            let p: StrombomEvalParams = toml::Value::Table(cell.params.clone()).try_into().unwrap();
+            let p: StrombomEvalParams = toml::Value::Table(cell.params()).try_into().unwrap();
             let k = p.env.params.start.groups();
             for seed in set.scenario_seeds() {
                 let scenario = scenario_for_seed(&p.env.params, seed);
