@@ -301,8 +301,7 @@ grid.params = { distance = [20.0, 60.0] }
     for cell in fs::read_dir(&stage).unwrap() {
         let file = fs::File::open(cell.unwrap().path().join("runs.parquet")).unwrap();
         let frame = polars::prelude::ParquetReader::new(file).finish().unwrap();
-        let success = frame.column("success").unwrap().bool().unwrap().clone();
-        counted += success.into_iter().filter(|s| *s == Some(true)).count();
+        counted += frame.column("success").unwrap().bool().unwrap().num_trues();
     }
     assert_eq!(herded, counted, "{map}");
     assert_eq!(column(3), ["4", "4"], "{map}");
