@@ -341,7 +341,6 @@ mod tests {
                 .map(|(a, v)| (a.to_string(), v.to_string()))
                 .collect(),
             each_input: None,
-            params: toml::from_str(params).unwrap(),
             work: CellWork::default(),
             config_text,
             config_hash: "h".into(),
