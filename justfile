@@ -54,9 +54,10 @@ quick:
 summary:
     cargo run --release --locked -p shepherd-runner -- summary
 
-# Every cell of an experiment (id, config hash, axes) and the counts, without running.
-expand spec="experiments/paper.toml":
-    cargo run --release --locked -p shepherd-runner -- expand {{spec}}
+# Every cell of an experiment (id, config hash, axes) and the counts, without running;
+# `just expand SPEC --configs` prints each cell's resolved config.toml too.
+expand spec="experiments/paper.toml" *args:
+    cargo run --release --locked -p shepherd-runner -- expand {{spec}} {{args}}
 
 # Every stage kind's parameters (key, type, default, meaning), or one kind's:
 # `just kinds strombom-eval`. docs/parameters.md holds the same reference.

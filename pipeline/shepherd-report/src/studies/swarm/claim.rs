@@ -6,7 +6,9 @@ use crate::studies::ledger::{Claim, ClaimVerdict, TestedClaim};
 use crate::studies::Adjusted;
 
 /// "A single agent can handle large swarms": at the largest N evaluated, each learned
-/// family's success against the Strömbom dog there, by the report's rule.
+/// family's success against the Strömbom dog there, by the report's rule; better or
+/// equivalent reads as reproduced only where the learned family herds at least one
+/// scenario.
 pub fn large_swarms(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
     let Some(largest) = s.worlds().into_iter().map(|w| w.n_sheep).max() else {
         return Vec::new();
@@ -24,7 +26,7 @@ pub fn large_swarms(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
                 && p.metric.key == crate::evaluation::SUCCESS.key
         })
         .map(|p| {
-            TestedClaim {
+            let mut row = TestedClaim {
                 claim: "a single agent can handle large swarms by driving smaller sub-clusters",
                 section: "discussion (beyond the evaluated N = 50)",
                 label: p.metric.label,
@@ -38,7 +40,14 @@ pub fn large_swarms(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
                 source: "swarm_paired",
                 reading,
             }
-            .row(family)
+            .row(family);
+            // Matching a dog that herds nothing is not handling a swarm: where the learned
+            // family herds no scenario, no verdict supports the claim.
+            if row.verdict == ClaimVerdict::Reproduced && p.result.mean_a <= 0.0 {
+                row.verdict = ClaimVerdict::NotReproduced;
+                row.test.push_str("; the learned dog herds no scenario");
+            }
+            row
         })
         .collect()
 }
