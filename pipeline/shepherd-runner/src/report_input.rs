@@ -328,7 +328,9 @@ mod tests {
     use crate::stage::CellWork;
 
     fn planned(stage: &str, axes: &[(&str, &str)], params: &str) -> CellPlan {
-        let config_text = format!("[params]\n{params}\n");
+        let params: toml::Table = toml::from_str(params).unwrap();
+        let config = toml::Table::from_iter([("params".to_string(), toml::Value::Table(params))]);
+        let config_text = toml::to_string(&config).unwrap();
         CellPlan {
             id: format!("{stage}/single"),
             stage: stage.into(),
