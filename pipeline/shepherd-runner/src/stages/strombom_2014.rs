@@ -184,7 +184,7 @@ impl StageKind for Strombom2014 {
                     ShepherdMode::Drive => moving += 1,
                     ShepherdMode::Stand => {}
                 }
-                if p.tracks && step % p.track_every == 0 {
+                if p.tracks && step.is_multiple_of(p.track_every) {
                     path.push((step, frame(w)));
                 }
                 step += 1;
