@@ -88,3 +88,15 @@ view TARGET:
 # with CASES cases per property: never a panic, always an error or a corrupt cell.
 fuzz cases="50000":
     PROPTEST_CASES={{cases}} cargo test --locked -p shepherd-runner --test readers_fuzz -- --nocapture
+
+# Several runners on one store of experiments/quick.toml, killed with SIGKILL at random
+# moments and restarted, ROUNDS times; then the final tables against an undisturbed run's.
+soak rounds="50":
+    cargo build --release --locked -p shepherd-runner
+    python3 tools/soak.py --rounds {{rounds}}
+
+# The runner's own overhead on a generated experiment of cheap cells (docs/performance.md,
+# "The runner at many cells"): wall time and peak memory of each command.
+bench-runner *cells:
+    cargo build --release --locked -p shepherd-runner
+    python3 tools/bench_runner.py {{cells}}
