@@ -45,8 +45,8 @@ def outputs(store):
     return files
 
 
-def run(argv, **kw):
-    return subprocess.run(argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, **kw)
+def run(argv, cwd):
+    return subprocess.run(argv, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 
 
 def main():
@@ -68,11 +68,13 @@ def main():
     if not os.access(binary, os.X_OK):
         sys.exit(f"{args.bin}: no such executable (cargo build --release -p shepherd-runner)")
     rng = random.Random(args.seed)
+    # Every runner works in a temporary directory: a spec's report stage writes
+    # reports/<experiment>/ relative to it, never into the checkout.
     root = Path(tempfile.mkdtemp(prefix="soak-"))
     try:
         reference, store = root / "reference", root / "store"
         started = time.monotonic()
-        done = run([binary, "run", spec, "--jobs", "2", "--artifacts", str(reference)])
+        done = run([binary, "run", spec, "--jobs", "2", "--artifacts", str(reference)], root)
         if done.returncode != 0:
             sys.exit(f"the reference run failed:\n{done.stderr.decode()[-2000:]}")
         duration = time.monotonic() - started
@@ -87,6 +89,7 @@ def main():
             procs = [
                 subprocess.Popen(
                     [binary, "run", spec, "--jobs", str(rng.choice([1, 2])), "--artifacts", str(store)],
+                    cwd=root,
                     stdout=subprocess.DEVNULL,
                     stderr=subprocess.DEVNULL,
                 )
@@ -102,8 +105,8 @@ def main():
             kills += killed
             cells = sum(1 for _ in store.rglob("manifest.json")) if store.exists() else 0
             print(f"round {r:3}: {killed} of {len(procs)} runners killed; {cells} cells complete", flush=True)
-        final = run([binary, "run", spec, "--jobs", "2", "--artifacts", str(store)])
-        verify = run([binary, "verify", spec, "--artifacts", str(store)])
+        final = run([binary, "run", spec, "--jobs", "2", "--artifacts", str(store)], root)
+        verify = run([binary, "verify", spec, "--artifacts", str(store)], root)
         a, b = outputs(reference), outputs(store)
         differ = sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
         print(f"{args.rounds} rounds, {kills} runners killed with SIGKILL; final run exit "
