@@ -441,3 +441,57 @@ fn bad_start_layouts_and_held_values_are_spec_errors_listing_the_values() {
         Case::new(&spec).refused(&needles);
     }
 }
+
+/// Every kind of this pipeline run as `--cell-index` tasks, as a Slurm array runs them
+/// (each task reading its cell and inputs from the plan index the first full run wrote):
+/// the last cell of each stage removed and recomputed by its task gives the bytes of the
+/// full run's.
+#[test]
+fn every_stage_s_task_recomputes_its_cell_as_a_full_run_does() {
+    let case = Case::new(&spec(MODE_EVAL_GRID, r#""drive-only""#));
+    let out = case.shepherd(&["run"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let root = case.artifacts().join("modes");
+    assert!(
+        root.join(".plan").is_dir(),
+        "the full run wrote the plan index"
+    );
+    let before = common::files(&root);
+    let expanded = case.shepherd(&["expand"]);
+    let listing = String::from_utf8_lossy(&expanded.stdout).into_owned();
+    for (stage, count) in [
+        ("push-train", 2),
+        ("push-eval", 2),
+        ("mode-train", 2),
+        ("mode-eval", 4),
+        ("selector-eval", 2),
+    ] {
+        assert!(listing.contains(&format!("stage {stage} (kind {stage}): {count} cells")));
+        let last = (count - 1).to_string();
+        // The last cell of the stage, as the plan lists it.
+        let id = listing
+            .lines()
+            .filter_map(|l| l.split_whitespace().next())
+            .rfind(|id| id.starts_with(&format!("{stage}/")))
+            .unwrap()
+            .to_string();
+        let rel = id.strip_prefix(&format!("{stage}/")).unwrap();
+        fs::remove_dir_all(root.join(stage).join(rel)).unwrap();
+        let out = case.shepherd(&["run", "--stage", stage, "--cell-index", &last]);
+        assert!(out.status.success(), "{stage}: {}", text(&out));
+        assert!(
+            text(&out).contains("computed 1 cells"),
+            "{stage}: {}",
+            text(&out)
+        );
+    }
+    let after = common::files(&root);
+    let results = |files: &std::collections::BTreeMap<String, Vec<u8>>| {
+        files
+            .iter()
+            .filter(|(name, _)| name.ends_with(".parquet") || name.ends_with(".bin"))
+            .map(|(n, b)| (n.clone(), b.clone()))
+            .collect::<std::collections::BTreeMap<_, _>>()
+    };
+    assert_eq!(results(&before), results(&after));
+}

@@ -94,13 +94,22 @@ fn damaged<T>(good: &[u8], parse: impl Fn(&[u8]) -> Result<T, String>) -> usize 
         let _ = parse(&b);
         count += 1;
     }
+    flipped_and_random(good, 16, |b| {
+        let _ = parse(b);
+    });
+    count + 2 * cases() as usize
+}
+
+/// `cases()` copies of `good` with 1 to 7 flipped bytes anywhere, then `cases()` of random
+/// bytes behind its first `keep` bytes (the magic, the version, a header length), each
+/// handed to `each`.
+fn flipped_and_random(good: &[u8], keep: usize, each: impl Fn(&[u8])) {
     let mut runner = TestRunner::new(Config {
         cases: cases(),
         failure_persistence: None,
         ..Config::default()
     });
     let n = good.len();
-    // Flipped bytes, anywhere.
     runner
         .run(
             &proptest::collection::vec((0..n, 1u8..=255), 1..8),
@@ -109,21 +118,19 @@ fn damaged<T>(good: &[u8], parse: impl Fn(&[u8]) -> Result<T, String>) -> usize 
                 for (at, mask) in flips {
                     b[at] ^= mask;
                 }
-                let _ = parse(&b);
+                each(&b);
                 Ok(())
             },
         )
         .unwrap();
-    // Random bytes behind the magic, the version and a header length.
     runner
         .run(&proptest::collection::vec(any::<u8>(), 0..4096), |tail| {
-            let mut b = good[..16].to_vec();
+            let mut b = good[..keep.min(n)].to_vec();
             b.extend_from_slice(&tail);
-            let _ = parse(&b);
+            each(&b);
             Ok(())
         })
         .unwrap();
-    count + 2 * cases() as usize
 }
 
 #[test]
@@ -219,4 +226,151 @@ fn damaged_manifests_and_configs_make_a_corrupt_cell_never_a_panic() {
         count += (cases() / 4) as usize;
     }
     eprintln!("cell files: {count} cases");
+}
+
+/// The plan of [`SPEC`] in `case`, and its push-eval cell.
+fn push_eval_cell(case: &Case) -> shepherd_runner::plan::CellPlan {
+    let source = shepherd_runner::source::SpecSource::read(&case.spec).unwrap();
+    let spec = shepherd_runner::load::load(&source).unwrap();
+    let plan = shepherd_runner::plan::plan(&source, &spec).unwrap();
+    plan.stage("push-eval").unwrap().cells[0].clone()
+}
+
+/// Damaged copies of `good` written to `path` one by one, each handed to `read` (which
+/// must return, whatever it returns): cuts at every `stride`-th offset, flipped bytes, and
+/// random bytes behind the first `keep` bytes. Returns how many cases ran.
+fn each_damaged(path: &Path, good: &[u8], stride: usize, keep: usize, read: impl Fn()) -> usize {
+    let mut count = 0;
+    for cut in (0..good.len()).step_by(stride.max(1)) {
+        std::fs::write(path, &good[..cut]).unwrap();
+        read();
+        count += 1;
+    }
+    flipped_and_random(good, keep, |b| {
+        std::fs::write(path, b).unwrap();
+        read();
+    });
+    std::fs::write(path, good).unwrap();
+    count + 2 * cases() as usize
+}
+
+/// A claim or failure record that is damaged, of the wrong types or absurd (a claim from
+/// the far future, a pid past any host's) reads as no claim or no recorded error, or as a
+/// claimant whose staleness and description are computed without a panic.
+#[test]
+fn damaged_claims_and_failure_records_are_read_without_a_panic() {
+    use shepherd_runner::claims::{claim_path, failure_path, holder, record_failure};
+    let (case, root) = store();
+    let cell = push_eval_cell(&case);
+    let claim = claim_path(&root, &cell);
+    std::fs::create_dir_all(claim.parent().unwrap()).unwrap();
+    let good = serde_json::to_vec(&shepherd_runner::claims::Claimant::this_process()).unwrap();
+    let read_claim = || {
+        if let Some(by) = holder(&root, &cell) {
+            let _ = (
+                by.shown(),
+                by.stale(None),
+                by.stale(Some(std::time::Duration::MAX)),
+            );
+            let _ = by.stale(Some(std::time::Duration::ZERO));
+        }
+    };
+    let mut claims = each_damaged(&claim, &good, 1, 1, read_claim);
+    for text in [
+        r#"{"host":"h","pid":"x","process_start":null,"claimed_unix_s":0}"#,
+        r#"{"host":"h","pid":4294967295,"process_start":18446744073709551615,"claimed_unix_s":1e308}"#,
+        r#"{"host":"h","pid":1,"process_start":null,"claimed_unix_s":-1e308}"#,
+        r#"{"host":"","pid":0,"process_start":0,"claimed_unix_s":0,"slurm_job":""}"#,
+        r#"[]"#,
+        "\u{feff}{}",
+        "null",
+    ] {
+        std::fs::write(&claim, text).unwrap();
+        read_claim();
+        claims += 1;
+    }
+    std::fs::write(&claim, [0xff, 0xfe, 0x00]).unwrap();
+    read_claim();
+    std::fs::remove_file(&claim).unwrap();
+
+    let failure = failure_path(&root, &cell);
+    record_failure(&failure, "boom: a cell failed").unwrap();
+    let good = std::fs::read(&failure).unwrap();
+    let read_failure = || {
+        let _ = shepherd_runner::claims::recorded_failure(&root, &cell);
+    };
+    let failures = each_damaged(&failure, &good, 1, 0, read_failure);
+    std::fs::write(&failure, [0xff, 0xfe, 0x00, b'\n']).unwrap();
+    read_failure();
+    // `status` reads both kinds for every cell that is not complete.
+    let status = case.shepherd(&["status"]);
+    assert!(status.status.success(), "{}", common::text(&status));
+    eprintln!("claims: {claims} cases; failure records: {failures} cases");
+}
+
+/// A damaged Parquet table, read as the report and the ranking of upstream cells read
+/// tables: behind the cell's checksums, it makes its cell corrupt (to be recomputed) and is
+/// never decoded. polars' decoder itself, given the damaged bytes directly, returns an error
+/// naming the file or panics (caught by `read_parquet` and returned as that error) for every
+/// cut and absurd footer length; flipped bytes inside a page are not fed to it: at 40,000
+/// cases one made polars-parquet 0.55 reserve 2^61 bytes for a page's validity and abort the
+/// process, which no caller can catch, so no reader of the project decodes a table before
+/// its SHA-256 matched its manifest. A table of the wrong schema is an error naming the
+/// column.
+#[test]
+fn damaged_parquet_tables_make_a_corrupt_cell_never_a_panic() {
+    use shepherd_runner::tables::{column_mean, read_parquet};
+    let (case, root) = store();
+    let cell = push_eval_cell(&case);
+    let dir = root.join("push-eval").join(&cell.rel);
+    let table = dir.join("evaluation.parquet");
+    let good = std::fs::read(&table).unwrap();
+    let scratch = case.dir.path().join("scratch");
+    let copy = scratch.join("evaluation.parquet");
+    copy_with(&dir, &scratch, "evaluation.parquet", &good);
+    assert!(matches!(
+        check_dir(&scratch, &cell.config_hash),
+        CellState::Complete(_)
+    ));
+    let through_the_store = || {
+        assert!(
+            !matches!(
+                check_dir(&scratch, &cell.config_hash),
+                CellState::Complete(_)
+            ),
+            "a damaged table passed its cell's checksums"
+        );
+    };
+    let mut count = each_damaged(&copy, &good, 13, 4, through_the_store);
+    let decode = || {
+        if let Err(e) = read_parquet(&copy) {
+            assert!(e.to_string().contains("evaluation.parquet"), "{e}");
+        }
+        let _ = column_mean(&copy, "success");
+    };
+    for cut in (0..good.len()).step_by(3) {
+        std::fs::write(&copy, &good[..cut]).unwrap();
+        decode();
+        count += 1;
+    }
+    // Absurd footer lengths (the 4 bytes before the closing magic).
+    for len in [0u32, 1, 7, u32::MAX, u32::MAX / 2, good.len() as u32] {
+        let mut b = good.clone();
+        let at = b.len() - 8;
+        b[at..at + 4].copy_from_slice(&len.to_le_bytes());
+        std::fs::write(&copy, &b).unwrap();
+        decode();
+        count += 1;
+    }
+    // The wrong schema: a column of strings where a number is asked for.
+    let mut df = polars::df!("success" => ["yes", "no"]).unwrap();
+    let mut file = std::fs::File::create(&copy).unwrap();
+    shepherd_runner::tables::write_parquet(&mut file, &mut df).unwrap();
+    let err = column_mean(&copy, "steps").unwrap_err().to_string();
+    assert!(
+        err.contains("steps") && err.contains("evaluation.parquet"),
+        "{err}"
+    );
+    let _ = column_mean(&copy, "success");
+    eprintln!("parquet tables: {count} cases");
 }

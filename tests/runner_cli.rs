@@ -1232,4 +1232,12 @@ each = true
     assert!(out.status.success(), "{}", text(&out));
     assert!(text(&out).contains("skip"), "{}", text(&out));
     assert_eq!(fs::read(&policy).unwrap(), b"damaged");
+    // The first task planned in full and wrote the plan index, which the later ones read;
+    // without it a task plans in full again and writes it back.
+    let index = case.artifacts().join("task/.plan");
+    assert_eq!(fs::read_dir(&index).unwrap().count(), 1);
+    fs::remove_dir_all(&index).unwrap();
+    let out = task("eval", "2");
+    assert!(text(&out).contains("skip"), "{}", text(&out));
+    assert_eq!(fs::read_dir(&index).unwrap().count(), 1);
 }

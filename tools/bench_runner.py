@@ -4,7 +4,9 @@ with one episode over S seeds x 2 conditions, then push-eval of each policy on a
 set, each = true: 4S cells in a real two-stage DAG), timed command by command with the
 `shepherd` binary: expand, a full run, a run with everything complete (skip), verify,
 status, one `run --stage eval --cell-index I` task (the last stage's last cell, all
-complete), and `slurm --dry-run`. Wall seconds and peak resident memory of each command,
+complete) as an array task runs it, reading its cell from the plan index a full run
+writes, and the same task without an index (it plans the whole experiment, then writes
+the index), and `slurm --dry-run`. Wall seconds and peak resident memory of each command,
 as a Markdown table (docs/performance.md, "The runner at many cells").
 
     python3 tools/bench_runner.py [--bin target/release/shepherd] [--jobs 2] [CELLS ...]
@@ -66,21 +68,21 @@ def bench(binary, jobs, cells, root):
         f.write(SPEC.format(cells=4 * seeds, seeds=seeds))
     store = os.path.join(root, f"artifacts-{cells}")
     art = ["--artifacts", store]
+    task = [binary, "run", spec, "--jobs", "1", "--stage", "eval", "--cell-index", str(2 * seeds - 1)] + art
     steps = [
         ("expand", [binary, "expand", spec]),
         ("full run", [binary, "run", spec, "--jobs", str(jobs)] + art),
         ("run, all complete", [binary, "run", spec, "--jobs", str(jobs)] + art),
         ("verify", [binary, "verify", spec] + art),
         ("status", [binary, "status", spec] + art),
-        (
-            "one --cell-index task",
-            [binary, "run", spec, "--jobs", "1", "--stage", "eval", "--cell-index", str(2 * seeds - 1)]
-            + art,
-        ),
+        ("one --cell-index task", task),
+        ("one task, no plan index", task),
         ("slurm --dry-run", [binary, "slurm", spec, "--dry-run"] + art),
     ]
     rows = []
     for name, argv in steps:
+        if name == "one task, no plan index":
+            shutil.rmtree(os.path.join(store, "runner-bench", ".plan"))
         wall, rss = timed(argv)
         rows.append((name, wall, rss))
         print(f"  {4 * seeds:>7} cells  {name:<22} {wall:9.2f} s  {rss:8.1f} MiB", file=sys.stderr)

@@ -38,7 +38,7 @@ def outputs(store):
     files = {}
     for path in sorted(Path(store).rglob("*")):
         rel = path.relative_to(store)
-        if not path.is_file() or rel.parts[0] in (".claims", ".partial", ".slurm"):
+        if not path.is_file() or rel.parts[0] in (".claims", ".partial", ".slurm", ".plan"):
             continue
         if path.suffix in KEPT or path.name == "config.toml":
             files[str(rel)] = path.read_bytes()

@@ -23,6 +23,7 @@ import hashlib
 import json
 import tomllib
 from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -86,8 +87,28 @@ def cell_dirs(root: Path) -> Iterator[Path]:
                 yield d
 
 
+@contextmanager
+def _reading(path: Path) -> Iterator[None]:
+    """Turns what a damaged file raises while it is read (a value, type, key or index that
+    is not what the runner writes, or an OS error) into an ``ArtifactError`` naming it."""
+    try:
+        yield
+    except ArtifactError:
+        raise
+    except (ValueError, TypeError, KeyError, AttributeError, IndexError, OSError) as e:
+        raise ArtifactError([f"{path}: unreadable ({type(e).__name__}: {e})"]) from e
+
+
 def check_cell(path: Path) -> tuple[dict[str, Any], list[str]]:
     """The manifest of the cell at ``path`` and every problem with its files."""
+    try:
+        with _reading(path / MANIFEST):
+            return _check_cell(path)
+    except ArtifactError as e:
+        return {}, e.problems
+
+
+def _check_cell(path: Path) -> tuple[dict[str, Any], list[str]]:
     where = lambda name: path / name  # noqa: E731
     manifest_path = where(MANIFEST)
     # A cell's directory and files are the store's own, as the runner reads them: a
@@ -102,6 +123,8 @@ def check_cell(path: Path) -> tuple[dict[str, Any], list[str]]:
         manifest = json.loads(manifest_path.read_bytes())
     except ValueError as e:
         return {}, [f"{manifest_path}: unreadable: {e}"]
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
+        return {}, [f"{manifest_path}: unreadable: not a manifest (no table of files)"]
     if manifest.get("format") != MANIFEST_FORMAT:
         return manifest, [
             f"{manifest_path}: format {manifest.get('format')!r}, this reader knows {MANIFEST_FORMAT}"
@@ -143,28 +166,31 @@ def _verified_cells(root: Path) -> tuple[dict[str, Cell], list[str]]:
         problems += found
         if found:
             continue
-        config = tomllib.loads((path / CONFIG).read_text())
-        cells[manifest["cell"]] = Cell(
-            id=manifest["cell"],
-            stage=manifest["stage"],
-            kind=manifest["kind"],
-            path=path,
-            config=config,
-            manifest=manifest,
-        )
+        with _reading(path / CONFIG):
+            config = tomllib.loads((path / CONFIG).read_text())
+        with _reading(path / MANIFEST):
+            cells[manifest["cell"]] = Cell(
+                id=manifest["cell"],
+                stage=manifest["stage"],
+                kind=manifest["kind"],
+                path=path,
+                config=config,
+                manifest=manifest,
+            )
     for cell in cells.values():
-        for rule in cell.manifest.get("inputs", []):
-            for ref in rule["cells"]:
-                upstream = cells.get(ref["cell"])
-                if upstream is None:
-                    problems.append(
-                        f"{cell.path / MANIFEST}: input {ref['cell']} is not a complete cell of the store"
-                    )
-                elif upstream.manifest["outputs_digest"] != ref["outputs_digest"]:
-                    problems.append(
-                        f"{cell.path / MANIFEST}: input {ref['cell']} changed since "
-                        f"({upstream.path / MANIFEST} has another outputs digest)"
-                    )
+        with _reading(cell.path / MANIFEST):
+            for rule in cell.manifest.get("inputs", []):
+                for ref in rule["cells"]:
+                    upstream = cells.get(ref["cell"])
+                    if upstream is None:
+                        problems.append(
+                            f"{cell.path / MANIFEST}: input {ref['cell']} is not a complete cell of the store"
+                        )
+                    elif upstream.manifest["outputs_digest"] != ref["outputs_digest"]:
+                        problems.append(
+                            f"{cell.path / MANIFEST}: input {ref['cell']} changed since "
+                            f"({upstream.path / MANIFEST} has another outputs digest)"
+                        )
     return cells, problems
 
 
@@ -258,18 +284,34 @@ def _with_axes(frame: Any, cell: Cell) -> Any:
 
 def read_experiment(path: str | Path, *, verify: bool = True) -> Experiment:
     """Reads every Parquet table of every cell of the store at ``path``
-    (``artifacts/<experiment>``), after verifying it (``verify=False`` skips the checksums;
-    incomplete cells are still left out)."""
+    (``artifacts/<experiment>``), after verifying it (``verify=False`` skips the store's
+    checks but for each table's own checksum, taken before it is decoded; incomplete cells
+    are still left out)."""
     import polars as pl
 
     root = Path(path)
     cells = _checked_cells(root) if verify else _unverified_cells(root)
-    cells = {cid: Cell(**{**c.__dict__, "axes": _axes(c, cells)}) for cid, c in cells.items()}
+    with_axes = {}
+    for cid, c in cells.items():
+        with _reading(c.path / CONFIG):
+            with_axes[cid] = Cell(**{**c.__dict__, "axes": _axes(c, cells)})
+    cells = with_axes
     parts: dict[str, dict[str, list[Any]]] = {}
     for cell in cells.values():
         for name in sorted(cell.manifest["files"]):
             if name.endswith(".parquet"):
-                frame = _with_axes(pl.read_parquet(cell.file(name)), cell)
+                path = cell.file(name)
+                # Never decode a table whose bytes are not the manifest's, even unverified:
+                # polars' decoder can abort the process on a damaged page (it reserved
+                # 2^61 bytes for one in the fuzz tests), which no `except` can catch.
+                with _reading(path):
+                    want = cell.manifest["files"][name]["sha256"]
+                    if sha256_file(path)[0] != want:
+                        raise ArtifactError([f"{path}: fails its checksum ({MANIFEST} says {want})"])
+                try:
+                    frame = _with_axes(pl.read_parquet(path), cell)
+                except Exception as e:  # polars' errors for a damaged file are many kinds
+                    raise ArtifactError([f"{path}: unreadable table ({e})"]) from e
                 parts.setdefault(cell.stage, {}).setdefault(name[: -len(".parquet")], []).append(frame)
     tables = {
         stage: {t: pl.concat(frames, how="diagonal_relaxed") for t, frames in sorted(by.items())}
@@ -284,10 +326,13 @@ def _unverified_cells(root: Path) -> dict[str, Cell]:
         manifest_path = path / MANIFEST
         if not manifest_path.is_file():
             continue
-        manifest = json.loads(manifest_path.read_bytes())
-        config = tomllib.loads((path / CONFIG).read_text())
-        cells[manifest["cell"]] = Cell(
-            id=manifest["cell"], stage=manifest["stage"], kind=manifest["kind"],
-            path=path, config=config, manifest=manifest,
-        )
+        with _reading(path):
+            manifest = json.loads(manifest_path.read_bytes())
+            config = tomllib.loads((path / CONFIG).read_text())
+            if not isinstance(manifest.get("files"), dict):
+                raise ValueError(f"{MANIFEST} holds no table of files")
+            cells[manifest["cell"]] = Cell(
+                id=manifest["cell"], stage=manifest["stage"], kind=manifest["kind"],
+                path=path, config=config, manifest=manifest,
+            )
     return cells

@@ -127,3 +127,24 @@ def store_copy(runner_store: Path, tmp_path: Path) -> Path:
     copy = tmp_path / "pytest-tiny"
     shutil.copytree(runner_store, copy)
     return copy
+
+
+@pytest.fixture(scope="session")
+def recording(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A Strömbom evaluation's ``trajectories.mcap`` as the runner writes it (one scenario)."""
+    binary = shepherd_binary()
+    if binary is None:
+        pytest.skip("no shepherd runner binary (cargo build -p shepherd-runner, or SHEPHERD_BIN)")
+    root = tmp_path_factory.mktemp("recording")
+    spec = root / "rec.toml"
+    spec.write_text(
+        'experiment = "rec"\n[eval_sets.herding]\nscenarios = 1\n'
+        '[[stage]]\nname = "strombom"\nkind = "strombom-eval"\n'
+        'params = { eval_set = "herding", record = 1 }\n'
+    )
+    run = subprocess.run(
+        [str(binary), "run", str(spec), "--jobs", "1", "--artifacts", str(root / "artifacts")],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    return next((root / "artifacts").rglob("*.mcap"))

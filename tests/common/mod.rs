@@ -84,7 +84,10 @@ pub fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         for entry in fs::read_dir(&d).unwrap() {
             let path = entry.unwrap().path();
             if path.is_dir() {
-                stack.push(path);
+                // The plan index is a cache keyed by the spec's text, not a result.
+                if !path.ends_with(".plan") {
+                    stack.push(path);
+                }
             } else {
                 let rel = path
                     .strip_prefix(dir)

@@ -13,6 +13,7 @@
 //! | reading a spec, locating errors in it | [`source`], [`load`] |
 //! | names allowed in paths | [`names`] |
 //! | the plan: cells, seeds, resolved configs | [`plan`], [`dag`], [`grid`] |
+//! | a plan written once, read a cell at a time by `--cell-index` tasks | [`plan_index`] |
 //! | the stage-kind trait and the registry | [`stage`], [`stages`] |
 //! | selecting upstream cells (e.g. top 3 by success) | [`select`] |
 //! | the artifact store, manifests | [`store`], [`manifest`] (files written by `shepherd_files`) |
@@ -36,6 +37,7 @@ pub mod manifest;
 pub mod names;
 pub mod parameters;
 pub mod plan;
+pub mod plan_index;
 pub mod progress;
 pub mod provenance;
 pub mod report;

@@ -10,7 +10,9 @@ use shepherd_runner::run::{run, RunOptions};
 use shepherd_runner::shard::Shard;
 use shepherd_runner::source::SpecSource;
 use shepherd_runner::store::Store;
-use shepherd_runner::{expand, load, parameters, plan, provenance, report, stages, verify};
+use shepherd_runner::{
+    expand, load, parameters, plan, plan_index, provenance, report, stages, verify,
+};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -267,8 +269,31 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             lease,
             artifacts,
         } => {
-            let plan = load_plan(&spec)?;
-            let store = Store::new(&artifacts, &plan.experiment);
+            let source = SpecSource::read(&spec)?;
+            let parsed = load::load(&source)?;
+            let store = Store::new(&artifacts, &parsed.experiment);
+            let key = plan_index::key(&source.text);
+            // A task reads its cell and inputs from the plan index when one is there; else
+            // (and for every other run) the whole experiment is planned and indexed.
+            let indexed = match (&stage, cell_index) {
+                (Some(stage), Some(index)) => {
+                    plan_index::task_plan(&store, &key, &source, &parsed, stage, index)?
+                        .map(|plan| (plan, Some((stage.clone(), 0))))
+                }
+                _ => None,
+            };
+            let planned_in_full = indexed.is_none();
+            let (plan, only) = match indexed {
+                Some(scoped) => scoped,
+                None => {
+                    let plan = plan::plan(&source, &parsed)?;
+                    let only = match (stage, cell_index) {
+                        (Some(stage), Some(index)) => Some(one_cell(&plan, stage, index)?),
+                        _ => None,
+                    };
+                    (plan, only)
+                }
+            };
             let jobs = jobs.unwrap_or_else(|| {
                 std::thread::available_parallelism().map_or(1, std::num::NonZero::get)
             });
@@ -278,10 +303,6 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             // A SHEPHERD_SIMD the simulator cannot honour stops the run before any cell.
             shepherd_sim::simd::selected().map_err(|e| RunnerError::BadInput(e.to_string()))?;
             let provenance = provenance::current();
-            let only = match (stage, cell_index) {
-                (Some(stage), Some(index)) => Some(one_cell(&plan, stage, index)?),
-                _ => None,
-            };
             let options = RunOptions {
                 jobs,
                 force,
@@ -289,6 +310,10 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                 only: only.clone(),
                 lease: lease.map(std::time::Duration::from_secs),
             };
+            if planned_in_full {
+                // Written once the arguments are known good: a refused run writes nothing.
+                plan_index::ensure(&store, &key, &plan);
+            }
             let summary = run(&plan, &store, &options, &provenance)?;
             let by_others = match summary.by_others {
                 0 => String::new(),
@@ -356,8 +381,13 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             sbatch_lines,
             sbatch,
         } => {
-            let plan = load_plan(&spec)?;
+            let source = SpecSource::read(&spec)?;
+            let plan = plan::plan(&source, &load::load(&source)?)?;
             let store = Store::new(&artifacts, &plan.experiment);
+            if !dry_run {
+                // The array's tasks read their cells from the index, not from a plan each.
+                plan_index::ensure(&store, &plan_index::key(&source.text), &plan);
+            }
             let base = plan.slurm.clone();
             let mut extra = base.extra;
             extra.extend(sbatch_lines);

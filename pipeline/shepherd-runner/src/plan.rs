@@ -5,7 +5,7 @@
 
 use crate::dag::{check_stages, dependency_order, depends_on};
 use crate::error::SpecError;
-use crate::grid::StageGrid;
+pub(crate) use crate::grid::StageGrid;
 use crate::names::check_name;
 use crate::source::{KeyPath, SpecSource};
 use crate::spec::{Condition, ExperimentSpec, InputRule};
@@ -46,6 +46,19 @@ pub struct StagePlan {
     /// The code versions its results depend on: its kind's and those of every stage
     /// upstream (each cell's `[code]` table).
     pub code: CodeVersions,
+    /// The config tails its cells share ([`CellPlan::tail`]).
+    pub tails: Vec<ConfigTail>,
+}
+
+/// The end of a resolved `config.toml` that follows from the stage and the resolved
+/// params alone (its inputs, eval sets, code versions and params), shared by every cell of
+/// the stage resolved alike, with the work those params give.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ConfigTail {
+    /// The tail's TOML: a cell's `config_text` ends with it.
+    pub text: String,
+    /// What a cell with these params will do.
+    pub work: CellWork,
 }
 
 /// One cell: a self-contained unit of work.
@@ -73,6 +86,8 @@ pub struct CellPlan {
     pub config_text: String,
     /// SHA-256 of `config_text`.
     pub config_hash: String,
+    /// Its config's tail: an index into its stage's [`StagePlan::tails`].
+    pub tail: usize,
 }
 
 impl CellPlan {
@@ -102,6 +117,11 @@ impl Plan {
             .map(|&(stage, index)| &self.stages[stage].cells[index])
     }
 
+    /// The (stage, index) of the cell called `id`.
+    pub fn cell_position(&self, id: &str) -> Option<(usize, usize)> {
+        self.by_id.get(id).copied()
+    }
+
     /// Every cell, in plan order (stages in dependency order, cells in grid order).
     pub fn cells(&self) -> impl Iterator<Item = &CellPlan> {
         self.stages.iter().flat_map(|s| s.cells.iter())
@@ -119,6 +139,24 @@ pub fn plan_with_code(
     spec: &ExperimentSpec,
     code_of: &dyn Fn(&dyn DynStageKind) -> CodeVersions,
 ) -> Result<Plan, SpecError> {
+    build(source, spec, code_of, &mut |grid, root_seed, planned| {
+        grid.expand(root_seed, planned)
+    })
+}
+
+/// A stage's cells and the tails they share, from its grid, the experiment's root seed
+/// and the stages planned before it.
+pub(crate) type CellsOf<'f, E> = dyn FnMut(&StageGrid<'_>, u64, &[StagePlan]) -> Result<(Vec<CellPlan>, Vec<ConfigTail>), E>
+    + 'f;
+
+/// Checks a spec and builds its plan, each stage's cells from `cells_of`: expanded from its
+/// grid ([`plan`]) or read back from a plan index ([`crate::plan_index`]).
+pub(crate) fn build<E: From<SpecError>>(
+    source: &SpecSource,
+    spec: &ExperimentSpec,
+    code_of: &dyn Fn(&dyn DynStageKind) -> CodeVersions,
+    cells_of: &mut CellsOf<'_, E>,
+) -> Result<Plan, E> {
     let root = KeyPath::root();
     check_name(&spec.experiment)
         .map_err(|e| source.error_at(&root.key("experiment"), e.to_string()))?;
@@ -129,7 +167,9 @@ pub fn plan_with_code(
         let at = root.key("eval_sets").key(name);
         check_name(name).map_err(|e| source.error_at(&at, e.to_string()))?;
         if set.scenarios == 0 {
-            return Err(source.error_at(&at.key("scenarios"), "must be at least 1"));
+            return Err(source
+                .error_at(&at.key("scenarios"), "must be at least 1")
+                .into());
         }
         eval_sets.push(EvalSet {
             name: name.clone(),
@@ -160,7 +200,7 @@ pub fn plan_with_code(
             eval_sets: &eval_sets,
             code: &code,
         };
-        let cells = grid.expand(root_seed, &stages)?;
+        let (cells, tails) = cells_of(&grid, root_seed, &stages)?;
         stages.push(StagePlan {
             name: stage.name.clone(),
             kind: kinds[index],
@@ -168,6 +208,7 @@ pub fn plan_with_code(
             inputs: stage.inputs.clone(),
             cells,
             code,
+            tails,
         });
     }
     let by_id = stages

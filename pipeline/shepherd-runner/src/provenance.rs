@@ -40,3 +40,16 @@ pub fn shown(p: &Provenance) -> String {
 pub fn differs(made: &Provenance, now: &Provenance) -> bool {
     made.git_revision != now.git_revision || made.git_dirty != now.git_dirty
 }
+
+/// What tells one build of the binary at `path` from another without reading its bytes:
+/// the revision it was built from, its size and its modification time (the name of its
+/// staged copy on a cluster, and part of the plan index's key).
+pub fn binary_identity(path: &std::path::Path) -> std::io::Result<String> {
+    let meta = std::fs::metadata(path)?;
+    let modified = meta
+        .modified()
+        .ok()
+        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
+        .map_or(0, |d| d.as_nanos());
+    Ok(format!("{BUILD_REVISION} {} {modified}", meta.len()))
+}

@@ -346,6 +346,7 @@ mod tests {
             work: CellWork::default(),
             config_text,
             config_hash: "h".into(),
+            tail: 0,
         }
     }
 

@@ -440,17 +440,8 @@ pub fn submit(plan: &Plan, store: &Store, opts: &SlurmOptions) -> Result<String,
 /// megabytes). The tasks run this copy, so a rebuild while jobs wait cannot change the code
 /// they run, and the nodes need no binary of their own.
 fn staged_binary(store: &Store, binary: &Path) -> Result<PathBuf, RunnerError> {
-    let meta = std::fs::metadata(binary).map_err(|e| RunnerError::io("read", binary, e))?;
-    let modified = meta
-        .modified()
-        .ok()
-        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-        .map_or(0, |d| d.as_nanos());
-    let identity = format!(
-        "{} {} {modified}",
-        crate::provenance::BUILD_REVISION,
-        meta.len()
-    );
+    let identity = crate::provenance::binary_identity(binary)
+        .map_err(|e| RunnerError::io("read", binary, e))?;
     let hash = crate::hash::sha256_hex(identity.as_bytes());
     Ok(absolute(&store.root)
         .join(".slurm")
@@ -459,8 +450,10 @@ fn staged_binary(store: &Store, binary: &Path) -> Result<PathBuf, RunnerError> {
 }
 
 /// Puts `binary` at `staged` unless it is there: a hard link where both are on one file
-/// system (a rebuild replaces the build's file, never the linked one), else a copy; through
-/// a temporary name, then renamed.
+/// system (a rebuild replaces the build's file, never the linked one), else a copy with the
+/// original's modification time (so the copy has the binary's identity, and the tasks find
+/// the plan index the submission wrote: [`crate::plan_index`]); through a temporary name,
+/// then renamed.
 fn stage_binary(binary: &Path, staged: &Path) -> Result<(), RunnerError> {
     if staged.is_file() {
         return Ok(());
@@ -469,7 +462,14 @@ fn stage_binary(binary: &Path, staged: &Path) -> Result<(), RunnerError> {
     std::fs::create_dir_all(dir).map_err(|e| RunnerError::io("create", dir, e))?;
     let temporary = staged.with_extension(format!("tmp-{}", std::process::id()));
     std::fs::hard_link(binary, &temporary)
-        .or_else(|_| std::fs::copy(binary, &temporary).map(|_| ()))
+        .or_else(|_| {
+            std::fs::copy(binary, &temporary)?;
+            let modified = std::fs::metadata(binary)?.modified()?;
+            std::fs::File::options()
+                .write(true)
+                .open(&temporary)?
+                .set_modified(modified)
+        })
         .and_then(|()| std::fs::rename(&temporary, staged))
         .map_err(|e| {
             let _ = std::fs::remove_file(&temporary);

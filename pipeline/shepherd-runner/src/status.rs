@@ -23,8 +23,19 @@ pub struct StageStatus {
     pub not_started: usize,
 }
 
-/// The status of every stage of `plan` in `store`.
+/// What `status` found for one cell.
+enum Found {
+    Complete,
+    Claimed(String),
+    Failed(String),
+    NotStarted,
+}
+
+/// The status of every stage of `plan` in `store`. The cells are read on rayon's pool (the
+/// work is one manifest and a few `stat`s per cell, mostly waiting on the file system) and
+/// counted in plan order.
 pub fn stages(plan: &Plan, store: &Store) -> Vec<StageStatus> {
+    use rayon::prelude::*;
     let bar = crate::progress::checking("status", plan.cells().count());
     let stages = plan
         .stages
@@ -35,19 +46,31 @@ pub fn stages(plan: &Plan, store: &Store) -> Vec<StageStatus> {
                 cells: stage.cells.len(),
                 ..StageStatus::default()
             };
-            for cell in &stage.cells {
-                bar.inc(1);
-                if matches!(store.check_sizes(cell), CellState::Complete(_)) {
-                    s.complete += 1;
-                } else if let Some(by) = claims::holder(&store.root, cell) {
-                    let state = by
-                        .stale(None)
-                        .map_or_else(|| by.shown(), |why| format!("abandoned: {why}"));
-                    s.claimed.push((cell.id.clone(), state));
-                } else if let Some(error) = claims::recorded_failure(&store.root, cell) {
-                    s.failed.push((cell.id.clone(), error));
-                } else {
-                    s.not_started += 1;
+            let found: Vec<Found> = stage
+                .cells
+                .par_iter()
+                .map(|cell| {
+                    bar.inc(1);
+                    if matches!(store.check_sizes(cell), CellState::Complete(_)) {
+                        Found::Complete
+                    } else if let Some(by) = claims::holder(&store.root, cell) {
+                        Found::Claimed(
+                            by.stale(None)
+                                .map_or_else(|| by.shown(), |why| format!("abandoned: {why}")),
+                        )
+                    } else if let Some(error) = claims::recorded_failure(&store.root, cell) {
+                        Found::Failed(error)
+                    } else {
+                        Found::NotStarted
+                    }
+                })
+                .collect();
+            for (cell, found) in stage.cells.iter().zip(found) {
+                match found {
+                    Found::Complete => s.complete += 1,
+                    Found::Claimed(by) => s.claimed.push((cell.id.clone(), by)),
+                    Found::Failed(error) => s.failed.push((cell.id.clone(), error)),
+                    Found::NotStarted => s.not_started += 1,
                 }
             }
             s

@@ -17,13 +17,28 @@ pub fn write_parquet(out: &mut std::fs::File, df: &mut DataFrame) -> anyhow::Res
     Ok(())
 }
 
-/// Reads a Parquet file.
+/// Reads a Parquet file. polars' Parquet decoder panics on some damaged footers (polars-
+/// parquet 0.55's metadata reader `expect`s a thrift field to be there; found by
+/// tests/readers_fuzz.rs), so a panic in the decoder is caught here and returned as an
+/// error naming the file, like every other damage.
 pub fn read_parquet(path: &Path) -> anyhow::Result<DataFrame> {
     let file = std::fs::File::open(path)
         .map_err(|e| anyhow::anyhow!("cannot open {}: {e}", path.display()))?;
-    ParquetReader::new(file)
-        .finish()
-        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))
+    let decoded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        ParquetReader::new(file).finish()
+    }));
+    match decoded {
+        Ok(frame) => frame.map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display())),
+        Err(panic) => {
+            let why = (panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_default();
+            Err(anyhow::anyhow!(
+                "cannot read {}: a damaged Parquet file (the decoder stopped: {why})",
+                path.display()
+            ))
+        }
+    }
 }
 
 /// The mean of a numeric or boolean column (booleans as 0/1); NaN for an empty table.

@@ -11,7 +11,7 @@ mod bases;
 mod cell;
 
 use crate::error::SpecError;
-use crate::plan::{CellPlan, StagePlan};
+use crate::plan::{CellPlan, ConfigTail, StagePlan};
 use crate::source::{KeyPath, SpecSource};
 use crate::spec::{ExperimentSpec, StageSpec};
 use crate::stage::{CodeVersions, DynStageKind, EvalSet};
@@ -35,17 +35,19 @@ pub(crate) struct StageGrid<'a> {
 
 impl StageGrid<'_> {
     /// The stage's cells, in grid order (bases first, then the axes, the last axis varying
-    /// fastest); `planned` holds the stages it depends on, `root_seed` the experiment's.
+    /// fastest), and the config tails they share; `planned` holds the stages it depends
+    /// on, `root_seed` the experiment's.
     pub fn expand(
         &self,
         root_seed: u64,
         planned: &[StagePlan],
-    ) -> Result<Vec<CellPlan>, SpecError> {
+    ) -> Result<(Vec<CellPlan>, Vec<ConfigTail>), SpecError> {
         let bases = self.bases(planned)?;
         let axes = self.axes()?;
         let stage_seed = derive_seed(root_seed, &self.stage.name);
         let mut cells: Vec<CellPlan> = Vec::new();
         let mut ids: BTreeSet<String> = BTreeSet::new();
+        let mut resolutions = cell::Resolutions::default();
         for base in &bases {
             self.check_inherited(base, &axes)?;
             for values in axes::product(&axes) {
@@ -66,9 +68,9 @@ impl StageGrid<'_> {
                         .source
                         .error_at(&self.at.key("grid"), format!("duplicate cell id {id:?}")));
                 }
-                cells.push(self.cell(&combination, rel, id, stage_seed)?);
+                cells.push(self.cell(&combination, rel, id, stage_seed, &mut resolutions)?);
             }
         }
-        Ok(cells)
+        Ok((cells, resolutions.list))
     }
 }
