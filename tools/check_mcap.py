@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks trajectory recordings (trajectories.mcap, written by pipeline/shepherd-record) with
-the reference Python reader, the `mcap` package: the five topics and their jsonschema schemas,
+the reference Python reader, the `mcap` package: the six topics and their jsonschema schemas,
 message counts per topic against the summary statistics and against each other, log times
 that never go back, JSON bodies holding every field their schema requires, and the metadata
 records (cell id, config hash, one record with the seed per scenario).
@@ -23,8 +23,9 @@ TOPICS = {
     "/dog": "shepherd.Dog",
     "/option": "shepherd.Option",
     "/metrics": "shepherd.Metrics",
+    "/scene": "foxglove.SceneUpdate",
 }
-PER_FRAME = ("/sheep", "/dog", "/metrics")
+PER_FRAME = ("/sheep", "/dog", "/metrics", "/scene")
 
 
 class CheckFailed(Exception):

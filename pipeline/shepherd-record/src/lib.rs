@@ -20,6 +20,7 @@ pub mod error;
 pub mod json;
 pub mod mcap_writer;
 pub mod rrd_writer;
+pub mod scene;
 pub mod strombom_episode;
 pub mod top_view;
 pub mod top_view_json;

@@ -1,4 +1,4 @@
-//! The MCAP recording (`trajectories.mcap`): JSON messages with `jsonschema` schemas on five
+//! The MCAP recording (`trajectories.mcap`): JSON messages with `jsonschema` schemas on six
 //! topics, zstd-compressed chunks with message, chunk and metadata indexes (so readers seek),
 //! and metadata records naming the cell, its config hash and each scenario's seed.
 //!
@@ -9,6 +9,7 @@
 //! | `/dog` | `shepherd.Dog` | frame: position and action |
 //! | `/option` | `shepherd.Option` | frame with an active option: mode, P_a, P_b, τ |
 //! | `/metrics` | `shepherd.Metrics` | frame: reward, return so far, sheep in the goal |
+//! | `/scene` | `foxglove.SceneUpdate` | frame: the field, goal, sheep by cluster, dog and trail, option arrow, for Foxglove's 3D panel ([`crate::scene`]) |
 //!
 //! Frames are the trajectory's: every step, or every `record_every`-th and the last (the
 //! scenario's metadata says which). Positions, the action and P_a, P_b are written as the
@@ -24,6 +25,7 @@
 
 use crate::error::RecordError;
 use crate::json::JsonObject;
+use crate::scene::{scene_update, SceneContext, TRAIL_FRAMES};
 use crate::trajectory::Trajectory;
 use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
@@ -38,7 +40,7 @@ pub const STEP_NANOS: u64 = 100_000_000;
 pub const CHUNK_BYTES: u64 = 256 * 1024;
 
 /// The topics, in the order their channels are added, with their schema names and files.
-pub const TOPICS: [(&str, &str, &str); 5] = [
+pub const TOPICS: [(&str, &str, &str); 6] = [
     (
         "/world",
         "shepherd.World",
@@ -59,6 +61,11 @@ pub const TOPICS: [(&str, &str, &str); 5] = [
         "/metrics",
         "shepherd.Metrics",
         include_str!("schemas/metrics.json"),
+    ),
+    (
+        "/scene",
+        "foxglove.SceneUpdate",
+        include_str!("schemas/foxglove/SceneUpdate.json"),
     ),
 ];
 
@@ -105,7 +112,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
         *channel = writer.add_channel(schema_id, topic, "json", &no_metadata)?;
     }
     // Indices into `TOPICS`.
-    let (world, sheep, dog, option, metrics) = (0, 1, 2, 3, 4);
+    let (world, sheep, dog, option, metrics, scene) = (0, 1, 2, 3, 4, 5);
+    let mut scene_buffer = Vec::new();
 
     let mut sequences = [0u32; TOPICS.len()];
     let mut json = JsonObject::default();
@@ -129,6 +137,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
         let scenario = index as u32;
         let w = &trajectory.world;
         let mut episode_return = 0.0;
+        let mut trail: std::collections::VecDeque<shepherd_sim::Vec2> =
+            std::collections::VecDeque::with_capacity(TRAIL_FRAMES + 1);
         for (i, frame) in trajectory.frames.iter().enumerate() {
             let time = (offset + u64::from(frame.step)) * STEP_NANOS;
             let step = frame.step;
@@ -187,6 +197,18 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
                 .uint("n_sheep", w.n_sheep)
                 .end();
             publish(&mut writer, metrics, time, msg)?;
+            if trail.len() == TRAIL_FRAMES {
+                trail.pop_front();
+            }
+            trail.push_back(frame.dog);
+            let ctx = SceneContext {
+                world: w,
+                scenario,
+                time_ns: time,
+                trail: trail.make_contiguous(),
+            };
+            let msg = scene_update(&mut scene_buffer, frame, &ctx);
+            publish(&mut writer, scene, time, msg)?;
         }
     }
     writer.finish()?;
