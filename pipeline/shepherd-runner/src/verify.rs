@@ -6,6 +6,53 @@ use crate::plan::Plan;
 use crate::provenance;
 use crate::store::{CellState, Store};
 
+/// What `verify` found for one cell.
+enum Found {
+    Ok,
+    /// Verified, made by another revision than this binary's.
+    OkOtherCode,
+    Bad,
+    Missing,
+}
+
+/// Checks one cell: its files, its config hash and the inputs it recorded; the report line.
+fn check_one(
+    plan: &Plan,
+    store: &Store,
+    cell: &crate::plan::CellPlan,
+    now: &crate::manifest::Provenance,
+) -> (Found, String) {
+    match store.check(cell) {
+        CellState::Complete(m) => {
+            let stale_input = m.inputs.iter().flat_map(|i| &i.cells).find(|r| {
+                plan.cell(&r.cell)
+                    .and_then(|c| store.manifest(c).ok())
+                    .is_none_or(|u| u.outputs_digest != r.outputs_digest)
+            });
+            match stale_input {
+                Some(r) => (
+                    Found::Bad,
+                    format!("MISMATCH {}: input {} changed since", cell.id, r.cell),
+                ),
+                None if provenance::differs(&m.provenance, now) => (
+                    Found::OkOtherCode,
+                    format!(
+                        "ok       {} (made by revision {}; this binary: {})",
+                        cell.id,
+                        provenance::shown(&m.provenance),
+                        provenance::shown(now)
+                    ),
+                ),
+                None => (Found::Ok, format!("ok       {}", cell.id)),
+            }
+        }
+        CellState::Missing => (Found::Missing, format!("missing  {}", cell.id)),
+        CellState::Stale(why) | CellState::Corrupt(why) => {
+            (Found::Bad, format!("MISMATCH {}: {why}", cell.id))
+        }
+    }
+}
+
 /// Verifies the plan's cells; `Ok` with the report when everything that can run is
 /// complete and verified.
 pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
@@ -15,53 +62,33 @@ pub fn verify(plan: &Plan, store: &Store) -> Result<String, RunnerError> {
             store.root.display()
         )));
     }
-    let mut report = String::new();
-    let (mut ok, mut bad, mut missing) = (0, 0, 0);
-    let (now, mut other_code) = (provenance::current(), 0);
+    use rayon::prelude::*;
+    let now = provenance::current();
     let bar = crate::progress::checking("verify", plan.cells().count());
-    for stage in &plan.stages {
-        for cell in &stage.cells {
+    // Each cell is checked on rayon's pool (its files hashed, its inputs' manifests read);
+    // the lines are gathered in plan order.
+    let cells: Vec<&crate::plan::CellPlan> = plan.cells().collect();
+    let found: Vec<(Found, String)> = cells
+        .par_iter()
+        .map(|cell| {
             bar.inc(1);
-            let line = match store.check(cell) {
-                CellState::Complete(m) => {
-                    let stale_input = m.inputs.iter().flat_map(|i| &i.cells).find(|r| {
-                        plan.cell(&r.cell)
-                            .and_then(|c| store.manifest(c).ok())
-                            .is_none_or(|u| u.outputs_digest != r.outputs_digest)
-                    });
-                    match stale_input {
-                        Some(r) => {
-                            bad += 1;
-                            format!("MISMATCH {}: input {} changed since", cell.id, r.cell)
-                        }
-                        None => {
-                            ok += 1;
-                            if provenance::differs(&m.provenance, &now) {
-                                other_code += 1;
-                                format!(
-                                    "ok       {} (made by revision {}; this binary: {})",
-                                    cell.id,
-                                    provenance::shown(&m.provenance),
-                                    provenance::shown(&now)
-                                )
-                            } else {
-                                format!("ok       {}", cell.id)
-                            }
-                        }
-                    }
-                }
-                CellState::Missing => {
-                    missing += 1;
-                    format!("missing  {}", cell.id)
-                }
-                CellState::Stale(why) | CellState::Corrupt(why) => {
-                    bad += 1;
-                    format!("MISMATCH {}: {why}", cell.id)
-                }
-            };
-            report.push_str(&line);
-            report.push('\n');
+            check_one(plan, store, cell, &now)
+        })
+        .collect();
+    let mut report = String::new();
+    let (mut ok, mut bad, mut missing, mut other_code) = (0, 0, 0, 0);
+    for (found, line) in found {
+        match found {
+            Found::Ok => ok += 1,
+            Found::OkOtherCode => {
+                ok += 1;
+                other_code += 1;
+            }
+            Found::Bad => bad += 1,
+            Found::Missing => missing += 1,
         }
+        report.push_str(&line);
+        report.push('\n');
     }
     bar.finish_and_clear();
     report.push_str(&format!(
