@@ -89,10 +89,11 @@ view TARGET:
 # claims, failure records, Parquet) and the Python ones (python/tests/test_readers_fuzz.py:
 # policy.bin, a store through read_experiment, recordings through tools/check_mcap.py, in
 # the venv .ci/run builds under target/). Never a panic, always an error or a corrupt cell.
-fuzz cases="50000":
+# The Python readers get PY_CASES (each case reads a whole store: 2,000 take about 5 min).
+fuzz cases="50000" py_cases="2000":
     PROPTEST_CASES={{cases}} cargo test --locked -p shepherd-runner --test readers_fuzz -- --nocapture
     test -x target/python-venv/bin/pytest || (python3 -m venv target/python-venv && target/python-venv/bin/pip install --quiet --disable-pip-version-check "./python[test]")
-    SHEPHERD_FUZZ_CASES={{cases}} SHEPHERD_BIN=target/debug/shepherd target/python-venv/bin/pytest -q -s python/tests/test_readers_fuzz.py
+    SHEPHERD_FUZZ_CASES={{py_cases}} SHEPHERD_BIN=target/debug/shepherd target/python-venv/bin/pytest -q python/tests/test_readers_fuzz.py
 
 # Several runners on one store of experiments/quick.toml, killed with SIGKILL at random
 # moments and restarted, ROUNDS times; then the final tables against an undisturbed run's.
