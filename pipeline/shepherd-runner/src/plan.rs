@@ -53,7 +53,7 @@ pub struct StagePlan {
 /// The end of a resolved `config.toml` that follows from the stage and the resolved
 /// params alone (its inputs, eval sets, code versions and params), shared by every cell of
 /// the stage resolved alike, with the work those params give.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ConfigTail {
     /// The tail's TOML: a cell's `config_text` ends with it.
     pub text: String,

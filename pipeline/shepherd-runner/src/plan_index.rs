@@ -21,7 +21,6 @@ use crate::hash::sha256_hex;
 use crate::plan::{build, CellPlan, ConfigTail, Plan};
 use crate::source::SpecSource;
 use crate::spec::{Condition, ExperimentSpec};
-use crate::stage::CellWork;
 use crate::store::Store;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -31,7 +30,7 @@ use std::path::{Path, PathBuf};
 /// The index directory inside an experiment's store.
 const DIR: &str = ".plan";
 /// The layout's version: an index of another is not read.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 struct Header {
@@ -46,14 +45,7 @@ struct StageHeader {
     /// The plan-order index of its first cell.
     first: usize,
     count: usize,
-    tails: Vec<TailRecord>,
-}
-
-#[derive(Serialize, Deserialize)]
-struct TailRecord {
-    text: String,
-    episodes: u64,
-    eval_sets: Vec<String>,
+    tails: Vec<ConfigTail>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -156,13 +148,7 @@ fn write_files(dir: &Path, key: &str, plan: &Plan) -> Result<(), String> {
             name: stage.name.clone(),
             first,
             count: stage.cells.len(),
-            tails: (stage.tails.iter())
-                .map(|t| TailRecord {
-                    text: t.text.clone(),
-                    episodes: t.work.episodes,
-                    eval_sets: t.work.eval_sets.clone(),
-                })
-                .collect(),
+            tails: stage.tails.clone(),
         });
         first += stage.cells.len();
     }
@@ -189,24 +175,46 @@ fn read_header(dir: &Path, key: &str) -> Option<Header> {
     (header.format == FORMAT && header.key == key).then_some(header)
 }
 
-/// The cell at plan-order position `at`, checked against its config hash, with the index of
-/// its `each` input's cell in that cell's stage.
-fn read_cell(dir: &Path, at: usize, stage: &StageHeader) -> Option<(CellPlan, Option<usize>)> {
-    let mut offsets = std::fs::File::open(dir.join("cells.offsets")).ok()?;
-    let mut bounds = [0u8; 16];
-    offsets.seek(SeekFrom::Start(8 * at as u64)).ok()?;
-    offsets.read_exact(&mut bounds).ok()?;
-    let start = u64::from_le_bytes(bounds[..8].try_into().ok()?);
-    let end = u64::from_le_bytes(bounds[8..].try_into().ok()?);
-    let mut cells = std::fs::File::open(dir.join("cells.jsonl")).ok()?;
-    let size = cells.metadata().ok()?.len();
-    if start >= end || end > size {
-        return None;
+/// An index's two cell files, opened once for every record a task reads.
+struct IndexFiles {
+    offsets: std::fs::File,
+    cells: std::fs::File,
+    /// The size of `cells.jsonl`: no record is read past it.
+    size: u64,
+}
+
+impl IndexFiles {
+    fn open(dir: &Path) -> Option<Self> {
+        let cells = std::fs::File::open(dir.join("cells.jsonl")).ok()?;
+        Some(IndexFiles {
+            offsets: std::fs::File::open(dir.join("cells.offsets")).ok()?,
+            size: cells.metadata().ok()?.len(),
+            cells,
+        })
     }
-    let mut bytes = vec![0u8; usize::try_from(end - start).ok()?];
-    cells.seek(SeekFrom::Start(start)).ok()?;
-    cells.read_exact(&mut bytes).ok()?;
-    let record: CellRecord = serde_json::from_slice(&bytes).ok()?;
+
+    /// The cell at plan-order position `at`, checked against its config hash, with the
+    /// index of its `each` input's cell in that cell's stage.
+    fn read_cell(&mut self, at: usize, stage: &StageHeader) -> Option<(CellPlan, Option<usize>)> {
+        let mut bounds = [0u8; 16];
+        self.offsets.seek(SeekFrom::Start(8 * at as u64)).ok()?;
+        self.offsets.read_exact(&mut bounds).ok()?;
+        let start = u64::from_le_bytes(bounds[..8].try_into().ok()?);
+        let end = u64::from_le_bytes(bounds[8..].try_into().ok()?);
+        if start >= end || end > self.size {
+            return None;
+        }
+        let mut bytes = vec![0u8; usize::try_from(end - start).ok()?];
+        self.cells.seek(SeekFrom::Start(start)).ok()?;
+        self.cells.read_exact(&mut bytes).ok()?;
+        let record: CellRecord = serde_json::from_slice(&bytes).ok()?;
+        cell_of(record, stage)
+    }
+}
+
+/// A record as the cell it stands for, with its `each` input's index, if it carries the
+/// config hash of its text.
+fn cell_of(record: CellRecord, stage: &StageHeader) -> Option<(CellPlan, Option<usize>)> {
     let tail = stage.tails.get(record.tail)?;
     let config_text = format!("{}{}", record.prefix, tail.text);
     let config_hash = sha256_hex(config_text.as_bytes());
@@ -223,10 +231,7 @@ fn read_cell(dir: &Path, at: usize, stage: &StageHeader) -> Option<(CellPlan, Op
         replicate: record.replicate,
         axes: record.axes,
         each_input: record.each_input,
-        work: CellWork {
-            episodes: tail.episodes,
-            eval_sets: tail.eval_sets.clone(),
-        },
+        work: tail.work.clone(),
         config_text,
         config_hash,
         tail: record.tail,
@@ -287,7 +292,10 @@ pub fn task_plan(
     if index >= target.count {
         return Ok(None);
     }
-    let Some((cell, each_index)) = read_cell(&dir, target.first + index, target) else {
+    let Some(mut files) = IndexFiles::open(&dir) else {
+        return Ok(None);
+    };
+    let Some((cell, each_index)) = files.read_cell(target.first + index, target) else {
         return Ok(None);
     };
     let Some(target_spec) = spec.stages.iter().find(|s| s.name == stage) else {
@@ -334,17 +342,7 @@ pub fn task_plan(
         let name = &grid.stage.name;
         let header_stage =
             (header.stages.iter().find(|s| &s.name == name)).ok_or(Unusable::Index)?;
-        let tails = header_stage
-            .tails
-            .iter()
-            .map(|t| ConfigTail {
-                text: t.text.clone(),
-                work: CellWork {
-                    episodes: t.episodes,
-                    eval_sets: t.eval_sets.clone(),
-                },
-            })
-            .collect();
+        let tails = header_stage.tails.clone();
         let positions: Vec<usize> = if name == stage {
             return Ok((vec![own.take().ok_or(Unusable::Index)?], tails));
         } else {
@@ -358,7 +356,7 @@ pub fn task_plan(
             .into_iter()
             .map(|i| {
                 (i < header_stage.count)
-                    .then(|| read_cell(&dir, header_stage.first + i, header_stage))
+                    .then(|| files.read_cell(header_stage.first + i, header_stage))
                     .flatten()
                     .map(|(cell, _)| cell)
                     .ok_or(Unusable::Index)

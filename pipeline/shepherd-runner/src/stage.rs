@@ -54,7 +54,7 @@ pub trait StageKind: Send + Sync + 'static {
 }
 
 /// What a cell will do, known before it runs.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CellWork {
     /// Work units (episodes) for progress and ETA.
     pub episodes: u64,

@@ -62,7 +62,7 @@ pub(super) struct Resolutions {
 
 /// Joins a config's two halves as TOML writes the whole: plain values, then tables, each
 /// table preceded by a blank line when anything precedes it.
-pub(super) fn join_halves(head: &str, tail: &str) -> String {
+fn join_halves(head: &str, tail: &str) -> String {
     if head.is_empty() {
         tail.to_string()
     } else {
@@ -198,7 +198,7 @@ impl StageGrid<'_> {
     }
 
     /// The fields of the cell's config that are its own.
-    pub(super) fn head<'a>(
+    fn head<'a>(
         &'a self,
         combination: &Combination<'a>,
         condition: Option<Condition>,
@@ -237,7 +237,7 @@ impl StageGrid<'_> {
     }
 
     /// The fields of a config that follow from the stage and the resolved `params`.
-    pub(super) fn tail(&self, params: toml::Table, work: &CellWork) -> CellTail<'_> {
+    fn tail(&self, params: toml::Table, work: &CellWork) -> CellTail<'_> {
         CellTail {
             inputs: &self.stage.inputs,
             eval_sets: (self.eval_sets.iter())
@@ -263,7 +263,7 @@ impl StageGrid<'_> {
     /// its dotted path, the `[defaults]` the kind takes filled in. A field the kind refuses
     /// is located at the axis value that set it, at `[defaults]` when it came from there,
     /// else in the stage's `params`.
-    pub(super) fn resolve(
+    fn resolve(
         &self,
         combination: &Combination<'_>,
         condition: Option<Condition>,
