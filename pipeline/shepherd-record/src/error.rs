@@ -5,6 +5,8 @@
 pub enum RecordError {
     #[error("while encoding the MCAP recording: {0}")]
     Mcap(#[from] mcap::McapError),
+    #[error("while reading the MCAP recording: {0}")]
+    Decode(String),
     #[error("while encoding the Rerun recording: {0}")]
     Rerun(String),
 }

@@ -18,6 +18,7 @@
 pub mod capture;
 pub mod error;
 pub mod json;
+pub mod mcap_reader;
 pub mod mcap_writer;
 pub mod rrd_writer;
 pub mod scene;

@@ -13,7 +13,23 @@ pub enum Block {
     Bullets(Vec<String>),
     Table(Table),
     Figure(Rendered),
+    /// An episode player (HTML only; Markdown points to its frame strip).
+    Player(Player),
 }
+
+/// An episode player: the page animates `data_json` (see `player.js` for its shape).
+#[derive(Debug, Clone)]
+pub struct Player {
+    /// The element id, unique in the page.
+    pub id: String,
+    pub title: String,
+    pub data_json: String,
+    /// The stem of the frame-strip figure that stands in for it in Markdown.
+    pub strip: String,
+}
+
+/// The player's script, inlined once into a page with players (no network, no library).
+const PLAYER_JS: &str = include_str!("player.js");
 
 #[derive(Debug, Clone, Default)]
 pub struct Document {
@@ -37,6 +53,13 @@ pub fn to_markdown(doc: &Document) -> String {
                 out += "\n";
             }
             Block::Table(table) => out += &markdown_table(table),
+            Block::Player(p) => {
+                out += &format!(
+                    "*{} plays in `report.html`, the three dogs in sync; its frames are in \
+                     [the strip below](figures/{}.png).*\n\n",
+                    p.title, p.strip
+                );
+            }
             Block::Figure(fig) => {
                 out += &format!(
                     "![{}](figures/{}.svg)\n\n*{}* ([PNG](figures/{}.png))\n\n",
@@ -111,7 +134,11 @@ td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\
 caption{text-align:left;font-weight:bold;padding:.3em 0}\
 figure{margin:1em 0 2em}figure svg{max-width:100%;height:auto;border:1px solid #eee}\
 figcaption{font-size:.9em;color:#444;margin-top:.3em}code{background:#f4f4f4;padding:0 .2em}\
-p.note{font-size:.85em;color:#555;margin-top:-1em}";
+p.note{font-size:.85em;color:#555;margin-top:-1em}\
+figure.player .lanes{display:flex;flex-wrap:wrap;gap:.6em}figure.player .lane{font-size:.85em}\
+figure.player canvas{border:1px solid #ddd;display:block}\
+figure.player .controls{margin:.4em 0;display:flex;gap:.8em;align-items:center}\
+figure.player input.step{flex:1}";
 
 /// Self-contained HTML: styles inline, every figure an inline SVG.
 pub fn to_html(doc: &Document) -> String {
@@ -136,6 +163,22 @@ pub fn to_html(doc: &Document) -> String {
                 out += "</ul>\n";
             }
             Block::Table(table) => out += &html_table(table),
+            Block::Player(p) => {
+                out += &format!(
+                    "<figure class=\"player\" id=\"{}\" aria-label=\"{}\">\n\
+                     <div class=\"lanes\"></div>\n<div class=\"controls\">\
+                     <button type=\"button\" class=\"play\">Play</button>\
+                     <input type=\"range\" class=\"step\" min=\"0\" max=\"0\" value=\"0\">\
+                     <span class=\"now\">step 0</span><label>speed <select class=\"speed\">\
+                     <option value=\"10\">1×</option><option value=\"50\" selected>5×</option>\
+                     <option value=\"200\">20×</option></select></label></div>\n\
+                     <script type=\"application/json\" class=\"data\">{}</script>\n</figure>\n",
+                    p.id,
+                    inline_html(&p.title),
+                    // Nothing in the data may close the script element.
+                    p.data_json.replace("</", "<\\/")
+                );
+            }
             Block::Figure(fig) => {
                 let svg = fig
                     .svg
@@ -149,6 +192,9 @@ pub fn to_html(doc: &Document) -> String {
                 );
             }
         }
+    }
+    if doc.blocks.iter().any(|b| matches!(b, Block::Player(_))) {
+        out += &format!("<script>\n{PLAYER_JS}</script>\n");
     }
     out + "</body>\n</html>\n"
 }

@@ -56,6 +56,44 @@ pub struct ExperimentInput {
     pub cells: Vec<CellInput>,
     /// One evaluation trajectory to draw from above (optional).
     pub trajectory: Option<TrajectoryInput>,
+    /// Recorded episodes by cell id, of the cells [`crate::recordings_wanted`] names (the
+    /// runner reads their recordings); the report's episode players are drawn from them.
+    pub recordings: BTreeMap<String, Vec<RecordedEpisode>>,
+}
+
+/// One recorded evaluation episode, as the cell's recording holds it (every
+/// `record_every`-th step and the last).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordedEpisode {
+    /// The scenario's index in the cell's evaluation set.
+    pub scenario_index: u32,
+    /// `main` or `simplified`.
+    pub env: String,
+    /// L: the field is `[0, L]²`.
+    pub field_size: f64,
+    pub goal: (f64, f64),
+    pub goal_radius: f64,
+    pub frames: Vec<RecordedFrame>,
+}
+
+/// The state after `step` low-level steps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecordedFrame {
+    pub step: u32,
+    pub sheep: Vec<(f32, f32)>,
+    /// Cluster label per sheep.
+    pub clusters: Vec<u32>,
+    pub dog: (f32, f32),
+    /// The option running: collect (true) or drive, and its P_a → P_b.
+    pub option: Option<RecordedOption>,
+}
+
+/// A running option.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RecordedOption {
+    pub collect: bool,
+    pub p_a: (f32, f32),
+    pub p_b: (f32, f32),
 }
 
 /// Positions of one evaluation episode, for the top-view figure.

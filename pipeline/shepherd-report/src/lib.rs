@@ -58,7 +58,10 @@ pub mod training;
 pub mod world;
 
 pub use error::ReportError;
-pub use input::{CellInput, ExperimentInput, ReportOptions, TrajectoryInput};
+pub use input::{
+    CellInput, ExperimentInput, RecordedEpisode, RecordedFrame, RecordedOption, ReportOptions,
+    TrajectoryInput,
+};
 pub use inventory::MissingCell;
 
 use inventory::Inventory;
@@ -104,6 +107,14 @@ impl RenderedReport {
             .find(|f| f.path == path)
             .map(|f| f.bytes.as_slice())
     }
+}
+
+/// The cells whose recordings the report plays (its episodes section): the runner decodes
+/// these cells' recordings into [`ExperimentInput::recordings`] before rendering.
+pub fn recordings_wanted(input: &ExperimentInput) -> Result<Vec<String>, ReportError> {
+    let inventory = Inventory::of(input)?;
+    let runs = Runs::read(input, &inventory)?;
+    Ok(studies::episodes_wanted(&runs))
 }
 
 /// Renders the report of `input` with the default [`ReportOptions`].

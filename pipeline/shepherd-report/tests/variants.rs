@@ -494,3 +494,63 @@ fn the_swarm_section_sorts_worlds_and_families_and_pairs_only_within_a_world() {
         assert!(!(learned_at_200 && dog_at_50), "{r:?}");
     }
 }
+
+#[test]
+fn three_dogs_play_side_by_side_on_the_recorded_scenarios() {
+    let input = variants::paper_like();
+    let wanted = shepherd_report::recordings_wanted(&input).unwrap();
+    // The learned run of the first curriculum group (sampled, offset 0) whose mean time is
+    // the lower median of its two runs, drive-only at offset 0, the Strömbom dog.
+    assert_eq!(wanted.len(), 3, "{wanted:?}");
+    assert!(wanted[0].starts_with("mode-eval/curriculum/offset-0.0/sample/seed-"));
+    assert_eq!(wanted[1], "selector-eval/drive-only/offset-0.0");
+    assert_eq!(wanted[2], "strombom/main");
+    // Without recordings the section is left out.
+    let (_, md) = report(&input);
+    assert!(!md.contains("## Episodes side by side"));
+
+    let (dir, md) = report(&variants::with_recordings(input));
+    assert!(md.contains("## Episodes side by side"));
+    assert!(md.contains(&format!(
+        "whose mean task time is the median of the group's 2 runs, `{}`",
+        wanted[0]
+    )));
+    for k in 0..3 {
+        assert!(md.contains(&format!("*Scenario {k} plays in `report.html`")));
+        assert!(dir
+            .path()
+            .join(format!("figures/episode_scenario_{k}.png"))
+            .is_file());
+    }
+    let rows = table(dir.path(), "episodes");
+    assert_eq!(rows.len(), 3);
+    let html = fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert_eq!(html.matches("<figure class=\"player\" id=").count(), 3);
+    assert_eq!(html.matches("\"use strict\"").count(), 1, "the script once");
+    for fetch in ["<script src", "<link", "src=\"http", "import("] {
+        assert!(!html.contains(fetch), "nothing fetched: {fetch}");
+    }
+    // The data of the first player: three lanes, the last lane's frames as recorded, in
+    // tenths of a field unit.
+    let start = html
+        .find("<script type=\"application/json\" class=\"data\">")
+        .unwrap();
+    let rest = &html[start..];
+    let json = &rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()];
+    let data: serde_json::Value = serde_json::from_str(json).unwrap();
+    let lanes = data["lanes"].as_array().unwrap();
+    assert_eq!(lanes.len(), 3);
+    let last = &lanes[2];
+    let episode = variants::recorded_episode(0, 30);
+    assert_eq!(
+        last["steps"].as_array().unwrap().len(),
+        episode.frames.len()
+    );
+    let f = &episode.frames[7];
+    assert_eq!(last["dog"][14], (f64::from(f.dog.0) * 10.0).round() as i64);
+    assert_eq!(
+        last["sheep"][7][1],
+        (f64::from(f.sheep[0].1) * 10.0).round() as i64
+    );
+    assert_eq!(last["option"][7][0], i64::from(f.option.unwrap().collect));
+}

@@ -104,7 +104,7 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
         end - start
     });
     let trajectory = top_view(plan, store, &manifests)?;
-    let input = ExperimentInput {
+    let mut input = ExperimentInput {
         name: plan.experiment.clone(),
         description: plan.description.clone(),
         git_revision: git_revisions(manifests.values()),
@@ -113,7 +113,9 @@ pub fn gather(plan: &Plan, store: &Store) -> anyhow::Result<Gathered> {
         elapsed_wall_seconds,
         cells,
         trajectory,
+        recordings: BTreeMap::new(),
     };
+    input.recordings = recordings(plan, store, &manifests, &input)?;
     Ok(Gathered {
         input,
         complete,
@@ -320,6 +322,77 @@ fn top_view(
             .as_array()
             .map_or(Vec::new(), |s| s.iter().map(list).collect()),
     }))
+}
+
+/// The recorded episodes of the cells the report plays ([`shepherd_report::recordings_wanted`]),
+/// each recording checked against its manifest's SHA-256 before it is decoded.
+fn recordings(
+    plan: &Plan,
+    store: &Store,
+    complete: &HashMap<&str, Manifest>,
+    input: &ExperimentInput,
+) -> anyhow::Result<BTreeMap<String, Vec<shepherd_report::RecordedEpisode>>> {
+    // An input the report cannot read (no complete cell, a table off its contract) gets no
+    // recordings: rendering it then fails with the report's own error.
+    let Ok(wanted) = shepherd_report::recordings_wanted(input) else {
+        return Ok(BTreeMap::new());
+    };
+    let mut out = BTreeMap::new();
+    for id in wanted {
+        let (Some(cell), Some(m)) = (plan.cell(&id), complete.get(id.as_str())) else {
+            continue;
+        };
+        let Some(entry) = m.files.get(shepherd_record::MCAP_FILE) else {
+            continue;
+        };
+        let path = store.cell_dir(cell).join(shepherd_record::MCAP_FILE);
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("while reading {}", path.display()))?;
+        if crate::hash::sha256_hex(&bytes) != entry.sha256 {
+            anyhow::bail!(
+                "{} differs from its manifest's checksum: run `shepherd verify`",
+                path.display()
+            );
+        }
+        let trajectories = shepherd_record::mcap_reader::decode_mcap(&bytes)
+            .with_context(|| format!("while reading {}", path.display()))?;
+        out.insert(id, trajectories.iter().map(recorded_episode).collect());
+    }
+    Ok(out)
+}
+
+/// A decoded trajectory as the report takes it.
+fn recorded_episode(t: &shepherd_record::Trajectory) -> shepherd_report::RecordedEpisode {
+    let xy = |p: shepherd_sim::Vec2| (p.x as f32, p.y as f32);
+    shepherd_report::RecordedEpisode {
+        scenario_index: t.meta.scenario_index,
+        env: t.world.env.clone(),
+        field_size: t.world.side,
+        goal: (t.world.goal.centre.x, t.world.goal.centre.y),
+        goal_radius: t.world.goal.radius,
+        frames: t
+            .frames
+            .iter()
+            .map(|f| shepherd_report::RecordedFrame {
+                step: f.step,
+                sheep: f.sheep.iter().copied().map(xy).collect(),
+                clusters: f.clusters.clone(),
+                dog: xy(f.dog),
+                option: f.option.and_then(|o| {
+                    let collect = match o.mode {
+                        shepherd_record::OptionMode::Collect => true,
+                        shepherd_record::OptionMode::Drive => false,
+                        shepherd_record::OptionMode::Push => return None,
+                    };
+                    Some(shepherd_report::RecordedOption {
+                        collect,
+                        p_a: xy(o.p_a),
+                        p_b: xy(o.p_b),
+                    })
+                }),
+            })
+            .collect(),
+    }
 }
 
 #[cfg(test)]

@@ -6,6 +6,7 @@
 mod bars;
 mod curves;
 mod decisions;
+mod episode_strip;
 mod scaling;
 mod scatter;
 mod strombom_2014;
@@ -23,6 +24,7 @@ use crate::group::{Group, Variant};
 pub use bars::{EvaluationBars, GroupBar};
 pub use curves::{CurvePanel, TrainingCurves};
 pub use decisions::DecisionBars;
+pub use episode_strip::{frame_at, EpisodeStrip, StripLane};
 pub use scaling::{ScalingPanel, ScalingPlot, ScalingSeries};
 pub use scatter::{PairedPanel, PairedScatter};
 pub use strombom_2014::{DistancePlot, DistancePoint, MapPanel, SuccessMap};

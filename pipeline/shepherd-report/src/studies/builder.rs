@@ -2,7 +2,7 @@
 //! figures it renders (for `figures/*`). Every study writes through it.
 
 use super::family::Adjusted;
-use crate::document::{Block, Document};
+use crate::document::{Block, Document, Player};
 use crate::error::ReportError;
 use crate::figures::{render, Plot};
 use crate::input::ReportOptions;
@@ -47,6 +47,10 @@ impl<'a> Builder<'a> {
 
     pub fn bullets(&mut self, items: Vec<String>) {
         self.doc.blocks.push(Block::Bullets(items));
+    }
+
+    pub fn player(&mut self, player: Player) {
+        self.doc.blocks.push(Block::Player(player));
     }
 
     pub fn table(&mut self, table: Table) {

@@ -117,8 +117,14 @@ registry! {
     swarm::Swarm,
     summarised::Summarised,
     trajectory::Trajectory,
+    episodes::Episodes,
     provenance::Provenance,
     methods::Methods,
+}
+
+/// The cells whose recordings the episodes study plays.
+pub fn episodes_wanted(runs: &crate::runs::Runs) -> Vec<String> {
+    episodes::wanted(runs)
 }
 
 /// Analyses every study, then writes them in report order; returns the document with its

@@ -383,6 +383,7 @@ pub fn experiment() -> ExperimentInput {
         elapsed_wall_seconds: Some(61.7),
         cells,
         trajectory: Some(trajectory()),
+        recordings: Default::default(),
     }
 }
 

@@ -112,5 +112,6 @@ pub fn swarm_like() -> ExperimentInput {
         elapsed_wall_seconds: None,
         cells,
         trajectory: None,
+        recordings: Default::default(),
     }
 }

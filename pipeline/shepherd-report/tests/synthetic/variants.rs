@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use polars::prelude::*;
 use rand::Rng;
-use shepherd_report::{CellInput, ExperimentInput};
+use shepherd_report::{CellInput, ExperimentInput, RecordedEpisode, RecordedFrame, RecordedOption};
 
 use super::{cell, push_eval_frame, push_train, rng, CONDITIONS, SCENARIOS};
 
@@ -172,6 +172,7 @@ fn experiment(name: &str, description: &str, cells: Vec<CellInput>) -> Experimen
         elapsed_wall_seconds: None,
         cells,
         trajectory: None,
+        recordings: Default::default(),
     }
 }
 
@@ -351,6 +352,66 @@ pub fn paper_like() -> ExperimentInput {
         "Mode selection faithful and improved, sampled and greedy, beside the reference selectors",
         cells,
     )
+}
+
+/// A recorded main-env episode of scenario `k` (15 sheep walking to the goal in two
+/// clusters that merge, the dog behind them, collect then drive), `frames` frames every
+/// 10th step.
+pub fn recorded_episode(k: u32, frames: u32) -> RecordedEpisode {
+    let mut r = rng(&format!("recorded/{k}"), k);
+    let starts: Vec<(f32, f32)> = (0..15)
+        .map(|i| {
+            let base = if i < 8 { 40.0 } else { 120.0 };
+            (
+                base + r.random_range(0.0..20.0),
+                base + r.random_range(0.0..20.0),
+            )
+        })
+        .collect();
+    let goal = (180.0f32, 180.0f32);
+    RecordedEpisode {
+        scenario_index: k,
+        env: "main".to_string(),
+        field_size: 200.0,
+        goal: (180.0, 180.0),
+        goal_radius: 10.0,
+        frames: (0..frames)
+            .map(|t| {
+                let a = t as f32 / frames.max(2).saturating_sub(1) as f32;
+                let sheep: Vec<(f32, f32)> = starts
+                    .iter()
+                    .map(|p| (p.0 + a * (goal.0 - p.0), p.1 + a * (goal.1 - p.1)))
+                    .collect();
+                let collect = a < 0.4;
+                RecordedFrame {
+                    step: t * 10,
+                    clusters: (0..15)
+                        .map(|i| if collect && i >= 8 { 8 } else { 0 })
+                        .collect(),
+                    dog: (sheep[0].0 - 5.0, sheep[0].1 - 5.0),
+                    option: (t > 0).then_some(RecordedOption {
+                        collect,
+                        p_a: sheep[0],
+                        p_b: if collect { sheep[8] } else { goal },
+                    }),
+                    sheep,
+                }
+            })
+            .collect(),
+    }
+}
+
+/// `input` with a recording of scenarios 0, 1, 2 for every cell the report asks for, of
+/// 20 + 5·(cell's position) frames.
+pub fn with_recordings(mut input: ExperimentInput) -> ExperimentInput {
+    let wanted = shepherd_report::recordings_wanted(&input).expect("the synthetic input reads");
+    for (i, id) in wanted.into_iter().enumerate() {
+        let episodes = (0..3)
+            .map(|k| recorded_episode(k, 20 + 5 * i as u32))
+            .collect();
+        input.recordings.insert(id, episodes);
+    }
+    input
 }
 
 /// push-ablations.toml's shape: three push-train stages, each with its push-eval stage,
