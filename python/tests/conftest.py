@@ -102,6 +102,15 @@ def shepherd_binary() -> Path | None:
 
 
 @pytest.fixture(scope="session")
+def shepherd_bin() -> Path:
+    """The runner binary (skips the test, saying why, without one)."""
+    binary = shepherd_binary()
+    if binary is None:
+        pytest.skip("no shepherd runner binary (cargo build -p shepherd-runner, or SHEPHERD_BIN)")
+    return binary
+
+
+@pytest.fixture(scope="session")
 def runner_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """``artifacts/pytest-tiny`` as the runner writes it (session-wide, read-only)."""
     binary = shepherd_binary()

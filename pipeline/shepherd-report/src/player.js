@@ -116,15 +116,16 @@
         ctx.font = "12px sans-serif";
         ctx.fillText(p.option.mode, 6, 16);
       }
-      ctx.fillStyle = DOG;
-      ctx.beginPath();
-      ctx.arc(X(p.dog[0]), Y(p.dog[1]), 4.5, 0, 2 * Math.PI);
-      ctx.fill();
       ctx.fillStyle = "#444";
       ctx.font = "12px sans-serif";
       var end = lane.steps[lane.steps.length - 1];
       ctx.fillText(state.step >= end ? "ended at step " + end : "step " + p.frameStep,
         6, SIZE - 6);
+      // The dog last, over everything.
+      ctx.fillStyle = DOG;
+      ctx.beginPath();
+      ctx.arc(X(p.dog[0]), Y(p.dog[1]), 4.5, 0, 2 * Math.PI);
+      ctx.fill();
       state.drawn[k] = p;
     }
 
