@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Checks trajectory recordings (trajectories.mcap, written by pipeline/shepherd-record) with
-the reference Python reader, the `mcap` package: the six topics and their jsonschema schemas,
+the reference Python reader, the `mcap` package: the seven topics and their jsonschema schemas,
 message counts per topic against the summary statistics and against each other, log times
 that never go back, JSON bodies holding every field their schema requires, and the metadata
 records (cell id, config hash, one record with the seed per scenario).
@@ -24,6 +24,7 @@ TOPICS = {
     "/option": "shepherd.Option",
     "/metrics": "shepherd.Metrics",
     "/scene": "foxglove.SceneUpdate",
+    "/log": "foxglove.Log",
 }
 PER_FRAME = ("/sheep", "/dog", "/metrics", "/scene")
 
@@ -76,6 +77,9 @@ def check(path):
         frames = counts["/sheep"]
         require(all(counts[t] == frames for t in PER_FRAME), f"per-frame topics disagree: {dict(counts)}")
         require(counts["/option"] <= frames, "more options than frames")
+        # A start and an end per scenario, at most one option start per further frame.
+        require(2 * counts["/world"] <= counts["/log"] <= frames + counts["/world"],
+                f"/log: {counts['/log']} events for {counts['/world']} scenarios of {frames} frames")
 
         metadata = list(reader.iter_metadata())
         recording = [m for m in metadata if m.name == "shepherd.recording"]

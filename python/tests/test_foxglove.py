@@ -1,8 +1,8 @@
-"""The ``/scene`` topic of a recording against Foxglove's own schema: every message of a
-Strömbom evaluation's ``trajectories.mcap`` validates against ``foxglove.SceneUpdate`` as
-the ``@foxglove/schemas`` package publishes it in JSON Schema (version 2.1.0, generated
+"""The ``/scene`` and ``/log`` topics of a recording against Foxglove's own schemas: every
+message of a Strömbom evaluation's ``trajectories.mcap`` validates against
+``foxglove.SceneUpdate`` or ``foxglove.Log`` as the ``@foxglove/schemas`` package publishes them in JSON Schema (version 2.1.0, generated
 from the Foxglove SDK), fetched from the npm registry and checked against its published
-SHA-512; and the schema the recording carries is that one. Skipped, saying why, where the
+SHA-512; and the schemas the recording carries are those. Skipped, saying why, where the
 registry cannot be reached.
 """
 
@@ -24,7 +24,8 @@ INTEGRITY = "sha512-Av19oG2AdRG5k/36iR/44bRrQB8fI7B5kad1gamXg9morMzklYlhl9+s578e
 
 
 @pytest.fixture(scope="module")
-def scene_update_schema() -> dict:
+def foxglove_schemas() -> dict[str, dict]:
+    """The package's JSON schemas by name (``SceneUpdate``, ``Log``)."""
     try:
         with urllib.request.urlopen(PACKAGE, timeout=60) as response:
             tarball = response.read()
@@ -35,9 +36,17 @@ def scene_update_schema() -> dict:
     with tarfile.open(fileobj=io.BytesIO(tarball)) as archive:
         source = archive.extractfile("package/dist/jsonschema/index.js").read().decode()
     # The module assigns each schema as a JSON literal: `exports.SceneUpdate = {...};`.
-    found = re.search(r"exports\.SceneUpdate = (\{.*?\n\});", source, re.S)
-    assert found, "no SceneUpdate schema in the package"
-    return json.loads(found.group(1))
+    schemas = {}
+    for name in ("SceneUpdate", "Log"):
+        found = re.search(rf"exports\.{name} = (\{{.*?\n\}});", source, re.S)
+        assert found, f"no {name} schema in the package"
+        schemas[name] = json.loads(found.group(1))
+    return schemas
+
+
+@pytest.fixture(scope="module")
+def scene_update_schema(foxglove_schemas: dict[str, dict]) -> dict:
+    return foxglove_schemas["SceneUpdate"]
 
 
 def test_every_scene_message_validates_against_foxglove_s_schema(
@@ -65,3 +74,26 @@ def test_every_scene_message_validates_against_foxglove_s_schema(
             count += 1
     assert count > 0, "no /scene message"
     assert with_arrow > 0, "the Strömbom dog's options drew no arrow"
+
+
+def test_every_log_message_validates_against_foxglove_s_schema(
+    recording: Path, foxglove_schemas: dict[str, dict]
+) -> None:
+    jsonschema = pytest.importorskip("jsonschema")
+    from mcap.reader import make_reader
+
+    validator = jsonschema.Draft202012Validator(foxglove_schemas["Log"])
+    messages = []
+    with open(recording, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages(topics=["/log"]):
+            assert schema.name == "foxglove.Log" and schema.encoding == "jsonschema"
+            assert json.loads(schema.data) == foxglove_schemas["Log"]
+            body = json.loads(message.data)
+            errors = list(validator.iter_errors(body))
+            assert not errors, f"{body}: {errors[0].message}"
+            t = body["timestamp"]
+            assert t["sec"] * 1_000_000_000 + t["nsec"] == message.log_time
+            messages.append(body["message"])
+    assert messages[0].startswith("scenario 0 (evaluation scenario 0, seed ")
+    assert " ends at step " in messages[-1]
+    assert any(m.startswith(("collect from step", "drive from step")) for m in messages)

@@ -18,6 +18,7 @@
 pub mod capture;
 pub mod error;
 pub mod json;
+pub mod log;
 pub mod mcap_reader;
 pub mod mcap_writer;
 pub mod rrd_writer;

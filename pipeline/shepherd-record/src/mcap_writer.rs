@@ -1,4 +1,4 @@
-//! The MCAP recording (`trajectories.mcap`): JSON messages with `jsonschema` schemas on six
+//! The MCAP recording (`trajectories.mcap`): JSON messages with `jsonschema` schemas on seven
 //! topics, zstd-compressed chunks with message, chunk and metadata indexes (so readers seek),
 //! and metadata records naming the cell, its config hash and each scenario's seed.
 //!
@@ -10,6 +10,7 @@
 //! | `/option` | `shepherd.Option` | frame with an active option: mode, P_a, P_b, τ |
 //! | `/metrics` | `shepherd.Metrics` | frame: reward, return so far, sheep in the goal |
 //! | `/scene` | `foxglove.SceneUpdate` | frame: the field, goal, sheep by cluster, dog and trail, option arrow, for Foxglove's 3D panel ([`crate::scene`]) |
+//! | `/log` | `foxglove.Log` | event: a scenario's start and end, an option starting ([`crate::log`]) |
 //!
 //! Frames are the trajectory's: every step, or every `record_every`-th and the last (the
 //! scenario's metadata says which). Positions, the action and P_a, P_b are written as the
@@ -40,7 +41,7 @@ pub const STEP_NANOS: u64 = 100_000_000;
 pub const CHUNK_BYTES: u64 = 256 * 1024;
 
 /// The topics, in the order their channels are added, with their schema names and files.
-pub const TOPICS: [(&str, &str, &str); 6] = [
+pub const TOPICS: [(&str, &str, &str); 7] = [
     (
         "/world",
         "shepherd.World",
@@ -66,6 +67,11 @@ pub const TOPICS: [(&str, &str, &str); 6] = [
         "/scene",
         "foxglove.SceneUpdate",
         include_str!("schemas/foxglove/SceneUpdate.json"),
+    ),
+    (
+        "/log",
+        "foxglove.Log",
+        include_str!("schemas/foxglove/Log.json"),
     ),
 ];
 
@@ -112,7 +118,7 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
         *channel = writer.add_channel(schema_id, topic, "json", &no_metadata)?;
     }
     // Indices into `TOPICS`.
-    let (world, sheep, dog, option, metrics, scene) = (0, 1, 2, 3, 4, 5);
+    let (world, sheep, dog, option, metrics, scene, log) = (0, 1, 2, 3, 4, 5, 6);
     let mut scene_buffer = Vec::new();
 
     let mut sequences = [0u32; TOPICS.len()];
@@ -139,6 +145,8 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
         let mut episode_return = 0.0;
         let mut trail: std::collections::VecDeque<shepherd_sim::Vec2> =
             std::collections::VecDeque::with_capacity(TRAIL_FRAMES + 1);
+        let events = crate::log::events(trajectory, scenario);
+        let mut events = events.iter().peekable();
         for (i, frame) in trajectory.frames.iter().enumerate() {
             let time = (offset + u64::from(frame.step)) * STEP_NANOS;
             let step = frame.step;
@@ -209,6 +217,10 @@ pub fn encode_mcap(trajectories: &[Trajectory]) -> Result<Vec<u8>, RecordError> 
             };
             let msg = scene_update(&mut scene_buffer, frame, &ctx);
             publish(&mut writer, scene, time, msg)?;
+            while let Some(event) = events.next_if(|e| e.frame == i) {
+                let msg = crate::log::log_message(time, &trajectory.meta.cell_id, &event.message);
+                publish(&mut writer, log, time, &msg)?;
+            }
         }
     }
     writer.finish()?;
@@ -330,6 +342,12 @@ mod tests {
         assert_eq!(counts["/dog"], frames);
         assert_eq!(counts["/metrics"], frames);
         assert_eq!(counts["/option"], options);
+        let events: usize = trajectories
+            .iter()
+            .enumerate()
+            .map(|(k, t)| crate::log::events(t, k as u32).len())
+            .sum();
+        assert_eq!(counts["/log"], events);
         assert_eq!(stats.message_count as usize, counts.values().sum::<usize>());
 
         // Positions are the simulation's.
@@ -406,12 +424,17 @@ mod tests {
                 assert_eq!(offsets[k + 1], offsets[k] + u64::from(t.last_step()) + 1);
             }
         }
-        // Per topic, times strictly increase: one message per topic and step.
+        // Per topic, times strictly increase: one message per topic and step (`/log` has
+        // one per event, several may share a frame's time).
         let mut last: HashMap<String, u64> = HashMap::new();
         for message in MessageStream::new(&bytes).unwrap() {
             let message = message.unwrap();
             if let Some(&previous) = last.get(&message.channel.topic) {
-                assert!(message.log_time > previous);
+                if message.channel.topic == "/log" {
+                    assert!(message.log_time >= previous);
+                } else {
+                    assert!(message.log_time > previous);
+                }
             }
             last.insert(message.channel.topic.clone(), message.log_time);
         }
