@@ -4,7 +4,8 @@
 //! on its own, as the sweeps compute it), as flags that [`super::pairs`] turns into pairs
 //! in slot order. A flag is a comparison, not a sum, so every path gives the same flags;
 //! AVX-512F computes them four slots at a time against chunks of slots, in single
-//! precision where that provably gives the f64 flags (`narrow`), in f64 elsewhere.
+//! precision where that provably gives the f64 flags (`narrow`), in f64 elsewhere; AVX
+//! (the widest path of AVX2 machines) one slot at a time against four, in f64.
 
 mod narrow;
 #[cfg(target_arch = "x86_64")]
@@ -40,6 +41,10 @@ pub(super) fn close_flags(
         // asserted above.
         #[cfg(target_arch = "x86_64")]
         SimdPath::Avx512 if n >= GROUP => unsafe { x86::avx512(xs, ys, n, r_sep2, words) },
+        // SAFETY: a SupportedSimd names AVX only when the CPU supports it; lengths asserted
+        // above.
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx => unsafe { x86::avx(xs, ys, n, r_sep2, words) },
         _ => portable(xs, ys, n, r_sep2, words),
     }
 }

@@ -7,6 +7,10 @@
 //! the same bits (tested through the kernel's property test on every path).
 
 use super::sweeps::LANES;
+
+/// The lanes of the AVX path: four f64.
+#[cfg(target_arch = "x86_64")]
+const AVX_LANES: usize = 4;
 use super::{dog_repulsion, eq2_move, MIN_DOG_DISTANCE};
 use crate::field::Field;
 use crate::geometry::Vec2;
@@ -36,30 +40,53 @@ impl Motion<'_> {
         let n = self.offsets.len();
         assert!(order.is_none_or(|o| o.len() == n) && sheep.len() == n);
         assert!(self.away.len() == n && self.xs.len() >= n && self.ys.len() >= n);
-        let sheep_at = |slot: usize| order.map_or(slot, |o| o[slot] as usize);
         let mut done = 0;
         #[cfg(target_arch = "x86_64")]
-        if path.path() == SimdPath::Avx512 && n >= LANES {
-            while done < n {
-                // The last block ends at n and repeats slots before `done`, which it leaves
-                // alone: each lane reads only its own slot's old position.
-                let at = done.min(n - LANES);
-                // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it; the
-                // slots at..at + LANES exist in every slice (asserted above).
-                match unsafe { self.avx512(at) } {
-                    Some((x, y)) => {
-                        for l in done - at..LANES {
-                            sheep[sheep_at(at + l)] = Vec2::new(x[l], y[l]);
-                        }
-                    }
-                    None => self.scalar(done..at + LANES, order, sheep),
-                }
-                done = at + LANES;
+        match path.path() {
+            SimdPath::Avx512 if n >= LANES => {
+                // SAFETY: a SupportedSimd names AVX-512F only when the CPU supports it.
+                done = self.in_blocks::<LANES>(order, sheep, |at| unsafe { self.avx512(at) });
             }
+            SimdPath::Avx if n >= AVX_LANES => {
+                // SAFETY: a SupportedSimd names AVX only when the CPU supports it.
+                done = self.in_blocks::<AVX_LANES>(order, sheep, |at| unsafe { self.avx(at) });
+            }
+            _ => {}
         }
         #[cfg(not(target_arch = "x86_64"))]
         let _ = path;
         self.scalar(done..n, order, sheep);
+    }
+
+    /// Moves every sheep `L` slots at a time with `lanes` (the new positions of the `L`
+    /// slots from `at`, or `None` where the scalar code must decide); returns the slots done
+    /// (all of them: the caller needs `n ≥ L`). `lanes` may be handed any `at ≤ n − L`;
+    /// the slices hold every slot below `n`, asserted by [`Motion::apply`].
+    #[cfg(target_arch = "x86_64")]
+    fn in_blocks<const L: usize>(
+        &self,
+        order: Option<&[u32]>,
+        sheep: &mut [Vec2],
+        lanes: impl Fn(usize) -> Option<([f64; L], [f64; L])>,
+    ) -> usize {
+        let n = self.offsets.len();
+        let mut done = 0;
+        while done < n {
+            // The last block ends at n and repeats slots before `done`, which it leaves
+            // alone: each lane reads only its own slot's old position.
+            let at = done.min(n - L);
+            match lanes(at) {
+                Some((x, y)) => {
+                    for l in done - at..L {
+                        let i = order.map_or(at + l, |o| o[at + l] as usize);
+                        sheep[i] = Vec2::new(x[l], y[l]);
+                    }
+                }
+                None => self.scalar(done..at + L, order, sheep),
+            }
+            done = at + L;
+        }
+        done
     }
 
     /// The update of the sheep in `slots`, one after the other: the definition the lanes

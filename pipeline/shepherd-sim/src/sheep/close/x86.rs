@@ -170,3 +170,55 @@ unsafe fn narrow(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64
     }
     true
 }
+
+/// [`super::close_flags`] in AVX (four f64 lanes): each slot against the slots from its own
+/// chunk of [`LANES`] on, two registers of four at a time, `dx·dx + dy·dy < R_ππ²` with each
+/// product and sum rounded on its own as in the portable code, each word of a row built in
+/// a register and stored once. Bits of slots `t ≤ s` in the slot's first chunk may be set
+/// (the contract leaves them open); bits past `n` are cleared.
+///
+/// # Safety
+/// The CPU must support AVX; the lengths are those [`super::close_flags`] asserts (every
+/// slot up to whole chunks of [`LANES`] is readable).
+#[target_feature(enable = "avx")]
+pub(super) unsafe fn avx(xs: &[f64], ys: &[f64], n: usize, r_sep2: f64, words: &mut [u64]) {
+    let per = words_per_slot(n);
+    let rs2 = _mm256_set1_pd(r_sep2);
+    for s in 0..n {
+        let (xi, yi) = (_mm256_set1_pd(xs[s]), _mm256_set1_pd(ys[s]));
+        let row = &mut words[s * per..][..per];
+        let first = s / LANES * LANES;
+        row[..first / 64].fill(0);
+        for (w, word_out) in row.iter_mut().enumerate().skip(first / 64) {
+            let end = n.min(64 * w + 64);
+            let mut word = 0u64;
+            let mut t = first.max(64 * w);
+            while t < end {
+                // SAFETY: t < n is a multiple of LANES, so t..t + LANES lies within the
+                // readable whole chunks (caller's contract).
+                let (x0, x1, y0, y1) = unsafe {
+                    let (px, py) = (xs.as_ptr().add(t), ys.as_ptr().add(t));
+                    (
+                        _mm256_loadu_pd(px),
+                        _mm256_loadu_pd(px.add(4)),
+                        _mm256_loadu_pd(py),
+                        _mm256_loadu_pd(py.add(4)),
+                    )
+                };
+                let close = |x: __m256d, y: __m256d| {
+                    let (dx, dy) = (_mm256_sub_pd(x, xi), _mm256_sub_pd(y, yi));
+                    let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+                    _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, rs2)) as u64
+                };
+                word |= (close(x0, y0) | close(x1, y1) << 4) << (t % 64);
+                t += LANES;
+            }
+            let valid = end - 64 * w;
+            *word_out = if valid == 64 {
+                word
+            } else {
+                word & ((1u64 << valid) - 1)
+            };
+        }
+    }
+}

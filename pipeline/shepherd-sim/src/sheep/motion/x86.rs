@@ -1,4 +1,5 @@
-//! The AVX-512F code of the sheep's motion: [`Motion::scalar`]'s operations in eight lanes.
+//! The AVX-512F and AVX code of the sheep's motion: [`Motion::scalar`]'s operations in eight
+//! and in four lanes.
 
 use super::{Motion, LANES, MIN_DOG_DISTANCE};
 use crate::geometry::Vec2;
@@ -122,6 +123,127 @@ impl Motion<'_> {
         unsafe {
             _mm512_storeu_pd(x.as_mut_ptr(), _mm512_mask_blend_pd(moves, px, nx));
             _mm512_storeu_pd(y.as_mut_ptr(), _mm512_mask_blend_pd(moves, py, ny));
+        }
+        Some((x, y))
+    }
+}
+
+/// Four lanes of AVX, as [`AVX_LANES`].
+const FOUR: usize = super::AVX_LANES;
+
+/// `unit_or_zero` of four vectors, as [`unit_or_zero`]: +0 where `v·v > 0` fails.
+#[target_feature(enable = "avx")]
+#[inline]
+fn unit_or_zero4(x: __m256d, y: __m256d) -> (__m256d, __m256d) {
+    let n2 = _mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y));
+    let positive = _mm256_cmp_pd::<_CMP_GT_OQ>(n2, _mm256_setzero_pd());
+    let inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(n2));
+    (
+        _mm256_and_pd(positive, _mm256_mul_pd(x, inv)),
+        _mm256_and_pd(positive, _mm256_mul_pd(y, inv)),
+    )
+}
+
+/// The x and the y of four consecutive vectors.
+///
+/// # Safety
+/// `v` must hold at least four vectors.
+#[target_feature(enable = "avx")]
+#[inline]
+unsafe fn split4(v: &[Vec2]) -> (__m256d, __m256d) {
+    debug_assert!(v.len() >= FOUR);
+    let p: *const f64 = v.as_ptr().cast();
+    // SAFETY: Vec2 is repr(C) {x, y}, so four of them are eight f64 (caller's contract).
+    let (a, b) = unsafe { (_mm256_loadu_pd(p), _mm256_loadu_pd(p.add(FOUR))) };
+    // a = x0 y0 x1 y1, b = x2 y2 x3 y3 → lo = x0 y0 x2 y2, hi = x1 y1 x3 y3.
+    let lo = _mm256_permute2f128_pd::<0x20>(a, b);
+    let hi = _mm256_permute2f128_pd::<0x31>(a, b);
+    (_mm256_unpacklo_pd(lo, hi), _mm256_unpackhi_pd(lo, hi))
+}
+
+/// `x.clamp(0, side)` lane by lane, as [`clamp`].
+#[target_feature(enable = "avx")]
+#[inline]
+fn clamp4(x: __m256d, side: __m256d) -> __m256d {
+    let zero = _mm256_setzero_pd();
+    let x = _mm256_blendv_pd(x, zero, _mm256_cmp_pd::<_CMP_LT_OQ>(x, zero));
+    _mm256_blendv_pd(x, side, _mm256_cmp_pd::<_CMP_GT_OQ>(x, side))
+}
+
+impl Motion<'_> {
+    /// [`Motion::avx512`] in four lanes of AVX: the new positions of the four slots from
+    /// `at`, or `None` where a lane's dog stands within `MIN_DOG_DISTANCE`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX, and every slice must hold the slots `at..at + 4`.
+    #[target_feature(enable = "avx")]
+    pub(super) unsafe fn avx(&self, at: usize) -> Option<([f64; FOUR], [f64; FOUR])> {
+        let params = self.params;
+        // SAFETY: the slots at..at + 4 exist in every slice (caller's contract).
+        let (px, py, (ox, oy), (sx, sy)) = unsafe {
+            (
+                _mm256_loadu_pd(self.xs.as_ptr().add(at)),
+                _mm256_loadu_pd(self.ys.as_ptr().add(at)),
+                split4(&self.offsets[at..]),
+                split4(&self.away[at..]),
+            )
+        };
+        let ax = _mm256_sub_pd(px, _mm256_set1_pd(self.dog.x));
+        let ay = _mm256_sub_pd(py, _mm256_set1_pd(self.dog.y));
+        let d2 = _mm256_add_pd(_mm256_mul_pd(ax, ax), _mm256_mul_pd(ay, ay));
+        let far = _mm256_cmp_pd::<_CMP_GE_OQ>(d2, _mm256_set1_pd(params.r_dog * params.r_dog));
+        let apart =
+            _mm256_cmp_pd::<_CMP_GT_OQ>(d2, _mm256_set1_pd(MIN_DOG_DISTANCE * MIN_DOG_DISTANCE));
+        if _mm256_movemask_pd(_mm256_or_pd(far, apart)) != 0xf {
+            return None;
+        }
+        let far_bits = _mm256_movemask_pd(far);
+        let (dx, dy) = if far_bits == 0xf {
+            (_mm256_setzero_pd(), _mm256_setzero_pd())
+        } else {
+            (
+                _mm256_andnot_pd(far, _mm256_div_pd(ax, d2)),
+                _mm256_andnot_pd(far, _mm256_div_pd(ay, d2)),
+            )
+        };
+        let (cx, cy) = unit_or_zero4(ox, oy);
+        let (sx, sy) = unit_or_zero4(sx, sy);
+        let weighted = |c: __m256d, s: __m256d, d: __m256d| {
+            _mm256_add_pd(
+                _mm256_add_pd(
+                    _mm256_mul_pd(c, _mm256_set1_pd(params.w_cohesion)),
+                    _mm256_mul_pd(s, _mm256_set1_pd(params.w_separation)),
+                ),
+                _mm256_mul_pd(d, _mm256_set1_pd(params.w_dog)),
+            )
+        };
+        let (vx, vy) = (weighted(cx, sx, dx), weighted(cy, sy, dy));
+        let v2 = _mm256_add_pd(_mm256_mul_pd(vx, vx), _mm256_mul_pd(vy, vy));
+        let max = params.v_sheep;
+        let over = _mm256_cmp_pd::<_CMP_GT_OQ>(v2, _mm256_set1_pd(max * max));
+        let scale = _mm256_div_pd(_mm256_set1_pd(max), _mm256_sqrt_pd(v2));
+        let (vx, vy) = (
+            _mm256_blendv_pd(vx, _mm256_mul_pd(vx, scale), over),
+            _mm256_blendv_pd(vy, _mm256_mul_pd(vy, scale), over),
+        );
+        let side = _mm256_set1_pd(self.field.side);
+        let nx = clamp4(_mm256_add_pd(px, vx), side);
+        let ny = clamp4(_mm256_add_pd(py, vy), side);
+        let (mut x, mut y) = ([0.0; FOUR], [0.0; FOUR]);
+        let (nx, ny) = match params.detection_range() {
+            None => (nx, ny),
+            Some(range) => {
+                let moves = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_sqrt_pd(d2), _mm256_set1_pd(range));
+                (
+                    _mm256_blendv_pd(px, nx, moves),
+                    _mm256_blendv_pd(py, ny, moves),
+                )
+            }
+        };
+        // SAFETY: both arrays hold four f64.
+        unsafe {
+            _mm256_storeu_pd(x.as_mut_ptr(), nx);
+            _mm256_storeu_pd(y.as_mut_ptr(), ny);
         }
         Some((x, y))
     }
