@@ -1,14 +1,15 @@
 //! Trajectory recordings over the real binary: `mode-eval` and `strombom-eval` cells record
-//! their first K scenarios while evaluating them, as MCAP, Rerun and top-view files beside
-//! their tables, checksummed like any output; the tables are byte-identical with recording on
-//! and off; `record = 0` writes no recording; a bad stride is refused before anything runs.
+//! their first K scenarios while evaluating them, as MCAP and top-view files beside their
+//! tables, checksummed like any output, and `shepherd view` makes the Rerun recording from
+//! the MCAP file; the tables are byte-identical with recording on and off; `record = 0` writes
+//! no recording; a bad stride is refused before anything runs.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 const BIN: &str = env!("CARGO_BIN_EXE_shepherd");
 
-const RECORDING_FILES: [&str; 3] = ["trajectories.mcap", "trajectories.rrd", "top_view.json"];
+const RECORDING_FILES: [&str; 2] = ["trajectories.mcap", "top_view.json"];
 
 /// Push training and evaluation, mode training and evaluation (curriculum: both envs), and
 /// the Strömbom dog, all tiny; `RECORD` is replaced by the evaluations' recording params.
@@ -116,10 +117,8 @@ fn evaluations_record_their_first_k_scenarios_beside_their_tables() {
         let mcap = std::fs::read(dir.join("trajectories.mcap")).unwrap();
         assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "{cell}: MCAP magic");
         assert!(
-            std::fs::metadata(dir.join("trajectories.rrd"))
-                .unwrap()
-                .len()
-                > 0
+            !dir.join("trajectories.rrd").exists(),
+            "{cell}: no .rrd in the cell"
         );
         let top = read_json(&dir.join("top_view.json"));
         let tracks = top["sheep"].as_array().unwrap();
@@ -177,6 +176,50 @@ fn recording_changes_no_table_and_record_0_writes_no_recording() {
         assert!(inner.iter().enumerate().all(|(i, &s)| s == 4 * i as u64));
         assert!(*last > *inner.last().unwrap() && *last <= inner.last().unwrap() + 4);
     }
+}
+
+#[test]
+fn view_makes_the_rerun_recording_from_the_cell_s_mcap_and_refuses_a_damaged_one() {
+    let case = Case::new("record = 2, record_every = 5");
+    case.run();
+    let view = |target: &Path| {
+        Command::new(BIN)
+            .arg("view")
+            .arg(target)
+            // No `rerun` on the PATH: the command names the .rrd and how to open it.
+            .env("PATH", case.dir.path())
+            .stdin(Stdio::null())
+            .output()
+            .unwrap()
+    };
+    let cell = case.cell(STROMBOM_CELL);
+    let out = view(&cell);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let rrd = err
+        .split_whitespace()
+        .find(|w| w.ends_with(".rrd"))
+        .unwrap_or_else(|| panic!("{err}"));
+    assert!(err.contains("pip install rerun-sdk=="), "{err}");
+    let bytes = std::fs::read(rrd).unwrap();
+    assert!(!bytes.is_empty());
+    assert!(
+        !cell.join("trajectories.rrd").exists(),
+        "the cell is left alone"
+    );
+    // A recording that differs from its manifest is refused, naming the file.
+    let mcap = cell.join("trajectories.mcap");
+    let mut damaged = std::fs::read(&mcap).unwrap();
+    let middle = damaged.len() / 2;
+    damaged[middle] ^= 0x40;
+    std::fs::write(&mcap, damaged).unwrap();
+    let out = view(&cell);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("trajectories.mcap") && err.contains("checksum"),
+        "{err}"
+    );
 }
 
 #[test]

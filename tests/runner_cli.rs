@@ -15,15 +15,12 @@ use std::time::{Duration, Instant};
 mod common;
 use common::{assert_same_tables, files, text, Case, BIN};
 
-/// The outputs of a run: every file but manifests (which hold timings), locks and Rerun
-/// recordings (the SDK stamps random ids and wall-clock time into them; `record_cli` and
-/// shepherd-record check their contents).
+/// The outputs of a run: every file but manifests (which hold timings) and locks; the
+/// recordings included (cells write no Rerun file, whose SDK stamps random ids and the time).
 fn outputs(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     files(dir)
         .into_iter()
-        .filter(|(name, _)| {
-            !name.ends_with("manifest.json") && !name.contains(".lock") && !name.ends_with(".rrd")
-        })
+        .filter(|(name, _)| !name.ends_with("manifest.json") && !name.contains(".lock"))
         .collect()
 }
 
@@ -699,8 +696,7 @@ fn cells_hold_config_tables_and_a_verified_manifest() {
             "evaluation.parquet",
             "manifest.json",
             "top_view.json",
-            "trajectories.mcap",
-            "trajectories.rrd"
+            "trajectories.mcap"
         ]
     );
     let config = fs::read_to_string(cell.join("config.toml")).unwrap();

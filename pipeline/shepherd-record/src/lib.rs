@@ -6,10 +6,13 @@
 //!    `run_episode_observed` callback, or a [`TrajectoryRecorder`]; for the Strömbom dog,
 //!    [`record_strombom_episode`] does it all) into a [`Trajectory`];
 //! 2. after the episodes, [`encode_cell_recordings`] encodes a cell's trajectories as
-//!    `trajectories.mcap` ([`mcap_writer`]), `trajectories.rrd` ([`rrd_writer`]) and the
-//!    first one's `top_view.json` ([`top_view_json`], for the report); the runner writes
-//!    the bytes into the cell like every other output;
-//! 3. [`view::view`] opens a cell's `.rrd` in the Rerun viewer, or says how to install it.
+//!    `trajectories.mcap` ([`mcap_writer`]) and the first one's `top_view.json`
+//!    ([`top_view_json`], for the report); the runner writes the bytes into the cell like
+//!    every other output;
+//! 3. [`view::view`] opens a cell's recording in the Rerun viewer, or says how to install
+//!    it: the `.rrd` ([`rrd_writer`]) is made from the MCAP file when it is asked for
+//!    ([`mcap_reader`]), not by the cell (it cost as much as the MCAP and the Rerun SDK
+//!    stamps random ids and the time into it, so cells stay byte-deterministic).
 //!
 //! [`top_view`] draws a trajectory as an SVG picture (the README figure).
 
@@ -40,19 +43,17 @@ pub use trajectory::{ActiveOption, Frame, OptionMode, Trajectory, TrajectoryMeta
 
 /// The MCAP recording's file name in a cell directory.
 pub const MCAP_FILE: &str = "trajectories.mcap";
-/// The Rerun recording's file name in a cell directory.
+/// The Rerun recording's file name: written by `shepherd view` from a cell's MCAP file (cells
+/// of earlier versions hold one themselves).
 pub const RRD_FILE: &str = "trajectories.rrd";
 
-/// A cell's recordings as (file name, bytes): [`MCAP_FILE`] and [`RRD_FILE`] of every
-/// trajectory (a cell's recorded scenarios, in order) and the first one as
-/// [`TOP_VIEW_FILE`] (none without trajectories).
+/// A cell's recordings as (file name, bytes): [`MCAP_FILE`] of every trajectory (a cell's
+/// recorded scenarios, in order) and the first one as [`TOP_VIEW_FILE`] (none without
+/// trajectories).
 pub fn encode_cell_recordings(
     trajectories: &[Trajectory],
 ) -> Result<Vec<(&'static str, Vec<u8>)>, RecordError> {
-    let mut files = vec![
-        (MCAP_FILE, mcap_writer::encode_mcap(trajectories)?),
-        (RRD_FILE, rrd_writer::encode_rrd(trajectories)?),
-    ];
+    let mut files = vec![(MCAP_FILE, mcap_writer::encode_mcap(trajectories)?)];
     if let Some(first) = trajectories.first() {
         files.push((TOP_VIEW_FILE, top_view_json::encode_top_view(first)));
     }
@@ -65,14 +66,13 @@ mod tests {
     use crate::test_episodes::{small_env, strombom_trajectories};
 
     #[test]
-    fn a_cell_gets_the_three_files_and_nothing_else() {
+    fn a_cell_gets_the_two_files_and_nothing_else() {
         let trajectories = strombom_trajectories(small_env(120), &[1, 2]);
         let files = encode_cell_recordings(&trajectories).unwrap();
         let names: Vec<&str> = files.iter().map(|(n, _)| *n).collect();
-        assert_eq!(names, [MCAP_FILE, RRD_FILE, TOP_VIEW_FILE]);
+        assert_eq!(names, [MCAP_FILE, TOP_VIEW_FILE]);
         assert_eq!(files[0].1, mcap_writer::encode_mcap(&trajectories).unwrap());
-        assert!(!files[1].1.is_empty());
-        assert_eq!(files[2].1, top_view_json::encode_top_view(&trajectories[0]));
-        assert_eq!(encode_cell_recordings(&[]).unwrap().len(), 2);
+        assert_eq!(files[1].1, top_view_json::encode_top_view(&trajectories[0]));
+        assert_eq!(encode_cell_recordings(&[]).unwrap().len(), 1);
     }
 }

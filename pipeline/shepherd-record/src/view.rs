@@ -1,8 +1,12 @@
-//! Opening a recording in the Rerun viewer (`shepherd view <cell dir or file>`): the viewer is
-//! spawned on the cell's `.rrd` when `rerun` is on the PATH; otherwise the caller is given the
-//! exact command that installs the viewer matching the SDK this crate writes with.
+//! Opening a recording in the Rerun viewer (`shepherd view <cell dir or file>`): the cell's
+//! `trajectories.mcap` is turned into a `.rrd` ([`rrd_for`]: decoded by
+//! [`crate::mcap_reader`], encoded by [`crate::rrd_writer`], kept under the temporary
+//! directory's `shepherd-view/` by the MCAP file's contents), and the viewer is spawned on it
+//! when `rerun` is on the PATH; otherwise the caller is given the exact command that installs
+//! the viewer matching the SDK this crate writes with. A cell written by an earlier version
+//! holds its own `trajectories.rrd`, which is opened as it is.
 
-use crate::{MCAP_FILE, RRD_FILE};
+use crate::{mcap_reader, rrd_writer, RecordError, MCAP_FILE, RRD_FILE};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command};
 
@@ -18,8 +22,20 @@ pub fn install_command() -> String {
 
 #[derive(Debug, thiserror::Error)]
 pub enum ViewError {
-    #[error("no Rerun recording at {}: expected a .rrd file or a cell directory holding {RRD_FILE}", path.display())]
+    #[error("no recording at {}: expected a .mcap or .rrd file or a cell directory holding {MCAP_FILE}", path.display())]
     NoRecording { path: PathBuf },
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", path.display())]
+    Convert {
+        path: PathBuf,
+        #[source]
+        source: RecordError,
+    },
     #[error("could not start the Rerun viewer {}: {source}", program.display())]
     Spawn {
         program: PathBuf,
@@ -56,24 +72,69 @@ impl std::fmt::Display for Viewer {
     }
 }
 
-/// The `.rrd` that `target` names: the file itself, the cell's `trajectories.rrd` for a cell
-/// directory, or the `.rrd` beside a `trajectories.mcap`.
+/// The `.rrd` that `target` names: the file itself; for a cell directory its own
+/// `trajectories.rrd` if it holds one (an earlier version's cell), else the `.rrd` made from
+/// its `trajectories.mcap`; for a `.mcap` file the `.rrd` made from it ([`rrd_of_mcap`]).
 pub fn rrd_for(target: &Path) -> Result<PathBuf, ViewError> {
-    let candidate = if target.is_dir() {
-        target.join(RRD_FILE)
-    } else if target.file_name().is_some_and(|n| n == MCAP_FILE) {
-        target.with_file_name(RRD_FILE)
-    } else {
-        target.to_owned()
+    let missing = || ViewError::NoRecording {
+        path: target.to_owned(),
     };
-    let is_rrd = candidate.extension().is_some_and(|e| e == "rrd");
-    if is_rrd && candidate.is_file() {
-        Ok(candidate)
-    } else {
-        Err(ViewError::NoRecording {
-            path: target.to_owned(),
-        })
+    let has_ext = |p: &Path, ext: &str| p.extension().is_some_and(|e| e == ext);
+    if target.is_dir() {
+        let own = target.join(RRD_FILE);
+        if own.is_file() {
+            return Ok(own);
+        }
+        let mcap = target.join(MCAP_FILE);
+        return if mcap.is_file() {
+            rrd_of_mcap(&mcap)
+        } else {
+            Err(missing())
+        };
     }
+    match (
+        target.is_file(),
+        has_ext(target, "rrd"),
+        has_ext(target, "mcap"),
+    ) {
+        (true, true, _) => Ok(target.to_owned()),
+        (true, _, true) => rrd_of_mcap(target),
+        _ => Err(missing()),
+    }
+}
+
+/// FNV-1a 64 of `bytes`: names a converted recording after its source's contents.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// The `.rrd` of the MCAP recording at `mcap`, written once per contents to
+/// `<temp dir>/shepherd-view/<digest>.rrd` (through a temporary file and a rename, so a
+/// half-written one is never opened).
+pub fn rrd_of_mcap(mcap: &Path) -> Result<PathBuf, ViewError> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| ViewError::Io { path, source }
+    };
+    let bytes = std::fs::read(mcap).map_err(io(mcap))?;
+    let dir = std::env::temp_dir().join("shepherd-view");
+    let out = dir.join(format!("{:016x}.rrd", fnv1a(&bytes)));
+    if out.is_file() {
+        return Ok(out);
+    }
+    let convert = |source| ViewError::Convert {
+        path: mcap.to_owned(),
+        source,
+    };
+    let trajectories = mcap_reader::decode_mcap(&bytes).map_err(convert)?;
+    let rrd = rrd_writer::encode_rrd(&trajectories).map_err(convert)?;
+    std::fs::create_dir_all(&dir).map_err(io(&dir))?;
+    let partial = dir.join(format!(".{}.{}", std::process::id(), fnv1a(&bytes)));
+    std::fs::write(&partial, rrd).map_err(io(&partial))?;
+    std::fs::rename(&partial, &out).map_err(io(&out))?;
+    Ok(out)
 }
 
 /// The first executable called `program` on `path` (a `PATH`-style list).
@@ -146,9 +207,6 @@ mod tests {
         assert!(matches!(&viewer, Viewer::Missing { rrd } if *rrd == dir.join(RRD_FILE)));
         let text = viewer.to_string();
         assert!(text.contains("pip install rerun-sdk==0.36.3"), "{text}");
-        // The .mcap of a cell leads to its .rrd.
-        let via_mcap = view_with_path(&dir.join(MCAP_FILE), Some(empty.as_os_str())).unwrap();
-        assert!(matches!(via_mcap, Viewer::Missing { rrd } if rrd == dir.join(RRD_FILE)));
         std::fs::remove_dir_all(&dir).unwrap();
         std::fs::remove_dir_all(&empty).unwrap();
     }
@@ -185,7 +243,41 @@ mod tests {
     fn a_path_without_a_recording_is_an_error() {
         let dir = scratch("none");
         let e = rrd_for(&dir).unwrap_err();
-        assert!(e.to_string().contains(RRD_FILE), "{e}");
+        assert!(e.to_string().contains(MCAP_FILE), "{e}");
+        std::fs::write(dir.join("notes.txt"), b"x").unwrap();
+        assert!(rrd_for(&dir.join("notes.txt")).is_err());
+        std::fs::write(dir.join(MCAP_FILE), b"not an mcap file").unwrap();
+        let e = rrd_for(&dir).unwrap_err();
+        assert!(matches!(e, ViewError::Convert { .. }), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_cell_s_mcap_becomes_an_rrd_of_its_scenarios_once() {
+        use crate::test_episodes::{small_env, strombom_trajectories};
+        let dir = scratch("convert");
+        let trajectories = strombom_trajectories(small_env(80), &[7, 8]);
+        std::fs::write(
+            dir.join(MCAP_FILE),
+            crate::mcap_writer::encode_mcap(&trajectories).unwrap(),
+        )
+        .unwrap();
+        let rrd = rrd_for(&dir).unwrap();
+        assert!(rrd.starts_with(std::env::temp_dir().join("shepherd-view")));
+        assert_eq!(
+            rrd_for(&dir.join(MCAP_FILE)).unwrap(),
+            rrd,
+            "the same file, once"
+        );
+        // One recording per scenario, as the SDK's decoder reads it.
+        let bytes = std::fs::read(&rrd).unwrap();
+        let mut stores = std::collections::BTreeSet::new();
+        for msg in re_log_encoding::DecoderApp::decode_lazy(&bytes[..]) {
+            if let re_sdk::log::LogMsg::ArrowMsg(store, _) = msg.expect("a valid .rrd stream") {
+                stores.insert(format!("{store:?}"));
+            }
+        }
+        assert_eq!(stores.len(), trajectories.len(), "{stores:?}");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -156,9 +156,10 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
-    /// Open a recording in the Rerun viewer: an evaluation cell's directory, its
-    /// trajectories.rrd, or the .rrd beside a trajectories.mcap. Without `rerun` on the
-    /// PATH, prints the command that installs the matching viewer.
+    /// Open a recording in the Rerun viewer: an evaluation cell's directory or its
+    /// trajectories.mcap (turned into a .rrd under the temporary directory, after the
+    /// file is checked against the cell's manifest), or a .rrd file. Without `rerun` on the
+    /// PATH, prints the command that installs the matching viewer and opens the .rrd.
     View {
         /// A cell directory, a .rrd or a .mcap file.
         target: PathBuf,
@@ -226,7 +227,12 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             }
             Ok(())
         }
-        Command::View { target } => match shepherd_record::view::view(&target) {
+        Command::View { target } => match shepherd_runner::manifest::check_recording(&target)
+            .map_err(RunnerError::BadInput)
+            .and_then(|()| {
+                shepherd_record::view::view(&target)
+                    .map_err(|e| RunnerError::BadInput(e.to_string()))
+            }) {
             Ok(viewer @ shepherd_record::view::Viewer::Missing { .. }) => {
                 Err(RunnerError::BadInput(viewer.to_string()))
             }
@@ -237,7 +243,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
                     .map_err(|e| RunnerError::io("wait for the viewer of", &rrd, e))?;
                 Ok(())
             }
-            Err(e) => Err(RunnerError::BadInput(e.to_string())),
+            Err(e) => Err(e),
         },
         Command::Kinds { kind } => {
             let text = match kind {

@@ -1,11 +1,8 @@
 //! Trajectory recordings of an evaluation cell's first K scenarios, captured while
 //! the cell evaluates them — the recorded episodes are the evaluated ones, simulated once —
-//! and written beside its tables: `trajectories.mcap`, `trajectories.rrd` and the first
-//! trajectory's `top_view.json` (the report's Fig 7), through `shepherd-record`. A cell with
-//! `record = 0` writes none of them.
-//!
-//! The `.rrd` is not byte-stable (the Rerun SDK stamps recording ids and wall-clock time into
-//! it), so a re-run changes the cell's outputs digest, never its tables.
+//! and written beside its tables: `trajectories.mcap` and the first trajectory's
+//! `top_view.json` (the report's Fig 7), through `shepherd-record`. A cell with `record = 0`
+//! writes neither. The Rerun recording is made from the MCAP file by `shepherd view`.
 
 use crate::stage::CellRun;
 use anyhow::Context;
