@@ -1,7 +1,8 @@
 //! The `/scene` topic of the MCAP recording: one `foxglove.SceneUpdate` per frame, in
 //! Foxglove's JSON encoding, so that Foxglove's 3D panel draws an episode without any
-//! setup: the field's border, the goal disc, the sheep coloured by cluster, the dog and its
-//! trail, and, while an option runs, an arrow from P_a to P_b with the option's name.
+//! setup: the field's border, the goal disc, the sheep as square dots coloured by cluster,
+//! the dog and its trail, and, while an option runs, an arrow from P_a to P_b with the
+//! option's name.
 //!
 //! The schema is Foxglove's own, `foxglove.SceneUpdate` as the `@foxglove/schemas` package
 //! (2.1.0, MIT, generated from the Foxglove SDK) publishes it in JSON Schema
@@ -185,32 +186,8 @@ pub fn scene_update<'b>(
             .colour(colour)
             .raw("}");
     }
+    // The dog is the one sphere; the sheep are drawn as lines (below).
     out.raw("],\"cubes\":[],\"spheres\":[");
-    // A sheep's sphere differs from another's only in its position and colour: the rest of
-    // its text (the height, the upright orientation, the size and each cluster colour) is
-    // written once per message, not once per sheep (it was most of the topic's cost).
-    let mut tails = Vec::with_capacity(CLUSTER_COLOURS.len());
-    for [r, g, b] in CLUSTER_COLOURS {
-        let mut tail = Vec::new();
-        let mut t = Out(&mut tail);
-        t.raw(",\"z\":").num(sheep_size / 2.0);
-        t.raw("},\"orientation\":{\"x\":0,\"y\":0,\"z\":0,\"w\":1}},");
-        t.vec3("size", sheep_size, sheep_size, sheep_size).raw(",");
-        t.colour([r, g, b, 1.0]).raw("}");
-        tails.push(tail);
-    }
-    for (i, &p) in frame.sheep.iter().enumerate() {
-        if i > 0 {
-            out.raw(",");
-        }
-        let cluster = frame.clusters.get(i).copied().unwrap_or(0) as usize;
-        out.raw("{\"pose\":{\"position\":{\"x\":").num(p.x as f32);
-        out.raw(",\"y\":").num(p.y as f32);
-        out.0.extend_from_slice(&tails[cluster % tails.len()]);
-    }
-    if !frame.sheep.is_empty() {
-        out.raw(",");
-    }
     out.sphere(frame.dog, 1.6 * sheep_size, DOG)
         .raw("],\"cylinders\":[{");
     let goal = w.goal;
@@ -228,6 +205,44 @@ pub fn scene_update<'b>(
         Vec2::new(0.0, side),
     ];
     out.line(1, 0.2 * sheep_size, &corners, BORDER).raw(",");
+    // The sheep, one LINE_LIST per cluster colour: each sheep a segment one sheep size long
+    // and as thick, so a square dot at its position. A sphere per sheep (pose, size and
+    // colour each, all required by the schema) made the topic 89 % of a recording's bytes
+    // and compressing them most of what recording costs; a point is about a third of that.
+    // The ends are drawn to the centimetre (the topic is a picture; `/sheep` keeps the f32
+    // positions): fewer digits to write and to compress.
+    let half = sheep_size / 2.0;
+    let cm = |v: f32| (v * 100.0).round() / 100.0;
+    for (colour, c) in CLUSTER_COLOURS.iter().enumerate() {
+        let of_colour = |i: &usize| {
+            frame.clusters.get(*i).copied().unwrap_or(0) as usize % CLUSTER_COLOURS.len() == colour
+        };
+        let mut members = (0..frame.sheep.len()).filter(of_colour).peekable();
+        if members.peek().is_none() {
+            continue;
+        }
+        out.raw("{\"type\":2,");
+        out.pose(0.0, 0.0, 0.0, 0.0)
+            .raw(",\"thickness\":")
+            .num(sheep_size);
+        out.raw(",\"scale_invariant\":false,\"points\":[");
+        for (k, i) in members.enumerate() {
+            let p = frame.sheep[i];
+            let (x, y) = (p.x as f32, cm(p.y as f32));
+            if k > 0 {
+                out.raw(",");
+            }
+            out.raw("{\"x\":").num(cm(x - half)).raw(",\"y\":").num(y);
+            out.raw(",\"z\":0.1},{\"x\":")
+                .num(cm(x + half))
+                .raw(",\"y\":")
+                .num(y);
+            out.raw(",\"z\":0.1}");
+        }
+        out.raw("],")
+            .colour([c[0], c[1], c[2], 1.0])
+            .raw(",\"colors\":[],\"indices\":[]},");
+    }
     out.line(0, 0.25 * sheep_size, ctx.trail, DOG)
         .raw("],\"triangles\":[],\"texts\":[");
     if let Some(option) = frame.option {
@@ -303,16 +318,34 @@ mod tests {
         assert_eq!(e["id"], "scenario-2");
         assert_eq!(e["frame_id"], "field");
         let spheres = e["spheres"].as_array().unwrap();
-        assert_eq!(spheres.len(), 3, "two sheep and the dog");
-        assert_eq!(spheres[1]["pose"]["position"]["x"], 11.5);
-        assert_eq!(spheres[2]["pose"]["position"]["y"], 4.0);
-        // Clusters 0 and 9 get the palette's first and second colours (9 mod 8 = 1).
-        assert_eq!(spheres[0]["color"]["r"], 0.12);
-        assert_eq!(spheres[1]["color"]["r"], 1.0);
+        assert_eq!(spheres.len(), 1, "the dog");
+        assert_eq!(spheres[0]["pose"]["position"]["y"], 4.0);
         assert_eq!(e["cylinders"][0]["pose"]["position"]["x"], 140.0);
         assert_eq!(e["cylinders"][0]["size"]["x"], 10.0);
-        assert_eq!(e["lines"][0]["points"].as_array().unwrap().len(), 4);
-        assert_eq!(e["lines"][1]["points"].as_array().unwrap().len(), 2);
+        let lines = e["lines"].as_array().unwrap();
+        assert_eq!(
+            lines[0]["points"].as_array().unwrap().len(),
+            4,
+            "the border"
+        );
+        // Clusters 0 and 9 get the palette's first and second colours (9 mod 8 = 1): one
+        // LINE_LIST each, a segment centred on each sheep, as long as it is thick.
+        let (first, second) = (&lines[1], &lines[2]);
+        assert_eq!(
+            (first["type"].as_u64(), second["type"].as_u64()),
+            (Some(2), Some(2))
+        );
+        assert_eq!(first["color"]["r"], 0.12);
+        assert_eq!(second["color"]["r"], 1.0);
+        let size = 150.0f64 / 120.0;
+        let ends = second["points"].as_array().unwrap();
+        assert_eq!(ends.len(), 2);
+        let x = |k: usize| ends[k]["x"].as_f64().unwrap();
+        // To the centimetre.
+        assert!(((x(0) + x(1)) / 2.0 - 11.5).abs() < 0.01 && (x(1) - x(0) - size).abs() < 0.01);
+        assert_eq!(ends[0]["y"], 20.25);
+        assert!((second["thickness"].as_f64().unwrap() - size).abs() < 1e-6);
+        assert_eq!(lines[3]["points"].as_array().unwrap().len(), 2, "the trail");
         // The arrow points from P_a to P_b: (-1.5, -0.25), so its turn about z is atan2.
         let arrow = &e["arrows"][0];
         let angle = (-0.25f64).atan2(-1.5);
