@@ -81,7 +81,10 @@ pub struct NearestKernel {
     n: usize,
     total: Vec2,
     candidates: Vec<(f64, u32)>,
-    chosen_idx: Vec<u32>,
+    /// The chosen neighbours as a bitmap over the flock: read word by word, it gives them in
+    /// ascending index order without sorting them (the sort was a tenth of the cost at
+    /// N = 150, n = 29).
+    chosen_bits: Vec<u64>,
     grid: RingGrid,
 }
 
@@ -99,7 +102,7 @@ impl NearestKernel {
             n: 0,
             total: Vec2::ZERO,
             candidates: Vec::new(),
-            chosen_idx: Vec::new(),
+            chosen_bits: Vec::new(),
             grid: RingGrid::default(),
         }
     }
@@ -146,11 +149,21 @@ impl NearestKernel {
                 self.candidates.select_nth_unstable_by(n - 1, closer);
             }
         }
-        self.chosen_idx.clear();
-        self.chosen_idx
-            .extend(self.candidates[..n].iter().map(|c| c.1));
-        self.chosen_idx.sort_unstable();
-        mean_of(points, self.chosen_idx.iter().copied())
+        self.chosen_bits.clear();
+        self.chosen_bits.resize(points.len().div_ceil(64), 0);
+        for &(_, j) in &self.candidates[..n] {
+            self.chosen_bits[j as usize / 64] |= 1 << (j % 64);
+        }
+        // The same sum as `mean_of` over the indices in ascending order.
+        let mut sum = Vec2::ZERO;
+        for (w, &word) in self.chosen_bits.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                sum += points[64 * w + bits.trailing_zeros() as usize];
+                bits &= bits - 1;
+            }
+        }
+        sum / n as f64
     }
 }
 
