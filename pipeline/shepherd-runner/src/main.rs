@@ -227,7 +227,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
             }
             Ok(())
         }
-        Command::View { target } => match shepherd_runner::manifest::check_recording(&target)
+        Command::View { target } => match shepherd_runner::store::check_recording(&target)
             .map_err(RunnerError::BadInput)
             .and_then(|()| {
                 shepherd_record::view::view(&target)

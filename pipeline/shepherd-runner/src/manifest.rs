@@ -113,36 +113,3 @@ pub fn outputs_digest(files: &BTreeMap<String, FileEntry>) -> String {
         .collect();
     crate::hash::sha256_hex(lines.as_bytes())
 }
-/// Before a recording is decoded (`shepherd view`): where `target` is a cell directory or a
-/// file in one whose `manifest.json` lists the cell's `trajectories.mcap`, that file must
-/// have the listed SHA-256 (a damaged file is refused, never handed to the decoder). Targets
-/// outside a cell are left to the decoder's own errors.
-pub fn check_recording(target: &std::path::Path) -> Result<(), String> {
-    let dir = if target.is_dir() {
-        target
-    } else {
-        match target.parent() {
-            Some(parent) => parent,
-            None => return Ok(()),
-        }
-    };
-    let mcap = dir.join(shepherd_record::MCAP_FILE);
-    let (Ok(text), true) = (std::fs::read(dir.join(FILE)), mcap.is_file()) else {
-        return Ok(());
-    };
-    let manifest: Manifest =
-        serde_json::from_slice(&text).map_err(|e| format!("{}: {e}", dir.join(FILE).display()))?;
-    let Some(entry) = manifest.files.get(shepherd_record::MCAP_FILE) else {
-        return Ok(());
-    };
-    let bytes = std::fs::read(&mcap).map_err(|e| format!("{}: {e}", mcap.display()))?;
-    if crate::hash::sha256_hex(&bytes) == entry.sha256 {
-        Ok(())
-    } else {
-        Err(format!(
-            "{} differs from its manifest's checksum: the recording is damaged (`shepherd verify` \
-             names every such cell; `shepherd run` recomputes it)",
-            mcap.display()
-        ))
-    }
-}

@@ -173,6 +173,38 @@ fn list_files(dir: &Path, depth: Depth) -> anyhow::Result<BTreeMap<String, FileE
     Ok(files)
 }
 
+/// Before a recording is decoded (`shepherd view`): where `target` is a cell directory, or a
+/// file in one, whose manifest lists the cell's `trajectories.mcap`, that file must have the
+/// listed SHA-256 (a damaged file is refused, never handed to the decoder). Targets outside a
+/// cell are left to the decoder's own errors.
+pub fn check_recording(target: &Path) -> Result<(), String> {
+    let Some(dir) = (if target.is_dir() {
+        Some(target)
+    } else {
+        target.parent()
+    }) else {
+        return Ok(());
+    };
+    let mcap = dir.join(shepherd_record::MCAP_FILE);
+    if !dir.join(manifest::FILE).is_file() || !mcap.is_file() {
+        return Ok(());
+    }
+    let m = read_manifest(dir).map_err(|e| format!("{e:#}"))?;
+    let Some(entry) = m.files.get(shepherd_record::MCAP_FILE) else {
+        return Ok(());
+    };
+    let (sha256, _) = sha256_file(&mcap).map_err(|e| format!("{}: {e}", mcap.display()))?;
+    if sha256 == entry.sha256 {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} differs from its manifest's checksum: the recording is damaged (`shepherd verify` \
+             names every such cell; `shepherd run` recomputes it)",
+            mcap.display()
+        ))
+    }
+}
+
 /// Reads a cell directory's manifest.
 pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
     let path = dir.join(manifest::FILE);
