@@ -218,6 +218,21 @@ fn the_report_stage_writes_the_report_and_the_command_keeps_it_only_while_cells_
 }
 
 #[test]
+fn a_run_into_another_artifacts_directory_reports_beside_it_not_into_the_working_directory() {
+    let case = Case::new(&spec("staged", REPORT_STAGE));
+    let out = case.ok(&["run", "--artifacts", "scratch/store"]);
+    assert!(out.contains("computed 3 cells"), "{out}");
+    assert!(case.path("scratch/reports/staged/report.md").is_file());
+    assert!(
+        !case.path("reports").exists(),
+        "the working directory's reports/ was written"
+    );
+    let out = case.ok(&["report", "--artifacts", "scratch/store"]);
+    assert!(out.contains("scratch/reports/staged"), "{out}");
+    assert!(!case.path("reports").exists());
+}
+
+#[test]
 fn nothing_run_is_refused_and_nothing_is_written() {
     let case = Case::new(&spec("empty", REPORT_STAGE));
     let out = case.shepherd(&["report"]);

@@ -68,8 +68,8 @@ def main():
     if not os.access(binary, os.X_OK):
         sys.exit(f"{args.bin}: no such executable (cargo build --release -p shepherd-runner)")
     rng = random.Random(args.seed)
-    # Every runner works in a temporary directory: a spec's report stage writes
-    # reports/<experiment>/ relative to it, never into the checkout.
+    # Every runner works in a temporary directory, its stores inside it (a spec's report
+    # stage writes reports/<experiment>/ beside the store, never into the checkout).
     root = Path(tempfile.mkdtemp(prefix="soak-"))
     try:
         reference, store = root / "reference", root / "store"

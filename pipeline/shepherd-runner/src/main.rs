@@ -142,7 +142,8 @@ enum Command {
         /// The artifacts directory.
         #[arg(long, default_value = "artifacts")]
         artifacts: PathBuf,
-        /// The directory to write the report into [default: reports/<experiment>].
+        /// The directory to write the report into [default: reports/<experiment> beside the
+        /// artifacts directory: reports/<experiment> for the default artifacts].
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -444,7 +445,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
         } => {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
-            let out = out.unwrap_or_else(|| report::default_dir(&plan.experiment));
+            let out = out.unwrap_or_else(|| report::default_dir(&artifacts, &plan.experiment));
             print!(
                 "{}",
                 describe_report(&report::write(&plan, &store, &out, true)?)

@@ -6,8 +6,9 @@
 //! `report.json`).
 //!
 //! The report is a view over the artifacts, not a cell's output: it goes to
-//! `reports/<experiment>/` relative to the working directory (the repository root under
-//! `just`), next to `artifacts/`.
+//! `reports/<experiment>/` next to the artifacts directory (`reports/` of the working
+//! directory for the default `artifacts`, the repository root under `just`), so a run into
+//! a scratch store never writes over the committed reports.
 
 use crate::error::RunnerError;
 use crate::plan::Plan;
@@ -20,9 +21,15 @@ use std::path::{Path, PathBuf};
 /// The file a `report` stage cell writes.
 pub const RECORD: &str = "report.json";
 
-/// Where an experiment's report goes by default: `reports/<experiment>/`.
-pub fn default_dir(experiment: &str) -> PathBuf {
-    Path::new("reports").join(experiment)
+/// Where an experiment's report goes by default: `reports/<experiment>/` beside the
+/// artifacts directory `artifacts` (for `artifacts`, `reports/<experiment>`; for
+/// `/scratch/store`, `/scratch/reports/<experiment>`).
+pub fn default_dir(artifacts: &Path, experiment: &str) -> PathBuf {
+    artifacts
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join("reports")
+        .join(experiment)
 }
 
 /// What a report was made of. Deterministic (no timings), so a `report` cell's outputs
