@@ -47,6 +47,26 @@ fn closer(a: &(f64, u32), b: &(f64, u32)) -> Ordering {
     a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
 }
 
+/// A candidate as one integer in the order of [`closer`]: a squared distance is never
+/// negative, and the bits of non-negative floats order as the floats do (`total_cmp`), so
+/// `bits << 32 | index` compares as (squared distance, index). One integer comparison
+/// instead of `total_cmp` and a tie test: the selections fell from 36 % to 26 % of the
+/// profile at N = 150, n = 29 (docs/performance.md).
+type Key = u128;
+
+fn key(d2: f64, j: u32) -> Key {
+    debug_assert!(d2.is_sign_positive(), "{d2}");
+    Key::from(d2.to_bits()) << 32 | Key::from(j)
+}
+
+fn key_distance2(k: Key) -> f64 {
+    f64::from_bits((k >> 32) as u64)
+}
+
+fn key_index(k: Key) -> u32 {
+    k as u32
+}
+
 /// The mean of `points[idx]`, summed in the order of `idx`.
 fn mean_of(points: &[Vec2], idx: impl ExactSizeIterator<Item = u32>) -> Vec2 {
     let n = idx.len() as f64;
@@ -80,7 +100,7 @@ pub struct NearestKernel {
     chosen: NearestMethod,
     n: usize,
     total: Vec2,
-    candidates: Vec<(f64, u32)>,
+    candidates: Vec<Key>,
     /// The chosen neighbours as a bitmap over the flock: read word by word, it gives them in
     /// ascending index order without sorting them (the sort was a tenth of the cost at
     /// N = 150, n = 29).
@@ -144,14 +164,14 @@ impl NearestKernel {
                         .iter()
                         .enumerate()
                         .filter(|&(j, _)| j != i)
-                        .map(|(j, q)| (q.distance_squared(p), j as u32)),
+                        .map(|(j, q)| key(q.distance_squared(p), j as u32)),
                 );
-                self.candidates.select_nth_unstable_by(n - 1, closer);
+                self.candidates.select_nth_unstable(n - 1);
             }
         }
         self.chosen_bits.clear();
         self.chosen_bits.resize(points.len().div_ceil(64), 0);
-        for &(_, j) in &self.candidates[..n] {
+        for j in self.candidates[..n].iter().map(|&k| key_index(k)) {
             self.chosen_bits[j as usize / 64] |= 1 << (j % 64);
         }
         // The same sum as `mean_of` over the indices in ascending order.
@@ -234,12 +254,12 @@ impl RingGrid {
 
     /// Fills `out` with candidates whose first `n` (after the final selection, done here)
     /// are the n nearest others of `points[i]`.
-    fn nearest(&self, points: &[Vec2], i: usize, n: usize, out: &mut Vec<(f64, u32)>) {
+    fn nearest(&self, points: &[Vec2], i: usize, n: usize, out: &mut Vec<Key>) {
         let p = points[i];
         let (cx, cy) = self.cell_coords(p);
         let (cx, cy) = (cx as isize, cy as isize);
         let (cols, rows) = (self.cols as isize, self.rows as isize);
-        let add_row = |out: &mut Vec<(f64, u32)>, y: isize, x0: isize, x1: isize| {
+        let add_row = |out: &mut Vec<Key>, y: isize, x0: isize, x1: isize| {
             if y < 0 || y >= rows {
                 return;
             }
@@ -251,7 +271,7 @@ impl RingGrid {
             let slots = self.starts[row + x0 as usize]..self.starts[row + x1 as usize + 1];
             for &j in &self.order[slots.start as usize..slots.end as usize] {
                 if j as usize != i {
-                    out.push((points[j as usize].distance_squared(p), j));
+                    out.push(key(points[j as usize].distance_squared(p), j));
                 }
             }
         };
@@ -269,8 +289,18 @@ impl RingGrid {
             }
             let covers_all = cx - r <= 0 && cy - r <= 0 && cx + r >= cols - 1 && cy + r >= rows - 1;
             if out.len() >= n {
-                out.select_nth_unstable_by(n - 1, closer);
-                if covers_all || out[n - 1].0 < self.unvisited_bound_squared(p, cx, cy, r) {
+                // The n-th nearest candidate is nearer than every unvisited cell exactly when
+                // n candidates are: counted without a branch, selected once (a selection at
+                // every ring was most of the search).
+                let done = covers_all || {
+                    let bound = self.unvisited_bound_squared(p, cx, cy, r);
+                    out.iter()
+                        .map(|&c| usize::from(key_distance2(c) < bound))
+                        .sum::<usize>()
+                        >= n
+                };
+                if done {
+                    out.select_nth_unstable(n - 1);
                     return;
                 }
             } else if covers_all {
