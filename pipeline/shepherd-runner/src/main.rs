@@ -445,7 +445,7 @@ fn execute(command: Command) -> Result<(), RunnerError> {
         } => {
             let plan = load_plan(&spec)?;
             let store = Store::new(&artifacts, &plan.experiment);
-            let out = out.unwrap_or_else(|| report::default_dir(&artifacts, &plan.experiment));
+            let out = out.unwrap_or_else(|| report::default_dir(&store, &plan.experiment));
             print!(
                 "{}",
                 describe_report(&report::write(&plan, &store, &out, true)?)

@@ -22,9 +22,10 @@ use std::path::{Path, PathBuf};
 pub const RECORD: &str = "report.json";
 
 /// Where an experiment's report goes by default: `reports/<experiment>/` beside the
-/// artifacts directory `artifacts` (for `artifacts`, `reports/<experiment>`; for
-/// `/scratch/store`, `/scratch/reports/<experiment>`).
-pub fn default_dir(artifacts: &Path, experiment: &str) -> PathBuf {
+/// artifacts directory of `store` (`<artifacts>/<experiment>`): for `artifacts`,
+/// `reports/<experiment>`; for `/scratch/store`, `/scratch/reports/<experiment>`.
+pub fn default_dir(store: &Store, experiment: &str) -> PathBuf {
+    let artifacts = store.root.parent().unwrap_or(Path::new(""));
     artifacts
         .parent()
         .unwrap_or(Path::new(""))

@@ -290,8 +290,8 @@ impl RingGrid {
             let covers_all = cx - r <= 0 && cy - r <= 0 && cx + r >= cols - 1 && cy + r >= rows - 1;
             if out.len() >= n {
                 // The n-th nearest candidate is nearer than every unvisited cell exactly when
-                // n candidates are: counted without a branch, selected once (a selection at
-                // every ring was most of the search).
+                // n candidates are: counted without a branch, selected once at the end
+                // rather than at every ring.
                 let done = covers_all || {
                     let bound = self.unvisited_bound_squared(p, cx, cy, r);
                     out.iter()

@@ -18,7 +18,6 @@ use crate::stage::{CellRun, CellWork, PlanContext, StageKind};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_sim::ParamError;
-use std::path::Path;
 
 /// The stage kind.
 pub struct Report;
@@ -39,9 +38,7 @@ impl StageKind for Report {
     }
 
     fn run(_: &ReportParams, cell: &CellRun<'_>) -> anyhow::Result<()> {
-        // The store's root is `<artifacts>/<experiment>`.
-        let artifacts = cell.store.root.parent().unwrap_or(Path::new(""));
-        let out_dir = report::default_dir(artifacts, &cell.plan.experiment);
+        let out_dir = report::default_dir(cell.store, &cell.plan.experiment);
         let outcome = report::write(cell.plan, cell.store, &out_dir, false)?;
         cell.write_with(RECORD, |file| {
             serde_json::to_writer_pretty(&mut *file, &outcome.record)?;
