@@ -38,6 +38,11 @@ swarm-size:
 strombom-2014:
     just experiment experiments/strombom-2014.toml
 
+# Beyond the paper: the learned mode selector and the Strömbom dog over Strömbom et al.
+# (2014)'s agents in the paper's task, N = 20, 50, 100 (experiments/strombom-world.toml).
+strombom-world:
+    just experiment experiments/strombom-world.toml
+
 # Beyond the paper: the main env's flock starting as k = 1 (the paper's square), 2, 3, 4
 # separated groups (experiments/split-starts.toml). Not in reproduce-all: 320 mode-training
 # runs whose episodes grow with k; a 1,000-episode run of one seed per world took 8–130 s

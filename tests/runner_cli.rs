@@ -205,6 +205,53 @@ fn out_of_range_values_are_refused() {
 }
 
 #[test]
+fn a_sheep_model_that_cannot_move_the_flock_is_refused() {
+    let stage = |kind: &str, sheep: &str| {
+        Case::new(&format!(
+            "{HEADER}[[stage]]\nname = \"a\"\nkind = \"{kind}\"\nparams.eval_set = \"herding\"\nparams.sheep = {{ {sheep} }}\n"
+        ))
+    };
+    stage("strombom-eval", "model = \"strombom-2014\", n_nearest = 50").refused(&[
+        "spec.toml:8:",
+        "stage[0].params.sheep.n_nearest",
+        "1 <= n <= N - 1 = 49",
+    ]);
+    stage("strombom-eval", "model = \"strombom-2014\", n_nearest = 0")
+        .refused(&["stage[0].params.sheep.n_nearest", "N - 1 = 49"]);
+    stage("strombom-eval", "model = \"strombom-2014\"")
+        .refused(&["spec.toml:8:", "sheep.n_nearest is required"]);
+    stage("strombom-eval", "model = \"strombom-2015\"").refused(&[
+        "spec.toml:8:",
+        "strombom-2015",
+        "strombom-2014",
+    ]);
+    stage(
+        "strombom-eval",
+        "model = \"strombom-2014\", n_nearest = 9, preset = \"paper\"",
+    )
+    .refused(&["spec.toml:8:", "does not apply with sheep.model"]);
+    stage(
+        "strombom-eval",
+        "model = \"strombom-2014\", n_nearest = 9, r_dog = 0.0",
+    )
+    .refused(&["stage[0].params.sheep.r_dog", "> 0"]);
+    stage("strombom-eval", "n_nearest = 9").refused(&[
+        "spec.toml:8:",
+        "sheep.n_nearest applies only with sheep.model",
+    ]);
+    stage(
+        "strombom-eval",
+        "model = \"strombom-2014\", n_nearest = \"most\"",
+    )
+    .refused(&["spec.toml:8:", "\"most\"", "\"all\""]);
+    // The push sub-task has one sheep, which has no neighbour to be attracted to.
+    Case::new(&format!(
+        "{HEADER}[[stage]]\nname = \"a\"\nkind = \"push-train\"\nparams.episodes = 2\nparams.sheep = {{ model = \"strombom-2014\", n_nearest = 1 }}\n"
+    ))
+    .refused(&["stage[0].params.sheep.n_nearest", "N - 1 = 0"]);
+}
+
+#[test]
 fn impossible_worlds_of_the_size_rules_are_refused_naming_the_cell() {
     let stage = |grid: &str, env: &str| {
         Case::new(&format!(

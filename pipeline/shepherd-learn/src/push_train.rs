@@ -147,7 +147,7 @@ impl PushTrainConfig {
     /// including that the feature layout can be built.
     pub fn validate(&self) -> Result<(), ConfigError> {
         self.env.validate()?;
-        self.sheep.validate()?;
+        self.sheep.validate_flock(1)?;
         self.curriculum.validate()?;
         PushBasis::new(PushFeatureLayout {
             basis: self.basis.clone(),

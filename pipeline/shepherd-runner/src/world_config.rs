@@ -5,7 +5,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use shepherd_sim::herding::{HerdingEnvParams, HerdingPreset};
-use shepherd_sim::params::{Respond, SheepParams, SheepPreset};
+use shepherd_sim::params::{NeighbourCount, Respond, SheepModel, SheepParams, SheepPreset};
 use shepherd_sim::start::StartLayout;
 use shepherd_sim::ParamError;
 
@@ -31,12 +31,14 @@ impl Default for HerdingEnvConfig {
 
 impl HerdingEnvConfig {
     /// Checks the resolved parameters, then that a groups start splits into exactly its
-    /// `groups` clusters under `sheep`'s R_Λ; an error names the key under `prefix`.
+    /// `groups` clusters under `sheep`'s R_Λ (an error names the key under `prefix`), then
+    /// that `sheep`'s model can move this env's N sheep (`sheep.n_nearest`).
     pub fn validate_with(&self, prefix: &str, sheep: &SheepConfig) -> Result<(), ParamError> {
         self.params
             .validate()
             .and_then(|()| self.params.start.check_clusters(sheep.params.r_cohesion))
-            .map_err(|e| prefixed(prefix, e))
+            .map_err(|e| prefixed(prefix, e))?;
+        sheep.params.validate_flock(self.params.n_sheep)
     }
 
     /// A row of Table 3 as it stands.
@@ -309,7 +311,7 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
 /// The sheep and dog of Table 1: a preset (docs/model.md, Table 1), fields overridable
 /// (e.g. `sheep = { preset = "paper-literal" }`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
-#[serde(from = "SheepInput", into = "SheepInput")]
+#[serde(try_from = "SheepInput", into = "SheepInput")]
 pub struct SheepConfig {
     /// The reading of Table 1 the fields start from.
     pub preset: SheepPreset,
@@ -322,9 +324,21 @@ pub struct SheepConfig {
 #[serde(deny_unknown_fields)]
 pub struct SheepInput {
     /// `"paper"` (default, reading B), `"paper-45-5"`, `"paper-044-5-5"` or
-    /// `"paper-literal"` (docs/model.md, Table 1).
-    #[serde(default)]
-    pub preset: SheepPreset,
+    /// `"paper-literal"` (docs/model.md, Table 1): readings of Eq. 2's parameters, so
+    /// not with `model = "strombom-2014"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preset: Option<SheepPreset>,
+    /// Which model moves the sheep: `"eq2"` (default: Hussein et al.'s Eq. 2) or
+    /// `"strombom-2014"` (Strömbom et al.'s agents, docs/model.md §9: the fields below then
+    /// start from Strömbom's Table 1, r_a as R_ππ, r_s = 65 as R_πβ, ρ_a, ρ_s, c as the
+    /// weights, δ, δ_s as the speeds, R_Λ = 55 the clusters' radius).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model: Option<SheepModel>,
+    /// With `model = "strombom-2014"` (and then required): n, the nearest neighbours an
+    /// agent is attracted to, 1 ≤ n ≤ N − 1, or `"all"` (N − 1 in each env, so one table
+    /// serves the simplified and the main env).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub n_nearest: Option<NeighbourCount>,
     /// R_ππ: separation radius.
     pub r_separation: Option<f64>,
     /// R_πβ: the dog's influence range.
@@ -347,11 +361,38 @@ pub struct SheepInput {
     pub respond_range: Option<f64>,
 }
 
-impl From<SheepInput> for SheepConfig {
-    fn from(i: SheepInput) -> Self {
-        let p = SheepParams::preset(i.preset);
-        SheepConfig {
-            preset: i.preset,
+impl TryFrom<SheepInput> for SheepConfig {
+    type Error = String;
+
+    fn try_from(i: SheepInput) -> Result<Self, String> {
+        let model = i.model.unwrap_or_default();
+        let p = match (model, i.preset) {
+            (SheepModel::Eq2, _) if i.n_nearest.is_some() => {
+                return Err(
+                    "sheep.n_nearest applies only with sheep.model = \"strombom-2014\" \
+                            (Eq. 2's sheep attract within R_Λ, not to their nearest neighbours)"
+                        .to_string(),
+                )
+            }
+            (SheepModel::Eq2, preset) => SheepParams::preset(preset.unwrap_or_default()),
+            (SheepModel::Strombom2014, None) => {
+                let n = i.n_nearest.ok_or(
+                    "sheep.n_nearest is required with sheep.model = \"strombom-2014\" \
+                     (the nearest neighbours an agent is attracted to, 1 <= n <= N - 1)",
+                )?;
+                SheepParams::strombom_2014(n)
+            }
+            (SheepModel::Strombom2014, Some(preset)) => {
+                return Err(format!(
+                    "sheep.preset = {:?} is a reading of Eq. 2's Table 1 and does not apply \
+                     with sheep.model = \"strombom-2014\" (whose values are Strömbom's Table 1; \
+                     override single fields instead)",
+                    preset.name()
+                ))
+            }
+        };
+        Ok(SheepConfig {
+            preset: i.preset.unwrap_or_default(),
             params: SheepParams {
                 r_separation: i.r_separation.unwrap_or(p.r_separation),
                 r_dog: i.r_dog.unwrap_or(p.r_dog),
@@ -363,16 +404,22 @@ impl From<SheepInput> for SheepConfig {
                 v_dog: i.v_dog.unwrap_or(p.v_dog),
                 respond: i.respond.unwrap_or(p.respond),
                 respond_range: i.respond_range.unwrap_or(p.respond_range),
+                model,
+                n_nearest: i.n_nearest.unwrap_or(p.n_nearest),
             },
-        }
+        })
     }
 }
 
 impl From<SheepConfig> for SheepInput {
     fn from(c: SheepConfig) -> Self {
         let p = c.params;
+        // The Eq. 2 model writes what it always wrote (so its cells keep their hashes).
+        let strombom = p.model == SheepModel::Strombom2014;
         SheepInput {
-            preset: c.preset,
+            preset: (!strombom).then_some(c.preset),
+            model: strombom.then_some(p.model),
+            n_nearest: strombom.then_some(p.n_nearest),
             r_separation: Some(p.r_separation),
             r_dog: Some(p.r_dog),
             r_cohesion: Some(p.r_cohesion),
@@ -402,6 +449,33 @@ mod tests {
         assert_eq!(back, c);
         let s: SheepConfig = toml::from_str("preset = \"paper-literal\"").unwrap();
         assert_eq!(s.params.v_dog, 1.0);
+    }
+
+    #[test]
+    fn the_strombom_2014_model_starts_from_its_table_1_and_round_trips() {
+        let s: SheepConfig =
+            toml::from_str("model = \"strombom-2014\"\nn_nearest = \"all\"").unwrap();
+        let p = s.params;
+        assert_eq!(p.model, SheepModel::Strombom2014);
+        assert_eq!(p.n_nearest, NeighbourCount::All);
+        assert_eq!((p.r_separation, p.r_dog, p.r_cohesion), (2.0, 65.0, 55.0));
+        let written = toml::to_string(&s).unwrap();
+        assert!(written.contains("model = \"strombom-2014\""), "{written}");
+        assert!(written.contains("n_nearest = \"all\"") && !written.contains("preset"));
+        assert_eq!(toml::from_str::<SheepConfig>(&written).unwrap(), s);
+        let n: SheepConfig =
+            toml::from_str("model = \"strombom-2014\"\nn_nearest = 12\nr_dog = 45.0").unwrap();
+        assert_eq!(
+            (n.params.n_nearest, n.params.r_dog),
+            (NeighbourCount::Count(12), 45.0)
+        );
+        // Eq. 2's written form is what it always was (its cells keep their hashes).
+        let eq2 = toml::to_string(&SheepConfig::default()).unwrap();
+        assert!(eq2.starts_with("preset = \"paper\"\n"), "{eq2}");
+        assert!(
+            !eq2.contains("model") && !eq2.contains("n_nearest"),
+            "{eq2}"
+        );
     }
 
     #[test]

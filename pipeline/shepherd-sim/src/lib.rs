@@ -21,12 +21,14 @@
 //! | clusters, LCCM, GCM, π* | [`clusters::FlockKernel::analyse`] |
 //! | Strömbom baseline | [`strombom::StrombomDog`] |
 //! | Strömbom et al. (2014)'s own agents and shepherd | [`strombom2014`] |
+//! | the sheep model of a world (`sheep.model`) | [`params::SheepModel`] |
 
 pub mod clusters;
 pub mod curriculum;
 pub mod error;
 pub mod evaluate;
 pub mod field;
+mod flock;
 pub mod geometry;
 pub mod herding;
 pub mod mode_state;

@@ -2,6 +2,7 @@
 
 use crate::error::{non_negative, positive, ParamError};
 use crate::geometry::Vec2;
+use crate::strombom2014::{Strombom2014Params, Strombom2014Preset};
 use serde::{Deserialize, Serialize};
 
 /// Which reading of Table 1 to use (docs/model.md, Table 1). The extraction prints the
@@ -104,6 +105,109 @@ pub enum Respond {
     DogInRange,
 }
 
+/// Which model moves the sheep (docs/model.md §1 and §9).
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum SheepModel {
+    /// Hussein et al.'s Eq. 2 (the default).
+    #[default]
+    #[serde(rename = "eq2")]
+    Eq2,
+    /// Strömbom et al. (2014)'s agents: attraction to the centre of the n nearest
+    /// neighbours, inertia, angular noise, a fixed step, grazing beyond the dog's range
+    /// ([`crate::strombom2014::agents`]), in this world's walled field.
+    #[serde(rename = "strombom-2014")]
+    Strombom2014,
+}
+
+impl SheepModel {
+    /// Whether this is the default model (the written configuration then omits it).
+    pub fn is_eq2(&self) -> bool {
+        *self == SheepModel::Eq2
+    }
+}
+
+/// How many nearest neighbours one of Strömbom's agents is attracted to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NeighbourCount {
+    /// n, the same in every env (written as the integer).
+    Count(usize),
+    /// n = N − 1 in each env, every other agent (written `"all"`): one sheep table then
+    /// serves the simplified and the main env.
+    #[default]
+    All,
+}
+
+impl NeighbourCount {
+    /// Whether this is the default, `"all"`.
+    pub fn is_all(&self) -> bool {
+        *self == NeighbourCount::All
+    }
+
+    /// n for a flock of `n_sheep`.
+    pub fn of(self, n_sheep: usize) -> usize {
+        match self {
+            NeighbourCount::Count(n) => n,
+            NeighbourCount::All => n_sheep.saturating_sub(1),
+        }
+    }
+}
+
+impl Serialize for NeighbourCount {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        match self {
+            NeighbourCount::Count(n) => serializer.serialize_u64(*n as u64),
+            NeighbourCount::All => serializer.serialize_str("all"),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for NeighbourCount {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = NeighbourCount;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a neighbour count n >= 1 or \"all\" (n = N - 1)")
+            }
+            fn visit_u64<E: serde::de::Error>(self, n: u64) -> Result<NeighbourCount, E> {
+                usize::try_from(n)
+                    .map(NeighbourCount::Count)
+                    .map_err(|_| E::custom(format!("{n} is too large")))
+            }
+            fn visit_i64<E: serde::de::Error>(self, n: i64) -> Result<NeighbourCount, E> {
+                u64::try_from(n)
+                    .map_err(|_| E::custom(format!("{n} is negative; expected n >= 1 or \"all\"")))
+                    .and_then(|n| self.visit_u64(n))
+            }
+            fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<NeighbourCount, E> {
+                match s {
+                    "all" => Ok(NeighbourCount::All),
+                    _ => Err(E::custom(format!(
+                        "unknown neighbour count {s:?}; expected an integer n >= 1 or \"all\""
+                    ))),
+                }
+            }
+        }
+        deserializer.deserialize_any(Visitor)
+    }
+}
+
+/// The schema of the written form: an integer or `"all"`.
+#[cfg(feature = "schema")]
+impl schemars::JsonSchema for NeighbourCount {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "NeighbourCount".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "n >= 1, or \"all\" for n = N - 1 in each env.",
+            "anyOf": [{ "type": "integer", "minimum": 1 }, { "const": "all" }],
+        })
+    }
+}
+
 /// Sheep (Eq. 2) and dog parameters of Table 1.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -130,6 +234,14 @@ pub struct SheepParams {
     /// With `respond = "dog-in-range"`: the dog's detection range; 0 means R_πβ.
     #[serde(default)]
     pub respond_range: f64,
+    /// Which model moves the sheep: `"eq2"` (the default) or `"strombom-2014"`, whose
+    /// agents read the fields above as Strömbom's Table 1 ([`SheepParams::strombom_2014`]).
+    #[serde(default, skip_serializing_if = "SheepModel::is_eq2")]
+    pub model: SheepModel,
+    /// With `model = "strombom-2014"`: n, the nearest neighbours an agent is attracted
+    /// to, 1 ≤ n ≤ N − 1, or `"all"` (N − 1 in each env).
+    #[serde(default, skip_serializing_if = "NeighbourCount::is_all")]
+    pub n_nearest: NeighbourCount,
 }
 
 impl SheepParams {
@@ -146,6 +258,8 @@ impl SheepParams {
                 v_dog: 1.5,
                 respond: Respond::Always,
                 respond_range: 0.0,
+                model: SheepModel::Eq2,
+                n_nearest: NeighbourCount::All,
             },
             SheepPreset::Paper45_5 => SheepParams {
                 r_dog: 45.0,
@@ -166,6 +280,70 @@ impl SheepParams {
                 ..SheepParams::preset(SheepPreset::Paper)
             },
         }
+    }
+
+    /// Strömbom et al. (2014)'s Table 1 in this table's fields, agents attracted to their
+    /// `n_nearest` nearest neighbours (docs/model.md §9): r_a = 2 as R_ππ, r_s = 65 as
+    /// R_πβ, ρ_a = 2, ρ_s = 1 and c = 1.05 as W_ππ, W_πβ and W_Λ, δ = 1 and δ_s = 1.5 as
+    /// V_π and V_β. R_Λ, which Strömbom's topological attraction does not use, keeps
+    /// reading B's 55 as the radius of the clusters (Eq. 5, the options), so a selector's
+    /// state means what it means over Eq. 2 sheep.
+    pub fn strombom_2014(n_nearest: NeighbourCount) -> Self {
+        SheepParams {
+            r_separation: 2.0,
+            r_dog: 65.0,
+            w_separation: 2.0,
+            w_dog: 1.0,
+            w_cohesion: 1.05,
+            v_sheep: 1.0,
+            v_dog: 1.5,
+            model: SheepModel::Strombom2014,
+            n_nearest,
+            ..SheepParams::preset(SheepPreset::Paper)
+        }
+    }
+
+    /// The agent parameters of `model = "strombom-2014"` for a flock of `n_agents`: the
+    /// fields as [`SheepParams::strombom_2014`] maps them; h = 0.5, e = 0.3, p = 0.05 and
+    /// the open readings at their defaults ([`Strombom2014Params::preset`]).
+    pub fn agent_params(&self, n_agents: usize) -> Strombom2014Params {
+        Strombom2014Params {
+            r_a: self.r_separation,
+            r_s: self.r_dog,
+            rho_a: self.w_separation,
+            rho_s: self.w_dog,
+            c: self.w_cohesion,
+            delta: self.v_sheep,
+            delta_s: self.v_dog,
+            ..Strombom2014Params::preset(
+                Strombom2014Preset::Table1,
+                n_agents,
+                self.n_nearest.of(n_agents),
+            )
+        }
+    }
+
+    /// [`SheepParams::validate`], and what the model needs of a flock of `n_sheep`: with
+    /// `model = "strombom-2014"`, 1 ≤ n ≤ N − 1 and R_ππ, R_πβ > 0.
+    pub fn validate_flock(&self, n_sheep: usize) -> Result<(), ParamError> {
+        self.validate()?;
+        if self.model == SheepModel::Eq2 {
+            return Ok(());
+        }
+        let n = self.n_nearest.of(n_sheep);
+        if n < 1 || n >= n_sheep {
+            return Err(ParamError::new(
+                "sheep.n_nearest",
+                n,
+                format!(
+                    "sheep.model = \"strombom-2014\" needs 1 <= n <= N - 1 = {} (N = {n_sheep} \
+                     sheep: an agent needs a neighbour)",
+                    n_sheep.saturating_sub(1)
+                ),
+            ));
+        }
+        positive("sheep.r_separation", self.r_separation)?;
+        positive("sheep.r_dog", self.r_dog)
     }
 
     /// Rejects negative radii and weights and non-positive speeds, naming the parameter.

@@ -1,11 +1,13 @@
 //! The world: field, sheep, dog, and one step — the dog moves first, then every sheep
-//! updates synchronously from the positions at `t` and the dog's new position (docs/model.md §1).
+//! updates synchronously from the positions at `t` and the dog's new position (docs/model.md §1),
+//! under the sheep model its parameters name ([`crate::flock`]).
 
 use crate::error::ParamError;
 use crate::field::Field;
+use crate::flock::Flock;
 use crate::geometry::Vec2;
 use crate::params::SheepParams;
-use crate::sheep::{dog_step, SheepKernel};
+use crate::sheep::dog_step;
 
 #[derive(Debug, Clone)]
 pub struct World {
@@ -13,7 +15,7 @@ pub struct World {
     pub params: SheepParams,
     pub sheep: Vec<Vec2>,
     pub dog: Vec2,
-    kernel: SheepKernel,
+    flock: Flock,
 }
 
 impl World {
@@ -24,33 +26,35 @@ impl World {
         sheep: Vec<Vec2>,
         dog: Vec2,
     ) -> Result<Self, ParamError> {
-        params.validate()?;
         if sheep.is_empty() {
             return Err(ParamError::new("n_sheep", 0, "must be at least 1"));
         }
+        params.validate_flock(sheep.len())?;
         let mut world = World {
             field,
             params,
             sheep: Vec::new(),
             dog,
-            kernel: SheepKernel::new(),
+            flock: Flock::new(&params, sheep.len()),
         };
         world.place(&sheep, dog);
         Ok(world)
     }
 
-    /// Puts the agents at new positions (clamped into the field), keeping the buffers.
+    /// Puts the agents at new positions (clamped into the field), keeping the buffers; a
+    /// flock of the same size (Strömbom's agents: new headings, from this start's stream).
     pub fn place(&mut self, sheep: &[Vec2], dog: Vec2) {
         self.sheep.clear();
         self.sheep
             .extend(sheep.iter().map(|&p| self.field.clamp(p)));
         self.dog = self.field.clamp(dog);
+        self.flock.place(&self.sheep, self.dog);
     }
 
     /// One time step under the dog action `a ∈ [−1, 1]²`.
     pub fn step(&mut self, action: Vec2) {
         self.dog = dog_step(&self.params, &self.field, self.dog, action);
-        self.kernel
+        self.flock
             .step(&self.params, &self.field, &mut self.sheep, self.dog);
     }
 }

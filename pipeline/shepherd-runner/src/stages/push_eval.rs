@@ -59,7 +59,7 @@ fn plan_eval(
     ctx: &PlanContext<'_>,
 ) -> Result<CellWork, ParamError> {
     env.validate()?;
-    sheep.params.validate()?;
+    sheep.params.validate_flock(1)?;
     let set = ctx.eval_set("eval_set", eval_set)?;
     Ok(CellWork {
         episodes: u64::from(set.scenarios),

@@ -19,6 +19,7 @@ use shepherd_mode::options::OptionConfig;
 use shepherd_mode::{
     evaluate_mode_observed, EvalObserver, ModeEvaluation, ReferenceSelector, Selector,
 };
+use shepherd_sim::params::SheepModel;
 use shepherd_sim::ParamError;
 
 /// The stage kind.
@@ -93,11 +94,17 @@ impl StageKind for SelectorEval {
         });
         for (rank, evaluated) in candidates.iter().enumerate() {
             let trained = push_training_cell(evaluated)?;
-            trained_world::check(
-                cell.id,
-                trained,
-                &[("sheep", trained_world::value(&p.sheep)?)],
-            )?;
+            // Push policies are trained over one Eq. 2 sheep. Over Strömbom's agents, whose
+            // push sub-task does not exist (one agent has no neighbour), the selectors push
+            // with those policies, as `mode-train`'s do; only an Eq. 2 world is held to its
+            // push policies' world.
+            if p.sheep.params.model == SheepModel::Eq2 {
+                trained_world::check(
+                    cell.id,
+                    trained,
+                    &[("sheep", trained_world::value(&p.sheep)?)],
+                )?;
+            }
             let mut push = read_push_policy(&trained.file("policy.bin"))?;
             let side = push.meta.layout.scale;
             let mut pusher = Pusher {
