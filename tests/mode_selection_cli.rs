@@ -495,3 +495,111 @@ fn every_stage_s_task_recomputes_its_cell_as_a_full_run_does() {
     };
     assert_eq!(results(&before), results(&after));
 }
+
+/// Push policies over Eq. 2's one sheep, then mode selection, the reference selectors and
+/// the Strömbom dog over Strömbom et al. (2014)'s agents (`sheep.model`): all tiny, five
+/// runs so that the report tests the learned group against the dog.
+fn strombom_world_spec(mode_eval_sheep: &str) -> String {
+    let world = r#"{ n_sheep = 8, side = 60.0, goal_radius = 10.0, t_max_decisions = 6 }"#;
+    let sheep = r#"{ model = "strombom-2014", n_nearest = "all" }"#;
+    format!(
+        r#"experiment = "modes"
+[eval_sets.push]
+scenarios = 2
+[eval_sets.herding]
+scenarios = 3
+
+[[stage]]
+name = "push-train"
+kind = "push-train"
+grid = {{ seeds = 1, conditions = ["curriculum"] }}
+params = {{ episodes = 20 }}
+
+[[stage]]
+name = "push-eval"
+kind = "push-eval"
+params = {{ eval_set = "push" }}
+[[stage.inputs]]
+name = "policy"
+from = "push-train"
+each = true
+
+[[stage]]
+name = "mode-train"
+kind = "mode-train"
+grid = {{ seeds = 5, conditions = ["non-curriculum"] }}
+params = {{ main_episodes = 1, main = {world}, sheep = {sheep} }}
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+condition = "curriculum"
+rank_by = "evaluation.success"
+top = 1
+
+[[stage]]
+name = "mode-eval"
+kind = "mode-eval"
+params = {{ eval_set = "herding", record = 0, main = {world}, sheep = {mode_eval_sheep} }}
+[[stage.inputs]]
+name = "policy"
+from = "mode-train"
+each = true
+
+[[stage]]
+name = "selector-eval"
+kind = "selector-eval"
+grid = {{ params = {{ selector = ["drive-only"] }} }}
+params = {{ eval_set = "herding", record = 0, main = {world}, sheep = {sheep} }}
+[[stage.inputs]]
+name = "push_policy"
+from = "push-eval"
+condition = "curriculum"
+rank_by = "evaluation.success"
+top = 1
+
+[[stage]]
+name = "strombom"
+kind = "strombom-eval"
+params = {{ eval_set = "herding", record = 0, env = {world}, sheep = {sheep} }}
+"#
+    )
+}
+
+#[test]
+fn learned_dogs_over_strombom_s_agents_meet_the_strombom_dog_and_the_ledger_says_the_task_changed()
+{
+    let sheep = r#"{ model = "strombom-2014", n_nearest = "all" }"#;
+    let case = Case::new(&strombom_world_spec(sheep));
+    case.run(&["--jobs", "2"]);
+    // The model is written into the resolved configuration (so into the config hash).
+    let config = fs::read_to_string(cell(&case, "strombom/single").join("config.toml")).unwrap();
+    assert!(config.contains("model = \"strombom-2014\""), "{config}");
+    assert!(config.contains("n_nearest = \"all\"") && !config.contains("preset = \"paper\""));
+    // The same cells on one thread: the same evaluations, to the byte.
+    let again = Case::new(&strombom_world_spec(sheep));
+    again.run(&["--jobs", "1"]);
+    for id in [
+        "mode-eval/non-curriculum/seed-03",
+        "selector-eval/selector-drive-only",
+        "strombom/single",
+    ] {
+        let table = |c: &Case| fs::read(cell(c, id).join("evaluation.parquet")).unwrap();
+        assert_eq!(table(&case), table(&again), "{id}");
+    }
+    let report = case.shepherd(&["report"]);
+    assert!(report.status.success(), "{}", text(&report));
+    let claims =
+        fs::read_to_string(case.dir.path().join("reports/modes/tables/claims.csv")).unwrap();
+    let row = claims
+        .lines()
+        .find(|l| l.contains("adapt to changes in the task"))
+        .unwrap_or_else(|| panic!("no adaptation row in:\n{claims}"));
+    assert!(row.contains("sheep.model = strombom-2014"), "{row}");
+    assert!(row.contains("Strömbom dog"), "{row}");
+
+    // An evaluation over Eq. 2 sheep of a selector trained over Strömbom's agents is refused.
+    let eq2 = Case::new(&strombom_world_spec("{ preset = \"paper\" }"));
+    let out = eq2.shepherd(&["run"]);
+    assert!(!out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("a policy is evaluated in the world it was trained in"));
+}

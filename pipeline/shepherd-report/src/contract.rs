@@ -38,8 +38,8 @@
 //! `scenario`).
 //!
 //! Besides the tables, the report reads a few keys of a cell's `config_summary` where the
-//! cell has no axis of that name: `sheep.preset`, `sheep.respond`, `basis.kind` and
-//! `selector`; and, of push-train cells, `sheep.r_dog` and `curriculum.d0` (Algorithm 1's
+//! cell has no axis of that name: `sheep.preset`, `sheep.respond`, `sheep.model`,
+//! `basis.kind` and `selector`; and, of push-train cells, `sheep.r_dog` and `curriculum.d0` (Algorithm 1's
 //! start `D⁰_aβ = R_πβ + d₀`, for the readings table).
 //!
 //! Integer columns may arrive as any integer type (Parquet round trips keep u32 but a

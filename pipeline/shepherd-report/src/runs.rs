@@ -33,6 +33,8 @@ pub struct Settings {
     pub sheep_respond: Option<String>,
     /// The push basis, `basis.kind` (`raw-eq3` is Eq. 3's raw state).
     pub basis_kind: Option<String>,
+    /// The sheep model, `sheep.model` (Eq. 2 unless stated; docs/model.md §9.1).
+    pub sheep_model: Option<String>,
 }
 
 impl Settings {
@@ -42,6 +44,7 @@ impl Settings {
             sheep_preset: setting(cell, "sheep.preset"),
             sheep_respond: setting(cell, "sheep.respond"),
             basis_kind: setting(cell, "basis.kind"),
+            sheep_model: setting(cell, "sheep.model"),
         }
     }
 }

@@ -15,6 +15,8 @@ use super::{Builder, Inputs, Study};
 use crate::error::ReportError;
 use crate::contract::{MODE_EVAL, SELECTOR_EVAL};
 use super::family::Tested;
+use super::ledger::{Claim, ClaimVerdict, TestedClaim};
+use super::Adjusted;
 use crate::evaluation::{groups, scenario_means, Metric, LENGTH, LENGTH_SOLVED, SUCCESS};
 use crate::imputation::{capped_runs, TIME_CAPPED};
 use crate::run_level::{against_reference, RunLevel};
@@ -132,6 +134,59 @@ impl Study for Selectors {
         write(b, findings);
         Ok(())
     }
+
+    fn claims(findings: &Self::Findings<'_>, family: &Adjusted) -> Vec<Claim> {
+        adaptation_claims(findings, family)
+    }
+}
+
+/// The sheep model every one of `group`'s main-env runs ran over, if they agree.
+fn sheep_model<'a>(main: &'a [EvalRun], group: &Group) -> Option<&'a str> {
+    let mut models = main
+        .iter()
+        .filter(|r| &r.group == group)
+        .map(|r| r.settings.sheep_model.as_deref().unwrap_or("eq2"));
+    let first = models.next()?;
+    models.all(|m| m == first).then_some(first)
+}
+
+/// "Learning-based algorithms are preferred due to their ability to adapt to changes in the
+/// task" (§1), where the task did change: over another sheep model than the paper's
+/// (`sheep.model`), each learned group trained there against the unchanged Strömbom dog on
+/// the same scenarios, success by the report's rule. Better reads as reproduced, worse as
+/// the opposite, an equivalence as not reproduced (no advantage from learning).
+fn adaptation_claims(f: &SelectorFindings<'_>, family: &Adjusted) -> Vec<Claim> {
+    let reading = |v: Verdict| match v {
+        Verdict::Better => ClaimVerdict::Reproduced,
+        Verdict::Worse => ClaimVerdict::Opposite,
+        Verdict::Equivalent => ClaimVerdict::NotReproduced,
+        _ => ClaimVerdict::Inconclusive,
+    };
+    f.paired
+        .iter()
+        .filter(|p| p.reference.who == Who::Strombom && p.metric.key == SUCCESS.key)
+        .filter_map(|p| {
+            let model = sheep_model(&f.main, &p.learned).filter(|m| *m != "eq2")?;
+            Some(
+                TestedClaim {
+                    claim: "learning-based algorithms are preferred due to their ability to \
+                            adapt to changes in the task",
+                    section: "§1",
+                    label: p.metric.label,
+                    better: p.metric.better,
+                    result: p.result,
+                    tested: p.tested,
+                    sides: (
+                        format!("{}, trained over sheep.model = {model}", p.learned.label()),
+                        "the unchanged Strömbom dog's".to_string(),
+                    ),
+                    source: "selector_paired",
+                    reading,
+                }
+                .row(family),
+            )
+        })
+        .collect()
 }
 
 fn write(b: &mut Builder<'_>, f: &SelectorFindings<'_>) {
