@@ -596,6 +596,13 @@ fn learned_dogs_over_strombom_s_agents_meet_the_strombom_dog_and_the_ledger_says
         .unwrap_or_else(|| panic!("no adaptation row in:\n{claims}"));
     assert!(row.contains("sheep.model = strombom-2014"), "{row}");
     assert!(row.contains("Strömbom dog"), "{row}");
+    // The header says which cells ran over the other model (the push cells did not).
+    let md = fs::read_to_string(case.dir.path().join("reports/modes/report.md")).unwrap();
+    assert!(
+        md.contains("12 of 14 cells run over another sheep model than Eq. 2"),
+        "{}",
+        &md[..md.len().min(2_000)]
+    );
 
     // An evaluation over Eq. 2 sheep of a selector trained over Strömbom's agents is refused.
     let eq2 = Case::new(&strombom_world_spec("{ preset = \"paper\" }"));

@@ -64,9 +64,29 @@ pub fn header(input: &ExperimentInput) -> String {
     let distinct = |key: &str| -> BTreeSet<String> {
         input.cells.iter().filter_map(|c| setting(c, key)).collect()
     };
+    let models: Vec<String> = distinct("sheep.model")
+        .into_iter()
+        .filter(|m| m != "eq2")
+        .collect();
+    let other_model = input
+        .cells
+        .iter()
+        .filter(|c| setting(c, "sheep.model").is_some_and(|m| m != "eq2"))
+        .count();
+    if other_model > 0 {
+        let named: Vec<String> = models.iter().map(|m| format!("`{m}`")).collect();
+        out += &format!(
+            " {other_model} of {} cells run over another sheep model than Eq. 2 (`sheep.model` = \
+             {}: Strömbom et al. (2014)'s agents, docs/model.md §9.1); Table 1's reading below \
+             applies to the others.",
+            input.cells.len(),
+            named.join(", ")
+        );
+    }
     let presets = distinct("sheep.preset");
     if presets.is_empty() {
-        out += " No cell states `sheep.preset` (Table 1's reading): the simulator's default                 applies.";
+        out += " No cell states `sheep.preset` (Table 1's reading): the simulator's default \
+                applies.";
     } else {
         let mut presets: Vec<&String> = presets.iter().collect();
         presets.sort_by_key(|p| (super::readings::rank(p), p.to_string()));
