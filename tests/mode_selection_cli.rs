@@ -16,21 +16,14 @@ fn cell(case: &Case, id: &str) -> PathBuf {
     case.artifacts().join("modes").join(id)
 }
 
-/// Push training and evaluation, mode training over a drive-offset axis, its evaluation
-/// over `actions` (its grid given), and the reference selectors (`selector` lists them):
-/// all tiny.
-fn spec(mode_eval_grid: &str, selector: &str) -> String {
+/// Push training (`seeds` curriculum runs of 20 episodes) and evaluation, the push
+/// policies every mode-selection spec below builds on.
+fn push_stages(seeds: u32) -> String {
     format!(
-        r#"experiment = "modes"
-[eval_sets.push]
-scenarios = 3
-[eval_sets.herding]
-scenarios = 3
-
-[[stage]]
+        r#"[[stage]]
 name = "push-train"
 kind = "push-train"
-grid = {{ seeds = 2, conditions = ["curriculum"] }}
+grid = {{ seeds = {seeds}, conditions = ["curriculum"] }}
 params = {{ episodes = 20 }}
 
 [[stage]]
@@ -41,7 +34,23 @@ params = {{ eval_set = "push" }}
 name = "policy"
 from = "push-train"
 each = true
+"#
+    )
+}
 
+/// Push training and evaluation, mode training over a drive-offset axis, its evaluation
+/// over `actions` (its grid given), and the reference selectors (`selector` lists them):
+/// all tiny.
+fn spec(mode_eval_grid: &str, selector: &str) -> String {
+    let push = push_stages(2);
+    format!(
+        r#"experiment = "modes"
+[eval_sets.push]
+scenarios = 3
+[eval_sets.herding]
+scenarios = 3
+
+{push}
 [[stage]]
 name = "mode-train"
 kind = "mode-train"
@@ -258,6 +267,7 @@ fn unknown_selector_actions_and_preset_are_spec_errors_listing_the_values() {
 /// L = 200, push and mode training of a few episodes, greedy evaluation with
 /// `options.held` run and refuse, decision geometry, and the Strömbom dog.
 fn groups_spec() -> String {
+    let push = push_stages(1);
     let world =
         r#"{ preset = "simplified", side = 200.0, start = "groups", budget_rule = "per-group" }"#;
     format!(
@@ -267,21 +277,7 @@ scenarios = 2
 [eval_sets.herding]
 scenarios = 6
 
-[[stage]]
-name = "push-train"
-kind = "push-train"
-grid = {{ seeds = 1, conditions = ["curriculum"] }}
-params = {{ episodes = 20 }}
-
-[[stage]]
-name = "push-eval"
-kind = "push-eval"
-params = {{ eval_set = "push" }}
-[[stage.inputs]]
-name = "policy"
-from = "push-train"
-each = true
-
+{push}
 [[stage]]
 name = "mode-train"
 kind = "mode-train"
@@ -502,6 +498,7 @@ fn every_stage_s_task_recomputes_its_cell_as_a_full_run_does() {
 fn strombom_world_spec(mode_eval_sheep: &str) -> String {
     let world = r#"{ n_sheep = 8, side = 60.0, goal_radius = 10.0, t_max_decisions = 6 }"#;
     let sheep = r#"{ model = "strombom-2014", n_nearest = "all" }"#;
+    let push = push_stages(1);
     format!(
         r#"experiment = "modes"
 [eval_sets.push]
@@ -509,21 +506,7 @@ scenarios = 2
 [eval_sets.herding]
 scenarios = 3
 
-[[stage]]
-name = "push-train"
-kind = "push-train"
-grid = {{ seeds = 1, conditions = ["curriculum"] }}
-params = {{ episodes = 20 }}
-
-[[stage]]
-name = "push-eval"
-kind = "push-eval"
-params = {{ eval_set = "push" }}
-[[stage.inputs]]
-name = "policy"
-from = "push-train"
-each = true
-
+{push}
 [[stage]]
 name = "mode-train"
 kind = "mode-train"
