@@ -333,6 +333,7 @@ pub struct SheepInput {
     /// start from Strömbom's Table 1, r_a as R_ππ, r_s = 65 as R_πβ, ρ_a, ρ_s, c as the
     /// weights, δ, δ_s as the speeds, R_Λ = 55 the clusters' radius).
     #[serde(skip_serializing_if = "Option::is_none")]
+    #[schemars(extend("default" = "eq2"))]
     pub model: Option<SheepModel>,
     /// With `model = "strombom-2014"` (and then required): n, the nearest neighbours an
     /// agent is attracted to, 1 ≤ n ≤ N − 1, or `"all"` (N − 1 in each env, so one table
