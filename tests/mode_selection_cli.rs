@@ -579,6 +579,17 @@ fn learned_dogs_over_strombom_s_agents_meet_the_strombom_dog_and_the_ledger_says
         .unwrap_or_else(|| panic!("no adaptation row in:\n{claims}"));
     assert!(row.contains("sheep.model = strombom-2014"), "{row}");
     assert!(row.contains("Strömbom dog"), "{row}");
+    // The paper's claims about herding its own sheep are not tested over other sheep.
+    let mode = claims
+        .lines()
+        .find(|l| l.contains("mode selection without the curriculum succeeds"))
+        .unwrap_or_else(|| panic!("no mode-success row in:\n{claims}"));
+    assert!(
+        mode.contains(
+            "not testable here: the herding envs' sheep are `sheep.model = strombom-2014`"
+        ),
+        "{mode}"
+    );
     // The header says which cells ran over the other model (the push cells did not).
     let md = fs::read_to_string(case.dir.path().join("reports/modes/report.md")).unwrap();
     assert!(

@@ -235,6 +235,11 @@ fn a_sheep_model_that_cannot_move_the_flock_is_refused() {
         "model = \"strombom-2014\", n_nearest = 9, r_dog = 0.0",
     )
     .refused(&["stage[0].params.sheep.r_dog", "> 0"]);
+    stage(
+        "strombom-eval",
+        "model = \"strombom-2014\", n_nearest = 9, respond = \"dog-in-range\"",
+    )
+    .refused(&["stage[0].params.sheep.respond", "Eq. 2's sheep only"]);
     stage("strombom-eval", "n_nearest = 9").refused(&[
         "spec.toml:8:",
         "sheep.n_nearest applies only with sheep.model",

@@ -313,7 +313,8 @@ impl From<HerdingEnvConfig> for HerdingEnvInput {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default, JsonSchema)]
 #[serde(try_from = "SheepInput", into = "SheepInput")]
 pub struct SheepConfig {
-    /// The reading of Table 1 the fields start from.
+    /// The reading of Table 1 the fields start from (Eq. 2's sheep; with
+    /// `model = "strombom-2014"` the fields start from Strömbom's Table 1 and this is unused).
     pub preset: SheepPreset,
     /// The resolved parameters.
     pub params: SheepParams,
@@ -331,7 +332,8 @@ pub struct SheepInput {
     /// Which model moves the sheep: `"eq2"` (default: Hussein et al.'s Eq. 2) or
     /// `"strombom-2014"` (Strömbom et al.'s agents, docs/model.md §9: the fields below then
     /// start from Strömbom's Table 1, r_a as R_ππ, r_s = 65 as R_πβ, ρ_a, ρ_s, c as the
-    /// weights, δ, δ_s as the speeds, R_Λ = 55 the clusters' radius).
+    /// weights, δ, δ_s as the speeds, R_Λ = 55 the clusters' radius). Herding kinds only:
+    /// the push kinds refuse it (their one sheep has no neighbour).
     #[serde(skip_serializing_if = "Option::is_none")]
     #[schemars(extend("default" = "eq2"))]
     pub model: Option<SheepModel>,

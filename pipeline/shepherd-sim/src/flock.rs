@@ -48,9 +48,11 @@ impl Flock {
         }
     }
 
-    /// A new start: Strömbom's agents take random headings from a stream seeded by it.
+    /// A new start (a flock of the size given to [`Flock::new`]): Strömbom's agents take
+    /// random headings from a stream seeded by it.
     pub(crate) fn place(&mut self, sheep: &[Vec2], dog: Vec2) {
         if let Flock::Strombom2014(a) = self {
+            debug_assert_eq!(sheep.len(), a.params.n_agents, "a flock keeps its size");
             a.rng = stream(motion_seed(sheep, dog));
             a.headings.clear();
             let rng = &mut a.rng;
@@ -72,7 +74,9 @@ impl Flock {
             Flock::Strombom2014(a) => {
                 a.kernel
                     .step(&a.params, sheep, &mut a.headings, dog, &mut a.rng);
-                // The field's walls hold the agents as they hold Eq. 2 sheep.
+                // The field's walls hold the agents as they hold Eq. 2 sheep; an agent's
+                // heading stays the one its rule computed, so one pressed against a wall
+                // keeps heading into it until attraction, repulsion or noise turn it.
                 for p in sheep.iter_mut() {
                     *p = field.clamp(*p);
                 }
@@ -81,8 +85,9 @@ impl Flock {
     }
 }
 
-/// The motion stream's seed for a start: FNV-1a over the positions' bits, then
-/// [`derive_seed`]. Equal starts give equal streams.
+/// The motion stream's seed for a start: an FNV-style hash over the positions' 64-bit
+/// words (FNV-1a's constants, a word at a time), then [`derive_seed`]. Equal starts give
+/// equal streams.
 pub(crate) fn motion_seed(sheep: &[Vec2], dog: Vec2) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for p in sheep.iter().chain(std::iter::once(&dog)) {
@@ -129,8 +134,9 @@ mod tests {
         h
     }
 
-    /// Pinned: a change here changes every result over Strömbom's agents (and, on every
-    /// SIMD path, the same value: `SHEPHERD_SIMD=portable` gives it too).
+    /// Pinned: a change here changes every result over Strömbom's agents. (Their update
+    /// has no SIMD path; `SHEPHERD_SIMD=portable` gave the same values when they were
+    /// pinned.)
     #[test]
     fn a_strombom_2014_herding_episode_keeps_its_bits() {
         let (mut e, _) = env(49);
@@ -194,5 +200,13 @@ mod tests {
         let s = draw_herding_scenario(&one, &mut stream(1));
         let e = HerdingEnv::new(one, all, &s).unwrap_err();
         assert!(e.to_string().contains("N - 1 = 0"), "{e}");
+        // Eq. 2's rule for the dog's range does not apply: the agents graze beyond it.
+        let s = draw_herding_scenario(&p, &mut stream(1));
+        let respond = SheepParams {
+            respond: crate::params::Respond::DogInRange,
+            ..all
+        };
+        let e = HerdingEnv::new(p, respond, &s).unwrap_err();
+        assert_eq!(e.parameter, "sheep.respond", "{e}");
     }
 }

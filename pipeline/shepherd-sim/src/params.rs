@@ -324,7 +324,9 @@ impl SheepParams {
     }
 
     /// [`SheepParams::validate`], and what the model needs of a flock of `n_sheep`: with
-    /// `model = "strombom-2014"`, 1 ≤ n ≤ N − 1 and R_ππ, R_πβ > 0.
+    /// `model = "strombom-2014"`, 1 ≤ n ≤ N − 1, R_ππ, R_πβ > 0, and `respond` left at
+    /// `"always"` (Strömbom's agents have their own rule for the dog's range: they graze
+    /// beyond it).
     pub fn validate_flock(&self, n_sheep: usize) -> Result<(), ParamError> {
         self.validate()?;
         if self.model == SheepModel::Eq2 {
@@ -340,6 +342,14 @@ impl SheepParams {
                      sheep: an agent needs a neighbour)",
                     n_sheep.saturating_sub(1)
                 ),
+            ));
+        }
+        if self.respond != Respond::Always || self.respond_range != 0.0 {
+            return Err(ParamError::new(
+                "sheep.respond",
+                format!("{:?} within {}", self.respond, self.respond_range),
+                "applies to Eq. 2's sheep only: with sheep.model = \"strombom-2014\" agents \
+                 farther than R_πβ from the dog graze",
             ));
         }
         positive("sheep.r_separation", self.r_separation)?;

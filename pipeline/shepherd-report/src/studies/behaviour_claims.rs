@@ -176,6 +176,7 @@ pub fn fig4(inputs: &Inputs<'_>) -> Fig4Claims {
             sides: (group.label(), against.to_string()),
             source: SOURCE,
             reading,
+            herding: true,
         });
     }
     let untested = sub_clusters_untestable(&runs).into_iter().collect();
@@ -220,6 +221,7 @@ fn sub_clusters_untestable(runs: &[RunShare]) -> Option<Claim> {
                 .to_string(),
         ),
         source: format!("tables/{SOURCE}.csv"),
+        herding: true,
     })
 }
 

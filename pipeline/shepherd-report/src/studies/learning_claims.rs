@@ -70,6 +70,7 @@ pub fn rows(findings: &Findings, family: &Adjusted) -> Vec<Claim> {
                 ),
                 source: "learning_speed_contrasts",
                 reading,
+                herding: *subtask == "mode",
             }
             .row(family);
             // Every run of both conditions at the threshold from its first checkpoint on:

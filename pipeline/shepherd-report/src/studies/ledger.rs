@@ -50,6 +50,21 @@ pub struct Claim {
     pub verdict: ClaimVerdict,
     /// The table (`tables/<stem>.csv`) the measurement comes from.
     pub source: String,
+    /// Whether the claim is about herding the paper's sheep (mode selection, Eq. 2): where
+    /// the herding envs ran over another sheep model, [`over_other_sheep`] makes it not
+    /// testable here.
+    pub herding: bool,
+}
+
+/// The herding claims of `claims` made not testable: the herding envs' sheep were
+/// `sheep.model = model`, not the paper's (their measurements stay, for the record).
+pub fn over_other_sheep(claims: &mut [Claim], model: &str) {
+    for c in claims.iter_mut().filter(|c| c.herding) {
+        c.verdict = ClaimVerdict::NotTestable(format!(
+            "the herding envs' sheep are `sheep.model = {model}`, not the paper's Eq. 2 sheep; \
+             the claim is tested over Eq. 2 sheep in experiments/paper.toml"
+        ));
+    }
 }
 
 /// A claim tested by a registered run-level comparison: what each verdict of the rule
@@ -66,6 +81,8 @@ pub struct TestedClaim {
     pub sides: (String, String),
     pub source: &'static str,
     pub reading: fn(Verdict) -> ClaimVerdict,
+    /// See [`Claim::herding`].
+    pub herding: bool,
 }
 
 impl TestedClaim {
@@ -103,6 +120,7 @@ impl TestedClaim {
                 (self.reading)(v)
             },
             source: format!("tables/{}.csv", self.source),
+            herding: self.herding,
         }
     }
 }

@@ -122,6 +122,22 @@ registry! {
     methods::Methods,
 }
 
+/// The sheep model of every herding cell (mode training and evaluation, the reference
+/// selectors, the Strömbom dog) where they all share one other than Eq. 2's; `None` for
+/// the paper's sheep, for no herding cell, or for a mix.
+fn herding_sheep_model(experiment: &crate::input::ExperimentInput) -> Option<String> {
+    use crate::contract::{MODE_EVAL, MODE_TRAIN, SELECTOR_EVAL, STROMBOM_EVAL};
+    let mut models = experiment
+        .cells
+        .iter()
+        .filter(|c| {
+            [MODE_TRAIN, MODE_EVAL, SELECTOR_EVAL, STROMBOM_EVAL].contains(&c.kind.as_str())
+        })
+        .map(|c| crate::runs::setting(c, "sheep.model").unwrap_or_else(|| "eq2".to_string()));
+    let first = models.next()?;
+    (first != "eq2" && models.all(|m| m == first)).then_some(first)
+}
+
 /// The cells whose recordings the episodes study plays.
 pub fn episodes_wanted(runs: &crate::runs::Runs) -> Vec<String> {
     episodes::wanted(runs)
@@ -139,10 +155,13 @@ pub fn build(inputs: &Inputs<'_>) -> Result<(Document, Vec<Table>, Vec<ReportFil
         inputs.options,
         inputs.family.adjust(),
     );
-    let claims: Vec<ledger::Claim> = analysed
+    let mut claims: Vec<ledger::Claim> = analysed
         .iter()
         .flat_map(|study| study.claims(&b.family))
         .collect();
+    if let Some(model) = herding_sheep_model(inputs.experiment) {
+        ledger::over_other_sheep(&mut claims, &model);
+    }
     for (k, study) in analysed.iter().enumerate() {
         study.write(&mut b)?;
         // The ledger opens the report, right after the opening study.

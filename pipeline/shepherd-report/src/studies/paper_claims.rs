@@ -94,6 +94,8 @@ fn number_claim(
             sides: (group.label(), "the paper's".to_string()),
             source,
             reading,
+            // The push claims rest on push tables, over Eq. 2's one sheep everywhere.
+            herding: !source.starts_with("push_"),
         });
     }
     out
@@ -131,6 +133,8 @@ fn learned_claim(
             sides: (group.label(), gb),
             source,
             reading,
+            // The push claims rest on push tables, over Eq. 2's one sheep everywhere.
+            herding: !source.starts_with("push_"),
         });
     }
     out

@@ -152,8 +152,8 @@ fn sheep_model<'a>(main: &'a [EvalRun], group: &Group) -> Option<&'a str> {
 
 /// "Learning-based algorithms are preferred due to their ability to adapt to changes in the
 /// task" (§1), where the task did change: over another sheep model than the paper's
-/// (`sheep.model`), each learned group trained there against the unchanged Strömbom dog on
-/// the same scenarios, success by the report's rule. Better reads as reproduced, worse as
+/// (`sheep.model`), each learned group trained there against the Strömbom dog (a fixed
+/// rule) over the same sheep and scenarios, success by the report's rule. Better reads as reproduced, worse as
 /// the opposite, an equivalence as not reproduced (no advantage from learning).
 fn adaptation_claims(f: &SelectorFindings<'_>, family: &Adjusted) -> Vec<Claim> {
     let reading = |v: Verdict| match v {
@@ -166,7 +166,12 @@ fn adaptation_claims(f: &SelectorFindings<'_>, family: &Adjusted) -> Vec<Claim> 
         .iter()
         .filter(|p| p.reference.who == Who::Strombom && p.metric.key == SUCCESS.key)
         .filter_map(|p| {
+            // Both sides over the same other model: a learned dog over Strömbom's agents
+            // set against a dog over Eq. 2 sheep would say nothing of a changed task.
             let model = sheep_model(&f.main, &p.learned).filter(|m| *m != "eq2")?;
+            if sheep_model(&f.main, &p.reference) != Some(model) {
+                return None;
+            }
             Some(
                 TestedClaim {
                     claim: "learning-based algorithms are preferred due to their ability to \
@@ -178,10 +183,11 @@ fn adaptation_claims(f: &SelectorFindings<'_>, family: &Adjusted) -> Vec<Claim> 
                     tested: p.tested,
                     sides: (
                         format!("{}, trained over sheep.model = {model}", p.learned.label()),
-                        "the unchanged Strömbom dog's".to_string(),
+                        "the Strömbom dog's (a fixed rule, not trained)".to_string(),
                     ),
                     source: "selector_paired",
                     reading,
+                    herding: false,
                 }
                 .row(family),
             )

@@ -254,6 +254,7 @@ fn sub_cluster_claims(inputs: &Inputs<'_>, logs: &[&DecisionLog]) -> Vec<TestedC
                 sides: (format!("{} at k = {k}", group.label()), "no difference".to_string()),
                 source,
                 reading: drives_more,
+                herding: true,
             });
         }
     }

@@ -208,6 +208,7 @@ impl Study for SplitStarts {
                     ),
                     source: "split_held",
                     reading: stands,
+                    herding: true,
                 }
                 .row(family)
             })

@@ -39,6 +39,7 @@ pub fn large_swarms(s: &Scaling<'_>, family: &Adjusted) -> Vec<Claim> {
                 ),
                 source: "swarm_paired",
                 reading,
+                herding: true,
             }
             .row(family);
             // Matching a dog that herds nothing is not handling a swarm: where the learned
