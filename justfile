@@ -45,8 +45,8 @@ strombom-world:
 
 # Beyond the paper: the main env's flock starting as k = 1 (the paper's square), 2, 3, 4
 # separated groups (experiments/split-starts.toml). Not in reproduce-all: 320 mode-training
-# runs whose episodes grow with k, 20.7 core-hours summed on a 2-core AMD EPYC (a k = 4
-# training cell about 160–250 s alone); best on a cluster (`shepherd slurm`).
+# runs whose episodes grow with k, 18.6 core-hours summed on a 2-core AMD EPYC (a k = 4
+# training cell about 140–250 s, one per core); best on a cluster (`shepherd slurm`).
 split-starts:
     just experiment experiments/split-starts.toml
 
