@@ -20,7 +20,7 @@ reproduce-all:
     just summary
 
 # Resumable (complete cells are skipped); the report is kept only if it was written from the
-# same cells by the same report code.
+# same cells, made by the same revisions, by the same report code.
 # One experiment: run its cells, re-check every artifact's checksums, write reports/<experiment>/.
 experiment spec:
     cargo run --release --locked -p shepherd-runner -- run {{spec}}

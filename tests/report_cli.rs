@@ -210,6 +210,22 @@ fn the_report_stage_writes_the_report_and_the_command_keeps_it_only_while_cells_
     let out = case.ok(&["report"]);
     assert!(out.contains("kept"), "{out}");
 
+    // A cell recomputed to the same bytes by another build: the digests are the same, the
+    // revisions the header names are not, so the command rewrites the report.
+    let manifest = case.path("artifacts/staged/baseline/seed-00/manifest.json");
+    let mut m: serde_json::Value = serde_json::from_str(&read(&manifest)).unwrap();
+    m["provenance"]["git_revision"] = "0123456789abcdef0123456789abcdef01234567".into();
+    m["provenance"]["git_dirty"] = false.into();
+    fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    let out = case.ok(&["report"]);
+    assert!(out.contains("report written to reports/staged"), "{out}");
+    assert!(
+        read(&md).contains("0123456789abcdef0123456789abcdef01234567 (1 cells)"),
+        "the header names the new revision"
+    );
+    let out = case.ok(&["report"]);
+    assert!(out.contains("kept"), "{out}");
+
     // A cell gone: the record is out of date, the command writes a fresh report.
     fs::remove_dir_all(case.path("artifacts/staged/baseline/seed-00")).unwrap();
     let out = case.ok(&["report"]);

@@ -72,8 +72,10 @@ pub struct ReportOutcome {
 /// With `reuse_stage_report`, a report that a complete `report` stage cell already wrote
 /// into `out_dir` from exactly the cells the store holds now (same ids, same outputs
 /// digests, same missing cells) *and* with the rendering code compiled now (its
-/// `report.md` names [`shepherd_report::RENDERER`]) is kept as it is: `run` then `report`
-/// does the work once, and a change to the report code always rewrites the report.
+/// `report.md` names [`shepherd_report::RENDERER`]) *and* naming the revisions that made
+/// those cells now is kept as it is: `run` then `report` does the work once, a change to
+/// the report code always rewrites the report, and so does a cell recomputed to the same
+/// bytes by another build (its digests are unchanged, the header's revisions are not).
 pub fn write(
     plan: &Plan,
     store: &Store,
@@ -165,10 +167,12 @@ pub fn write(
     })
 }
 
-/// Whether the report in `out_dir` names the rendering code compiled into this binary.
-fn rendered_by_this_code(out_dir: &Path) -> bool {
-    std::fs::read_to_string(out_dir.join("report.md"))
-        .is_ok_and(|md| md.contains(shepherd_report::RENDERER))
+/// Whether the report in `out_dir` names the rendering code compiled into this binary and,
+/// in its header, exactly `revisions` (the revisions of the cells it would be made from).
+fn rendered_by_this_code_from(out_dir: &Path, revisions: &str) -> bool {
+    std::fs::read_to_string(out_dir.join("report.md")).is_ok_and(|md| {
+        md.contains(shepherd_report::RENDERER) && md.contains(&format!("`{revisions}`"))
+    })
 }
 
 /// A complete `report` stage cell whose `report.json` describes a report in `out_dir`
@@ -203,7 +207,7 @@ fn stage_record(
                 && record.cells_read == gathered.complete
                 && same_missing(&record)
                 && record.files.iter().all(|f| out_dir.join(f).is_file())
-                && rendered_by_this_code(out_dir);
+                && rendered_by_this_code_from(out_dir, &gathered.input.git_revision);
             current.then(|| (c.id.clone(), record))
         })
 }
