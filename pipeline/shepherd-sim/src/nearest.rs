@@ -16,6 +16,8 @@
 //! O(N) per agent), cheaper when n is a large share of N. [`brute_force_nearest`] is the
 //! reference both are tested against: a full sort.
 
+mod select;
+
 use crate::geometry::Vec2;
 use std::cmp::Ordering;
 
@@ -101,6 +103,10 @@ pub struct NearestKernel {
     n: usize,
     total: Vec2,
     candidates: Vec<Key>,
+    /// Per agent, a key just above its n-th neighbour's at its last local centre: where
+    /// [`select::smallest`] guesses this step's split.
+    guesses: Vec<Key>,
+    scratch: Vec<Key>,
     /// The chosen neighbours as a bitmap over the flock: read word by word, it gives them in
     /// ascending index order without sorting them (the sort was a tenth of the cost at
     /// N = 150, n = 29).
@@ -122,6 +128,8 @@ impl NearestKernel {
             n: 0,
             total: Vec2::ZERO,
             candidates: Vec::new(),
+            guesses: Vec::new(),
+            scratch: Vec::new(),
             chosen_bits: Vec::new(),
             grid: RingGrid::default(),
         }
@@ -132,6 +140,10 @@ impl NearestKernel {
     pub fn prepare(&mut self, points: &[Vec2], n: usize) {
         let agents = points.len();
         debug_assert!(n >= 1 && n < agents, "n = {n}, N = {agents}");
+        if self.n != n || self.guesses.len() != agents {
+            self.guesses.clear();
+            self.guesses.resize(agents, Key::MAX);
+        }
         self.n = n;
         self.chosen = match self.method {
             NearestMethod::Auto if agents >= GRID_MIN_AGENTS && n * GRID_SHARE < agents => {
@@ -156,7 +168,11 @@ impl NearestKernel {
         }
         self.candidates.clear();
         match self.chosen {
-            NearestMethod::Grid => self.grid.nearest(points, i, n, &mut self.candidates),
+            NearestMethod::Grid => {
+                self.grid.nearest(points, i, n, &mut self.candidates);
+                self.guesses[i] =
+                    select::smallest(&mut self.candidates, n, self.guesses[i], &mut self.scratch);
+            }
             _ => {
                 let p = points[i];
                 self.candidates.extend(
@@ -166,6 +182,7 @@ impl NearestKernel {
                         .filter(|&(j, _)| j != i)
                         .map(|(j, q)| key(q.distance_squared(p), j as u32)),
                 );
+                // With n a third of N or more, the guessed split is off by too many.
                 self.candidates.select_nth_unstable(n - 1);
             }
         }
@@ -252,8 +269,7 @@ impl RingGrid {
         }
     }
 
-    /// Fills `out` with candidates whose first `n` (after the final selection, done here)
-    /// are the n nearest others of `points[i]`.
+    /// Fills `out` with candidates among which are the n nearest others of `points[i]`.
     fn nearest(&self, points: &[Vec2], i: usize, n: usize, out: &mut Vec<Key>) {
         let p = points[i];
         let (cx, cy) = self.cell_coords(p);
@@ -300,7 +316,6 @@ impl RingGrid {
                         >= n
                 };
                 if done {
-                    out.select_nth_unstable(n - 1);
                     return;
                 }
             } else if covers_all {

@@ -8,6 +8,8 @@
 //! this small hand-written one; it is checked against brute force in the tests below.
 
 use crate::geometry::Vec2;
+use crate::sheep::{flagged_pairs, unpair, LANES};
+use crate::simd::SupportedSimd;
 use std::ops::Range;
 
 /// Up to this many points, testing every pair is cheaper than building the grid (measured
@@ -31,6 +33,45 @@ pub struct NeighbourGrid {
     pub ys: Vec<f64>,
     cols: usize,
     rows: usize,
+    flagged: Flagged,
+}
+
+/// The small flocks' search: every pair's close flag in vector registers (the Eq. 2
+/// kernel's [`flagged_pairs`]), then the flagged pairs in (i, j) order. The scalar test
+/// of every pair branched on the distance, and it was most of a step of Strömbom et al.
+/// (2014)'s agents at N = 50 (docs/performance.md).
+#[derive(Debug, Default, Clone)]
+struct Flagged {
+    simd: Option<SupportedSimd>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    words: Vec<u64>,
+    pairs: Vec<u64>,
+}
+
+impl Flagged {
+    /// The pairs `(i, j)`, `i < j`, of `points` closer than √`r2`, by `i`, then by `j`:
+    /// the first entries of `self.pairs`, how many returned.
+    fn pairs_of(&mut self, points: &[Vec2], r2: f64) -> usize {
+        let n = points.len();
+        let padding = n.div_ceil(LANES) * LANES - n;
+        self.xs.clear();
+        self.ys.clear();
+        self.xs.extend(points.iter().map(|p| p.x));
+        self.ys.extend(points.iter().map(|p| p.y));
+        self.xs.extend(std::iter::repeat_n(f64::NAN, padding));
+        self.ys.extend(std::iter::repeat_n(f64::NAN, padding));
+        let simd = *self.simd.get_or_insert_with(SupportedSimd::selected);
+        flagged_pairs(
+            simd,
+            (&self.xs, &self.ys),
+            n,
+            r2,
+            &mut self.words,
+            &mut self.pairs,
+            0,
+        )
+    }
 }
 
 impl NeighbourGrid {
@@ -39,18 +80,30 @@ impl NeighbourGrid {
     }
 
     /// Calls `visit(i, j, P_j − P_i, ‖P_j − P_i‖²)` once for every unordered pair `i ≠ j`
-    /// with `‖P_i − P_j‖ < radius` (the pair's orientation is unspecified).
+    /// with `‖P_i − P_j‖ < radius` (the pair's orientation is unspecified), in an order
+    /// fixed by the points: up to [`BRUTE_FORCE_MAX`] points by `i`, then `j`, as
+    /// [`for_each_pair_brute_force`] visits them; above it block after block of the grid.
     pub fn for_each_pair_within(
         &mut self,
         points: &[Vec2],
         radius: f64,
         mut visit: impl FnMut(usize, usize, Vec2, f64),
     ) {
-        if points.len() <= BRUTE_FORCE_MAX || radius <= 0.0 {
-            for_each_pair_brute_force(points, radius, visit);
+        let n = points.len();
+        let r2 = radius * radius;
+        if n <= BRUTE_FORCE_MAX || radius <= 0.0 {
+            if n > 1 && radius > 0.0 {
+                let found = self.flagged.pairs_of(points, r2);
+                for &p in &self.flagged.pairs[..found] {
+                    let (i, j) = unpair(p);
+                    let d = points[j] - points[i];
+                    visit(i, j, d, d.norm_squared());
+                }
+            } else {
+                for_each_pair_brute_force(points, radius, visit);
+            }
             return;
         }
-        let r2 = radius * radius;
         self.build(points, radius);
         let (xs, ys, order) = (&self.xs, &self.ys, &self.order);
         self.for_each_block(|a, b| {
@@ -253,6 +306,43 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    type Visit = (usize, usize, u64, u64, u64);
+
+    /// Every visit `(i, j, d, d²)` of a search, in order, as bits.
+    fn visits(search: impl FnOnce(&mut dyn FnMut(usize, usize, Vec2, f64))) -> Vec<Visit> {
+        let mut seen = Vec::new();
+        search(&mut |i, j, d: Vec2, d2: f64| {
+            seen.push((i, j, d.x.to_bits(), d.y.to_bits(), d2.to_bits()))
+        });
+        seen
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// A small flock's flagged search visits exactly the pairs the test of every pair
+        /// visits, in the same order with the same orientation: the order decides the bits
+        /// of every sum over the pairs.
+        #[test]
+        fn small_flocks_visit_the_brute_force_pairs_in_its_order(
+            pts in prop::collection::vec((0.0f64..120.0, 0.0f64..120.0), 0..=BRUTE_FORCE_MAX),
+            radius in 0.1f64..20.0,
+            clump in 0u8..3,
+        ) {
+            // Some flocks squeezed into a corner with a few strays, some on a lattice
+            // (exact ties at the radius).
+            let points: Vec<Vec2> = pts.iter().enumerate().map(|(k, &(x, y))| match clump {
+                0 => Vec2::new(x, y),
+                1 if k % 10 != 0 => Vec2::new(x * 0.05, y * 0.05),
+                1 => Vec2::new(x, y),
+                _ => Vec2::new((x / 10.0).floor(), (y / 10.0).floor()),
+            }).collect();
+            let mut grid = NeighbourGrid::new();
+            let got = visits(|v| grid.for_each_pair_within(&points, radius, v));
+            let want = visits(|v| for_each_pair_brute_force(&points, radius, v));
+            prop_assert_eq!(got, want);
         }
     }
 

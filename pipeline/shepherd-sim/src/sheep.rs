@@ -24,7 +24,9 @@ mod separation;
 mod strategy;
 mod sweeps;
 
+pub(crate) use pairs::flagged_pairs;
 pub use reference::reference_sheep_step;
+pub(crate) use sweeps::{unpair, LANES};
 
 use crate::field::Field;
 use crate::geometry::{all_within, unit_away, Vec2};
@@ -34,7 +36,7 @@ use crate::simd::SupportedSimd;
 use motion::Motion;
 use pairs::PairForces;
 use strategy::Strategy;
-use sweeps::{GROUP, GROUP_MASKS, LANES};
+use sweeps::{GROUP, GROUP_MASKS};
 
 /// Rows a sheep sweeps: one for small flocks, the three of its 3 × 3 cells otherwise.
 const ROWS: usize = 3;

@@ -160,31 +160,17 @@ impl PairForces<'_> {
     }
 
     /// The close pairs of a gathered flock of `n` slots (every pair within R_Λ, at most
-    /// [`GATHERED_FLAGS`] of them), from [`close_flags`]: slot by slot, each from its
-    /// words of flags, in the order the sweeps give them.
+    /// [`GATHERED_FLAGS`] of them), from [`close_flags`], in the order the sweeps give them.
     pub(super) fn of_gathered(&mut self, n: usize) {
-        let per = close::words_per_slot(n);
-        if self.close_words.len() < n * per {
-            self.close_words.resize(n * per, 0);
-        }
-        let words = &mut self.close_words[..];
-        close_flags(self.simd, self.xs, self.ys, n, self.r_separation2, words);
-        self.reserve_pairs(n * (n - 1) / 2);
-        let found_pairs = &mut self.close_pairs[..];
-        let mut found = self.pairs_found;
-        if per == 1 {
-            // One word per slot (n ≤ 64): the bits above s, without the general loop.
-            for (s, &word) in self.close_words[..n].iter().enumerate() {
-                let above_s = (u64::MAX << s) << 1;
-                found = push_pairs(found_pairs, found, s, 0, word & above_s);
-            }
-        } else {
-            for s in 0..n {
-                let row = &self.close_words[s * per..][..per];
-                found = pairs_above(s, 0, per, |w| row[w], found_pairs, found);
-            }
-        }
-        self.pairs_found = found;
+        self.pairs_found = flagged_pairs(
+            self.simd,
+            (self.xs, self.ys),
+            n,
+            self.r_separation2,
+            self.close_words,
+            self.close_pairs,
+            self.pairs_found,
+        );
     }
 
     /// The [`GroupSweep`] of the [`GROUP`] slots from `first` over `row`, its masks in the
@@ -258,6 +244,44 @@ impl PairForces<'_> {
         }
         self.pairs_found = found;
     }
+}
+
+/// Appends to `pairs` from entry `found` every pair of slots `(s, t)`, `s < t < n`, of
+/// `xs`, `ys` closer than √`r2` (as [`close_flags`] decides it), slot by slot, each from
+/// its words of flags: by `s`, then by `t`. Returns the new count; `words` and `pairs`
+/// only grow. The slots are padded as `close_flags` requires.
+#[inline]
+pub(crate) fn flagged_pairs(
+    simd: SupportedSimd,
+    (xs, ys): (&[f64], &[f64]),
+    n: usize,
+    r2: f64,
+    words: &mut Vec<u64>,
+    pairs: &mut Vec<u64>,
+    mut found: usize,
+) -> usize {
+    let per = close::words_per_slot(n);
+    if words.len() < n * per {
+        words.resize(n * per, 0);
+    }
+    close_flags(simd, xs, ys, n, r2, words);
+    let needed = found + n * n.saturating_sub(1) / 2 + 2;
+    if pairs.len() < needed {
+        pairs.resize(needed.max(2 * pairs.len()), 0);
+    }
+    if per == 1 {
+        // One word per slot (n ≤ 64): the bits above s, without the general loop.
+        for (s, &word) in words[..n].iter().enumerate() {
+            let above_s = (u64::MAX << s) << 1;
+            found = push_pairs(pairs, found, s, 0, word & above_s);
+        }
+    } else {
+        for s in 0..n {
+            let row = &words[s * per..][..per];
+            found = pairs_above(s, 0, per, |w| row[w], pairs, found);
+        }
+    }
+    found
 }
 
 /// The largest gathered flock whose close pairs come from [`close_flags`] (its flags take

@@ -27,7 +27,7 @@ mod x86;
 
 /// Lanes of the sweep: eight independent partial sums in a fixed order, which map to SIMD
 /// registers while the result stays the same on every machine.
-pub(super) const LANES: usize = 8;
+pub(crate) const LANES: usize = 8;
 
 /// One sweep: sheep i at `(xi, yi)` against a row of `len` slots.
 pub(super) struct Sweep<'a> {
@@ -216,7 +216,7 @@ pub(super) fn pair(s: usize, t: usize) -> u64 {
 }
 
 /// The slots of a [`pair`].
-pub(super) fn unpair(p: u64) -> (usize, usize) {
+pub(crate) fn unpair(p: u64) -> (usize, usize) {
     ((p & 0xffff_ffff) as usize, (p >> 32) as usize)
 }
 
