@@ -34,7 +34,8 @@ swarm-size:
 
 # The baseline against its own paper: our Strömbom shepherd on Strömbom et al. (2014)'s
 # agents, their success map over (N, n), the open readings, the distance study, and the
-# same dog on our Eq. 2 sheep (experiments/strombom-2014.toml).
+# same dog on our Eq. 2 sheep (experiments/strombom-2014.toml; 9–12 min on a 2-core AMD
+# EPYC, docs/performance.md).
 strombom-2014:
     just experiment experiments/strombom-2014.toml
 
