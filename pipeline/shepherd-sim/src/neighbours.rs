@@ -90,17 +90,17 @@ impl NeighbourGrid {
         mut visit: impl FnMut(usize, usize, Vec2, f64),
     ) {
         let n = points.len();
+        if radius <= 0.0 || n < 2 {
+            for_each_pair_brute_force(points, radius, visit);
+            return;
+        }
         let r2 = radius * radius;
-        if n <= BRUTE_FORCE_MAX || radius <= 0.0 {
-            if n > 1 && radius > 0.0 {
-                let found = self.flagged.pairs_of(points, r2);
-                for &p in &self.flagged.pairs[..found] {
-                    let (i, j) = unpair(p);
-                    let d = points[j] - points[i];
-                    visit(i, j, d, d.norm_squared());
-                }
-            } else {
-                for_each_pair_brute_force(points, radius, visit);
+        if n <= BRUTE_FORCE_MAX {
+            let found = self.flagged.pairs_of(points, r2);
+            for &p in &self.flagged.pairs[..found] {
+                let (i, j) = unpair(p);
+                let d = points[j] - points[i];
+                visit(i, j, d, d.norm_squared());
             }
             return;
         }

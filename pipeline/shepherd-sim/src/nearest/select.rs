@@ -21,8 +21,9 @@ const FIX_UP_PASSES: usize = 3;
 pub(super) fn smallest(keys: &mut [Key], n: usize, guess: Key, scratch: &mut Vec<Key>) -> Key {
     debug_assert!(n >= 1 && n <= keys.len(), "n = {n} of {}", keys.len());
     let m = keys.len();
-    scratch.clear();
-    scratch.resize(m, 0);
+    if scratch.len() < m {
+        scratch.resize(m, 0);
+    }
     // Without a branch on the comparison: each key is written to both sides and kept on
     // one. Writing keys[below] never overtakes the key being read (below ≤ k).
     let (mut below, mut above) = (0, 0);
