@@ -197,11 +197,7 @@ impl PairForces<'_> {
     /// Room for `more` pairs and the two spare stores of [`push_pairs`], checked once.
     #[inline]
     fn reserve_pairs(&mut self, more: usize) {
-        let needed = self.pairs_found + more + 2;
-        if self.close_pairs.len() < needed {
-            self.close_pairs
-                .resize(needed.max(2 * self.close_pairs.len()), 0);
-        }
+        reserve(self.close_pairs, self.pairs_found, more);
     }
 
     /// Cohesion between slot `s` and every slot of `row`: the offsets summed for `s`, and
@@ -265,10 +261,7 @@ pub(crate) fn flagged_pairs(
         words.resize(n * per, 0);
     }
     close_flags(simd, xs, ys, n, r2, words);
-    let needed = found + n * n.saturating_sub(1) / 2 + 2;
-    if pairs.len() < needed {
-        pairs.resize(needed.max(2 * pairs.len()), 0);
-    }
+    reserve(pairs, found, n * n.saturating_sub(1) / 2);
     if per == 1 {
         // One word per slot (n ≤ 64): the bits above s, without the general loop.
         for (s, &word) in words[..n].iter().enumerate() {
@@ -282,6 +275,16 @@ pub(crate) fn flagged_pairs(
         }
     }
     found
+}
+
+/// Grows `pairs` (never shrinks it) so that `more` pairs fit after entry `found`, with the
+/// two spare entries the pushes write ahead of their count.
+#[inline]
+fn reserve(pairs: &mut Vec<u64>, found: usize, more: usize) {
+    let needed = found + more + 2;
+    if pairs.len() < needed {
+        pairs.resize(needed.max(2 * pairs.len()), 0);
+    }
 }
 
 /// The largest gathered flock whose close pairs come from [`close_flags`] (its flags take
